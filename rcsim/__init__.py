@@ -1,0 +1,32 @@
+"""rcsim: adaptive sliding-mode and adaptive backstepping control of aircraft roll-coupled
+maneuvers with an SDU-decomposed high-frequency gain matrix (Lee, Nambisan & Singh).
+
+The data flow is one line: config (validated) -> case -> simulate -> result -> HDF5 -> plots.
+"""
+
+from .aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
+from .api import default_output, load_case, run
+from .case import Analysis, Case, build_case, true_analysis
+from .config import Config, load_config, validate_config
+from .errors import (
+    ConfigError,
+    DecompositionError,
+    InputError,
+    IntegrationError,
+    OutputExistsError,
+    ParameterFileError,
+    RcsimError,
+    ResultFileError,
+)
+from .result import Result, Status
+from .sdu import SDU, sdu
+from .simulate import simulate
+from .store import read_result, write_result
+
+__all__ = [
+    "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
+    "InputError", "IntegrationError", "OutputExistsError", "ParameterFileError", "RcsimError",
+    "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
+    "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
+    "sdu", "simulate", "true_analysis", "validate_config", "write_result",
+]

@@ -1,0 +1,38 @@
+"""The one place that decides how rcsim's math is compiled.
+
+Model and control-law functions are plain numpy code decorated with :data:`jit`; numba
+compiles them on first call and caches the machine code on disk.
+
+Numba's cache checks only the source file of the function it caches, not of the functions it
+calls: edit ``backstep.py`` and a cached ``integrate.dopri5`` would silently keep the old
+Step 1. rcsim therefore keys its cache directory by a hash of the whole package's source,
+so any edit starts a fresh cache (``$XDG_CACHE_HOME/rcsim/numba-<hash>``; an explicit
+``NUMBA_CACHE_DIR`` wins). Set ``NUMBA_DISABLE_JIT=1`` to run the math as plain Python.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def source_hash() -> str:
+    """A short hash of every ``.py`` file of the rcsim package (names and contents)."""
+    h = hashlib.sha256()
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        h.update(str(path.relative_to(_PACKAGE)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    _base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    numba.config.CACHE_DIR = str(_base / "rcsim" / f"numba-{source_hash()}")
+
+jit = numba.njit(cache=True)
+"""Decorator for compiled, cached, nopython functions."""

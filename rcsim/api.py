@@ -1,0 +1,45 @@
+"""The Python API: everything the CLI does, callable from a notebook.
+
+>>> import rcsim
+>>> result = rcsim.run("configs/fc1_avsc.yaml")          # load, build, simulate
+>>> result.summary()["beta_peak_abs_deg"]
+>>> rcsim.write_result(result, "results/fc1_avsc.h5")
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .case import Case, build_case
+from .config import Config, load_config
+from .result import Result
+from .simulate import simulate
+from .store import check_writable, write_result
+
+
+def load_case(config: str | Path | Config, source: str | None = None) -> Case:
+    """A :class:`Case` from a config path or an already validated :class:`Config`."""
+    if isinstance(config, Config):
+        return build_case(config, source or (config.name or "<config>"))
+    return build_case(load_config(config), str(config))
+
+
+def run(
+    config: str | Path | Config,
+    out: str | Path | None = None,
+    force: bool = False,
+) -> Result:
+    """Load ``config`` (a path or a :class:`Config`), simulate it, and optionally write the
+    result to ``out`` (HDF5, atomically; refuses to overwrite unless ``force``)."""
+    case = load_case(config)
+    if out is not None:
+        check_writable(out, force)  # fail before the simulation, not after it
+    result = simulate(case)
+    if out is not None:
+        write_result(result, out, force=force)
+    return result
+
+
+def default_output(config_path: str | Path, results_dir: str | Path = "results") -> Path:
+    """``results/<config-stem>.h5``."""
+    return Path(results_dir) / f"{Path(config_path).stem}.h5"

@@ -1,0 +1,240 @@
+"""Experiment configs: YAML files validated once, at the boundary, by pydantic.
+
+Every key carries its unit in its name where it has one (``phi_star_deg``, ``duration_s``);
+the controller block is selected by its ``law``. Unknown keys, wrong types and out-of-range
+values are errors. :func:`load_config` turns any failure into a one-line
+:class:`~rcsim.errors.ConfigError` naming the file, the key and the reason.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PositiveFloat,
+    PositiveInt,
+    ValidationError,
+    model_validator,
+)
+
+from .aircraft import BUILTIN
+from .errors import ConfigError
+from .layout import N_WA
+
+Vec3Pos = Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)]
+Vec2Pos = Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)]
+Sign = Literal[-1, 1]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class AircraftRef(_Model):
+    """An aircraft: a built-in flight condition or a parameter file (exactly one)."""
+
+    flight_condition: Literal["fc1", "fc2"] | None = None
+    parameter_file: str | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> AircraftRef:
+        if (self.flight_condition is None) == (self.parameter_file is None):
+            raise ValueError("give exactly one of flight_condition or parameter_file")
+        return self
+
+
+class Nominal(AircraftRef):
+    """A nominal airframe the designer believes in: the law's w_a*, u_s1* (AVSC) or initial
+    estimates (adaptive) are ``scale`` times its true values for the law's gamma."""
+
+    scale: float = 1.0
+
+
+class OpenLoop(_Model):
+    """Constant deflections (the paper's Fig. 1)."""
+
+    law: Literal["open_loop"]
+    delta_a_deg: float = 0.0
+    delta_r_deg: float = 0.0
+    delta_e_deg: float = 0.0
+
+
+class _Step1(_Model):
+    """Gains of Step 1 (Eqs. 13-19) and the SDU design parameters (Eq. 10)."""
+
+    C1: PositiveFloat
+    K0: Vec3Pos = [1.0, 1.0, 1.0]
+    Gamma1: Vec2Pos = [20.0, 20.0]
+    gamma: Vec3Pos
+    minor_signs: Annotated[list[Sign], Field(min_length=3, max_length=3)] | None = Field(
+        default=None,
+        description="signs of B's leading minors the designer assumes; default: the true ones",
+    )
+
+
+class AVSC(_Step1):
+    """The adaptive variable structure law, Eq. (29)."""
+
+    law: Literal["avsc"]
+    C2: PositiveFloat
+    K: Vec3Pos
+    switching: Literal["sat", "sgn"] = "sat"
+    eps_radps: PositiveFloat = 0.9
+    nominal: Nominal | None = None
+
+
+class Adaptive(_Step1):
+    """The adaptive law, Eqs. (35) and (37)."""
+
+    law: Literal["adaptive"]
+    C2: PositiveFloat
+    Gamma_a: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=N_WA, max_length=N_WA)]
+    Gamma_s: PositiveFloat
+    initial_estimates: Nominal | None = None
+
+
+Controller = Annotated[OpenLoop | AVSC | Adaptive, Field(discriminator="law")]
+LAWS = ("open_loop", "avsc", "adaptive")
+
+
+class Targets(_Model):
+    """Command generator (SPEC 6): targets and the triple pole ``-lambda_r``."""
+
+    phi_star_deg: float = 360.0
+    alpha_star_deg: float = 10.0
+    lambda_r: PositiveFloat = 1.5
+
+
+SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+
+class Solver(_Model):
+    """Integrator settings. ``dopri5`` is rcsim's compiled Dormand-Prince 5(4); the others
+    are ``scipy.integrate.solve_ivp`` methods."""
+
+    method: Literal["dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "dopri5"
+    rtol: PositiveFloat = 1e-7
+    atol: PositiveFloat = 1e-9
+    max_step_s: PositiveFloat | None = None
+    output_dt_s: PositiveFloat = 0.005
+    max_steps: PositiveInt = 5_000_000
+
+
+class Region(_Model):
+    """Where the model is valid (SPEC 2): runs stop when they leave it."""
+
+    theta_max_deg: Annotated[float, Field(gt=0.0, lt=90.0)] = 85.0
+    det_G1_min: PositiveFloat = 0.01
+
+
+class Config(_Model):
+    """One experiment: aircraft, plant, controller, targets, time span and numerics."""
+
+    name: str | None = None
+    description: str = ""
+    flight_condition: Literal["fc1", "fc2"] | None = None
+    parameter_file: str | None = None
+    plant: Literal["full", "design"] = "full"
+    duration_s: PositiveFloat
+    controller: Controller
+    targets: Targets = Targets()
+    solver: Solver = Solver()
+    region: Region = Region()
+
+    @model_validator(mode="after")
+    def _one_aircraft(self) -> Config:
+        if (self.flight_condition is None) == (self.parameter_file is None):
+            raise ValueError("give exactly one of flight_condition or parameter_file")
+        if self.solver.output_dt_s > self.duration_s:
+            raise ValueError("solver.output_dt_s must not exceed duration_s")
+        return self
+
+    def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:
+        """A validated copy with dotted keys replaced, e.g. ``{"controller.gamma": [1, 1, 1]}``."""
+        data = self.model_dump()
+        for dotted, value in updates.items():
+            node = data
+            *parents, leaf = dotted.split(".")
+            for key in parents:
+                if not isinstance(node, dict) or key not in node or not isinstance(node[key], dict):
+                    raise ConfigError(source, dotted, "unknown key")
+                node = node[key]
+            if leaf not in node and leaf not in _fields_of(self, parents):
+                raise ConfigError(source, dotted, "unknown key")
+            node[leaf] = value
+        return validate_config(data, source)
+
+
+def _fields_of(cfg: Config, parents: list[str]) -> set[str]:
+    obj: Any = cfg
+    for key in parents:
+        obj = getattr(obj, key)
+    return set(type(obj).model_fields) if isinstance(obj, BaseModel) else set()
+
+
+def _format_error(exc: ValidationError) -> tuple[str, str]:
+    """The first pydantic error as ``(dotted key, reason)``, without union tags."""
+    err = exc.errors()[0]
+    loc = [str(p) for p in err["loc"]]
+    if len(loc) >= 2 and loc[0] == "controller" and loc[1] in LAWS:
+        loc.pop(1)
+    key = ".".join(loc) if loc else "(top level)"
+    msg = err["msg"]
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if err["type"] == "union_tag_invalid":
+        msg = f"unknown law {err.get('input')!r} (known: {', '.join(LAWS)})"
+    return key, msg
+
+
+def validate_config(data: object, source: str | Path = "<config>") -> Config:
+    """Validate a parsed mapping; raise :class:`ConfigError` on the first problem."""
+    if not isinstance(data, dict):
+        raise ConfigError(source, None, "a config must be a YAML mapping")
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        key, msg = _format_error(exc)
+        raise ConfigError(source, key, msg) from None
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and validate a YAML config. The config's name defaults to the file stem."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise ConfigError(p, None, "file not found") from None
+    except OSError as exc:
+        raise ConfigError(p, None, f"cannot read: {exc.strerror or exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(p, None, f"malformed YAML{where}: {problem}") from None
+    cfg = validate_config(data, p)
+    updates: dict[str, Any] = {}
+    if cfg.name is None:
+        updates["name"] = p.stem
+    if cfg.parameter_file is not None and not Path(cfg.parameter_file).is_absolute():
+        updates["parameter_file"] = str((p.parent / cfg.parameter_file).resolve())
+    return cfg.model_copy(update=updates) if updates else cfg
+
+
+def config_to_yaml(cfg: Config) -> str:
+    """The resolved config (every default filled in) as YAML."""
+    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)
+
+
+__all__ = ["BUILTIN", "Config", "load_config", "validate_config", "config_to_yaml"]

@@ -1,0 +1,38 @@
+"""The adaptive control law (Eqs. 35 and 37, SPEC section 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import jit
+from ..backstep import x2d_dot_split
+from ..layout import N_PLANT, US1, WA
+from ..linalg3 import mtv, mv
+from ..regressor import psi_a
+from .common import backstep_front, solve_triangular_law
+
+
+@jit
+def control(t, y, kn, lp):
+    """Eq. (35):
+
+        delta = Ds^-1 { -G1^T z1 - psi_a w_a_hat - C2 z2 - [gamma1 sgn(D1) u_s1_hat delta_r, 0, 0]^T }
+
+    and Eq. (37): ``w_a_hat' = Gamma_a^-1 psi_a^T z2``,
+    ``u_s1_hat' = Gamma_s^-1 sgn(D1) gamma1 delta_r z2_1``, with Step 1 (Eqs. 13-19).
+    """
+    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat, head = (
+        backstep_front(y, kn, lp))
+    w_a_hat = y[WA:US1]
+    u_s1_hat = y[US1]
+    h10, h11 = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1_inv,
+                                 kn, lp)
+    psi = psi_a(y[0:N_PLANT], h10, h11, kn)
+    u = -mtv(G1_, z1) - mv(psi, w_a_hat) - lp.C2 * z2
+    gamma1 = abs(lp.ds[0])
+    delta = solve_triangular_law(u, lp.ds, gamma1 * lp.sgn_D1 * u_s1_hat)
+    lawdot = np.empty(US1 + 1 - N_PLANT)
+    lawdot[:head.size] = head
+    lawdot[WA - N_PLANT:US1 - N_PLANT] = lp.Gamma_a_inv * mtv(psi, z2)
+    lawdot[US1 - N_PLANT] = lp.Gamma_s_inv * lp.sgn_D1 * gamma1 * delta[1] * z2[0]
+    return delta, lawdot, z1, z2, x2d

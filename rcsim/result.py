@@ -1,0 +1,105 @@
+"""The result of one simulation: a frozen record of named, unit-tagged time histories.
+
+Like python-control's ``TimeResponseData``, it states its array layout: every signal is an
+array whose first axis is time (``N`` samples at ``t``); vectors have a second axis
+(``z1``, ``z2``, ``x2d`` (N, 3); ``lambda_hat`` (N, 2); ``w_a_hat`` (N, 42)). Angles are in
+rad, rates in rad/s. Results do not plot and do not write themselves: see
+:mod:`rcsim.store` and :mod:`rcsim.plots`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+
+class Status(Enum):
+    """How a run ended."""
+
+    COMPLETED = "completed"
+    LEFT_REGION = "left_region"
+    FAILED = "failed"
+
+    @property
+    def advice(self) -> str:
+        """What to try next."""
+        return {
+            Status.COMPLETED: "",
+            Status.LEFT_REGION: (
+                "the state left the model's region (SPEC 2); shorten the run, soften the "
+                "maneuver, or relax region.theta_max_deg / region.det_G1_min"
+            ),
+            Status.FAILED: (
+                "the integrator failed; try a tighter solver.rtol, a stiff method "
+                "(solver.method: Radau) or a larger solver.max_steps"
+            ),
+        }[self]
+
+
+UNITS: dict[str, str] = {
+    "t": "s",
+    "phi": "rad", "alpha": "rad", "beta": "rad", "theta": "rad",
+    "p": "rad/s", "q": "rad/s", "r": "rad/s",
+    "delta_a": "rad", "delta_r": "rad", "delta_e": "rad",
+    "phi_ref": "rad", "alpha_ref": "rad", "beta_ref": "rad",
+    "z1": "rad", "z2": "rad/s", "x2d": "rad/s", "xs": "rad s",
+    "lambda_hat": "1/s", "w_a_hat": "mixed (see attribute w_a_names)", "u_s1_hat": "1",
+}
+"""Unit of every signal rcsim stores."""
+
+
+@dataclass(frozen=True)
+class Result:
+    """One run: signals, how it ended, the resolved config and true analysis values.
+
+    ``signals`` maps names (keys of :data:`UNITS`) to arrays (N,) or (N, k);
+    ``status``/``status_detail`` say how and when the run ended (``t_stop``);
+    ``attrs`` holds run metadata and the true analysis values (``w_a_true``, ``u_s1_true``,
+    ``S``, ``Ds``, ``Us``); ``stats`` solver statistics (``nfev``, ``naccept``, ``nreject``,
+    ``wall_s``).
+    """
+
+    name: str
+    status: Status
+    status_detail: str
+    t_stop: float
+    signals: Mapping[str, np.ndarray]
+    config_yaml: str
+    attrs: Mapping[str, Any] = field(default_factory=dict)
+    stats: Mapping[str, float] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.signals[name]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.signals["t"]
+
+    @property
+    def success(self) -> bool:
+        return self.status is Status.COMPLETED
+
+    @property
+    def law(self) -> str:
+        return str(self.attrs.get("law", ""))
+
+    def summary(self) -> dict[str, float]:
+        """Key numbers in degrees and deg/s: final phi and alpha, peak |beta|, peak rates and
+        peak deflections (signed: the value of largest magnitude)."""
+        deg = np.degrees
+        s = self.signals
+        out = {
+            "t_stop_s": float(self.t_stop),
+            "phi_final_deg": float(deg(s["phi"][-1])),
+            "alpha_final_deg": float(deg(s["alpha"][-1])),
+            "beta_peak_abs_deg": float(deg(np.max(np.abs(s["beta"])))),
+        }
+        for k in ("p", "q", "r", "delta_a", "delta_r", "delta_e"):
+            v = s[k]
+            unit = "degps" if k in ("p", "q", "r") else "deg"
+            out[f"{k}_peak_{unit}"] = float(deg(v[np.argmax(np.abs(v))]))
+        return out

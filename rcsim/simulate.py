@@ -1,0 +1,151 @@
+"""``simulate(case) -> Result``: where the model, the law and the integrator meet.
+
+Two integrators, one vector field (:func:`rcsim.closedloop.rhs`): rcsim's compiled
+Dormand-Prince 5(4) (``solver.method: dopri5``, the default) and ``scipy.integrate.solve_ivp``
+(``RK45``, ``DOP853``, ``Radau``, ``BDF``, ``LSODA``). Both stop when the state leaves the
+model's region (SPEC 2) and report why and when.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import integrate
+from .case import Case
+from .closedloop import outputs, rhs
+from .config import config_to_yaml
+from .layout import BLOCK, PLANT_ENTRIES, THETA
+from .plant import det_G1
+from .regressor import W_A_NAMES
+from .result import Result, Status
+
+_CODES = {
+    integrate.COMPLETED: (Status.COMPLETED, "ran to t = {t:.4g} s"),
+    integrate.LEFT_THETA: (Status.LEFT_REGION, "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
+    integrate.LEFT_DET: (Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
+    integrate.NONFINITE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
+    integrate.MAX_STEPS: (Status.FAILED, "solver.max_steps reached at t = {t:.4g} s"),
+    integrate.STEP_UNDERFLOW: (Status.FAILED, "step size underflow at t = {t:.4g} s (the state diverges)"),
+}
+
+
+def _run_dopri5(case: Case):
+    s = case.solver
+    max_step = s.max_step_s if s.max_step_s is not None else math.inf
+    code, Y, n_out, t_stop, y_stop, nfev, nacc, nrej = integrate.dopri5(
+        case.t_out, case.y0, case.args, s.rtol, s.atol, max_step, s.max_steps,
+        case.theta_max, case.det_G1_min,
+    )
+    t = case.t_out[:n_out]
+    Y = Y[:n_out]
+    return code, t, Y, t_stop, y_stop, {"nfev": nfev, "naccept": nacc, "nreject": nrej}
+
+
+def _run_scipy(case: Case):
+    s = case.solver
+    args, kn = case.args, case.known
+
+    def fun(t, y):
+        return rhs(t, y, args)
+
+    def theta_event(t, y):
+        return case.theta_max - abs(y[THETA])
+
+    def det_event(t, y):
+        return abs(det_G1(y[0:3], y[THETA], kn)) - case.det_G1_min
+
+    for ev in (theta_event, det_event):
+        ev.terminal = True
+    sol = solve_ivp(
+        fun, (case.t_out[0], case.t_out[-1]), case.y0, method=s.method, t_eval=case.t_out,
+        events=[theta_event, det_event], rtol=s.rtol, atol=s.atol,
+        max_step=s.max_step_s if s.max_step_s is not None else np.inf,
+    )
+    Y = sol.y.T
+    t = sol.t
+    stats = {"nfev": int(sol.nfev), "naccept": int(sol.t.size), "nreject": 0}
+    if sol.status == 1:
+        which = 0 if sol.t_events[0].size else 1
+        t_stop = float(sol.t_events[which][0])
+        y_stop = sol.y_events[which][0]
+        code = integrate.LEFT_THETA if which == 0 else integrate.LEFT_DET
+    elif sol.status == 0 and np.all(np.isfinite(Y)):
+        code, t_stop, y_stop = integrate.COMPLETED, float(t[-1]), Y[-1]
+    else:
+        good = np.all(np.isfinite(Y), axis=1)
+        n = int(np.argmin(good)) if not good.all() else len(t)
+        t, Y = t[:n], Y[:n]
+        code = integrate.NONFINITE if not good.all() else integrate.STEP_UNDERFLOW
+        t_stop = float(t[-1]) if n else 0.0
+        y_stop = Y[-1] if n else case.y0
+    return code, t, Y, t_stop, y_stop, stats
+
+
+def simulate(case: Case) -> Result:
+    """Integrate the closed loop of ``case`` and package the time histories."""
+    start = time.perf_counter()
+    runner = _run_dopri5 if case.solver.method == "dopri5" else _run_scipy
+    code, t, Y, t_stop, y_stop, stats = runner(case)
+    if code != integrate.COMPLETED and t_stop > (t[-1] if len(t) else -1.0):
+        # Keep the last state reached, so that a region exit shows where it happened.
+        t = np.append(t, t_stop)
+        Y = np.vstack([Y, y_stop[None, :]])
+    if code != integrate.COMPLETED and not np.all(np.isfinite(y_stop)):
+        code = integrate.NONFINITE
+    wall = time.perf_counter() - start
+    status, template = _CODES[code]
+    detail = template.format(t=t_stop, thmax=case.config.region.theta_max_deg, dmin=case.det_G1_min)
+    signals = _signals(case, t, Y)
+    stats = {**stats, "wall_s": wall}
+    return Result(
+        name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
+        config_yaml=config_to_yaml(case.config), attrs=_attrs(case), stats=stats,
+    )
+
+
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+    D, Z1, Z2, X2D = outputs(t, np.ascontiguousarray(Y), case.args)
+    sig: dict[str, np.ndarray] = {"t": t}
+    for i, name in enumerate(PLANT_ENTRIES):
+        sig[name] = Y[:, BLOCK["plant"].start + i].copy()
+    for i, name in enumerate(("delta_a", "delta_r", "delta_e")):
+        sig[name] = D[:, i].copy()
+    if "reference" in case.blocks:
+        ref = Y[:, BLOCK["reference"].slice]
+        sig["phi_ref"] = ref[:, 0].copy()
+        sig["alpha_ref"] = ref[:, 3].copy()
+        sig["beta_ref"] = np.zeros_like(t)
+        sig["z1"], sig["z2"], sig["x2d"] = Z1, Z2, X2D
+        sig["xs"] = Y[:, BLOCK["xs"].slice].copy()
+        sig["lambda_hat"] = Y[:, BLOCK["lambda_hat"].slice].copy()
+    if "w_a_hat" in case.blocks:
+        sig["w_a_hat"] = Y[:, BLOCK["w_a_hat"].slice].copy()
+        sig["u_s1_hat"] = Y[:, BLOCK["u_s1_hat"].start].copy()
+    return sig
+
+
+def _attrs(case: Case) -> dict:
+    ac = case.aircraft
+    attrs = {
+        "law": case.law,
+        "plant": case.config.plant,
+        "flight_condition": ac.name,
+        "flight_condition_label": ac.label,
+        "approximate": bool(ac.approximate),
+        "provenance": ac.provenance,
+        "solver_method": case.solver.method,
+    }
+    if case.analysis is not None:
+        a = case.analysis
+        attrs.update({
+            "gamma": a.sdu.gamma, "S": a.sdu.S, "Ds": a.sdu.Ds, "Us": a.sdu.Us, "L": a.sdu.L,
+            "Dstar": a.sdu.Dstar, "U": a.sdu.U, "minors": a.sdu.minors,
+            "w_a_true": a.w_a, "u_s1_true": a.u_s1,
+        })
+        if case.law == "adaptive":
+            attrs["w_a_names"] = list(W_A_NAMES)
+    return attrs
