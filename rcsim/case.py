@@ -18,7 +18,8 @@ import numpy as np
 from .aircraft import Aircraft, Known, flight_condition, known_of, load_parameter_file
 from .config import AVSC, Adaptive, AircraftRef, Config, Nominal, OpenLoop, Region, Solver
 from .errors import ConfigError, DecompositionError
-from .laws import ADAPTIVE, AVSC as AVSC_CODE, OPEN_LOOP, SAT, SGN, LawParams, neutral_params
+from .laws import ADAPTIVE, OPEN_LOOP, SAT, SGN, LawParams, neutral_params
+from .laws import AVSC as AVSC_CODE
 from .layout import ALPHA, LAW_BLOCKS, N_WA, REF, US1, WA, state_size
 from .plant import DESIGN, FULL, B_matrix
 from .regressor import w_a_true

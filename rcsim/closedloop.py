@@ -45,7 +45,7 @@ def region_margin(y, kn, theta_max, det_min):
     ``min(theta_max - |theta|, |det G1| - det_min)``; NaN if the state is not finite.
     """
     theta = y[THETA]
-    x1 = np.array([y[PHI], y[ALPHA], y[BETA]])
+    x1 = (y[PHI], y[ALPHA], y[BETA])
     return min(theta_max - abs(theta), abs(det_G1(x1, theta, kn)) - det_min)
 
 
@@ -60,5 +60,6 @@ def outputs(t, Y, args):
     D, Z1, Z2, X2D = np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3))
     for k in range(N):
         delta, lawdot, z1, z2, x2d = control(t[k], Y[k], kn, lp)
-        D[k], Z1[k], Z2[k], X2D[k] = delta, z1, z2, x2d
+        for i in range(3):
+            D[k, i], Z1[k, i], Z2[k, i], X2D[k, i] = delta[i], z1[i], z2[i], x2d[i]
     return D, Z1, Z2, X2D

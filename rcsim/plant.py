@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit
-from .linalg3 import mv
+from .linalg3 import add, mv
 
 
 @jit
@@ -47,37 +47,40 @@ def full_model(x, delta, c):
 
 @jit
 def f10(x1, theta, c):
-    """Eq. (5): ``f10 = (0, (g0/V)(cos th cos phi - cos th0), (g0/V) cos th sin phi)``, (3,)."""
+    """Eq. (5): ``f10 = (0, (g0/V)(cos th cos phi - cos th0), (g0/V) cos th sin phi)``."""
     phi = x1[0]
-    out = np.zeros(3)
-    out[1] = c.gV * (np.cos(theta) * np.cos(phi) - np.cos(c.theta0))
-    out[2] = c.gV * np.cos(theta) * np.sin(phi)
-    return out
+    return (0.0, c.gV * (np.cos(theta) * np.cos(phi) - np.cos(c.theta0)),
+            c.gV * np.cos(theta) * np.sin(phi))
 
 
 @jit
 def f11(x1, c):
-    """Eq. (5): ``f11 = [[0, 0], [dalpha, 0], [0, beta]]`` (3, 2), multiplying lambda."""
-    out = np.zeros((3, 2))
-    out[1, 0] = x1[1] - c.alpha0
-    out[2, 1] = x1[2]
-    return out
+    """Eq. (5): ``f11 = [[0, 0], [dalpha, 0], [0, beta]]`` (3 rows of 2), multiplying lambda."""
+    return ((0.0, 0.0), (x1[1] - c.alpha0, 0.0), (0.0, x1[2]))
+
+
+@jit
+def f11_mv(x1, lam_, c):
+    """``f11 lambda = (0, dalpha lambda_1, beta lambda_2)`` for any 2-vector ``lam_``."""
+    return (0.0, (x1[1] - c.alpha0) * lam_[0], x1[2] * lam_[1])
+
+
+@jit
+def f11_mtv(x1, z, c):
+    """``f11^T z = (dalpha z_2, beta z_3)`` for a 3-vector ``z``."""
+    return ((x1[1] - c.alpha0) * z[1], x1[2] * z[2])
 
 
 @jit
 def G1(x1, theta, c):
-    """Eq. (3): ``G1(x1, x3)`` (3, 3), the x2 -> x1' gain of the kinematics."""
+    """Eq. (3): ``G1(x1, x3)`` (3 x 3, rows), the x2 -> x1' gain of the kinematics."""
     phi, alpha, beta = x1[0], x1[1], x1[2]
     t = np.tan(theta)
-    out = np.zeros((3, 3))
-    out[0, 0] = 1.0
-    out[0, 1] = t * np.cos(phi)
-    out[0, 2] = t * np.sin(phi)
-    out[1, 0] = -beta
-    out[1, 2] = 1.0
-    out[2, 0] = np.sin(c.alpha0) + alpha - c.alpha0
-    out[2, 1] = -np.cos(c.alpha0)
-    return out
+    return (
+        (1.0, t * np.cos(phi), t * np.sin(phi)),
+        (-beta, 0.0, 1.0),
+        (np.sin(c.alpha0) + alpha - c.alpha0, -np.cos(c.alpha0), 0.0),
+    )
 
 
 @jit
@@ -93,67 +96,74 @@ def det_G1(x1, theta, c):
 def f2_rows(x, c):
     """SPEC 4: the rows of ``f2(x)``, so that ``f2 w = (F_p.w_p, F_r.w_r, F_q.w_q)``.
 
-    Returns ``F_p`` (7,) = (beta, q, r, beta dalpha, r dalpha, p, q r),
-    ``F_r`` (6,) = (beta, r, p, p dalpha, q, p q) and
-    ``F_q`` (4,) = (dalpha, q, p beta - (g0/V)(cos th cos phi - cos th0), p r).
+    ``F_p`` (7) = (beta, q, r, beta dalpha, r dalpha, p, q r),
+    ``F_r`` (6) = (beta, r, p, p dalpha, q, p q),
+    ``F_q`` (4) = (dalpha, q, p beta - (g0/V)(cos th cos phi - cos th0), p r).
     """
     phi, alpha, beta, p, r, q, theta = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     da = alpha - c.alpha0
-    F_p = np.array([beta, q, r, beta * da, r * da, p, q * r])
-    F_r = np.array([beta, r, p, p * da, q, p * q])
     grav = c.gV * (np.cos(theta) * np.cos(phi) - np.cos(c.theta0))
-    F_q = np.array([da, q, p * beta - grav, p * r])
+    F_p = (beta, q, r, beta * da, r * da, p, q * r)
+    F_r = (beta, r, p, p * da, q, p * q)
+    F_q = (da, q, p * beta - grav, p * r)
     return F_p, F_r, F_q
 
 
 @jit
 def w_vectors(c):
-    """Eq. (2): ``w_p`` (7,), ``w_r`` (6,), ``w_q`` (4,), the unknown parameters of ``f2 w``."""
-    w_p = np.array([c.l_beta, c.l_q, c.l_r, c.l_betaalpha, c.l_ralpha, c.l_p, -c.i1])
-    w_r = np.array([c.n_beta, c.n_r, c.n_p, c.n_palpha, c.n_q, -c.i3])
-    w_q = np.array([c.mbar_alpha, c.mbar_q, -c.m_alphadot, c.i2])
+    """Eq. (2): ``w_p`` (7), ``w_r`` (6), ``w_q`` (4), the unknown parameters of ``f2 w``."""
+    w_p = (c.l_beta, c.l_q, c.l_r, c.l_betaalpha, c.l_ralpha, c.l_p, -c.i1)
+    w_r = (c.n_beta, c.n_r, c.n_p, c.n_palpha, c.n_q, -c.i3)
+    w_q = (c.mbar_alpha, c.mbar_q, -c.m_alphadot, c.i2)
     return w_p, w_r, w_q
 
 
 @jit
 def lam(c):
-    """Eq. (2): ``lambda = (z_alpha, y_beta)`` (2,)."""
-    return np.array([c.z_alpha, c.y_beta])
+    """Eq. (2): ``lambda = (z_alpha, y_beta)``."""
+    return (c.z_alpha, c.y_beta)
 
 
 @jit
 def B_matrix(c):
     """Eq. (6): ``B = G2(0) = [[l_da, l_dr, 0], [n_da, n_dr, 0], [0, 0, mbar_de]]`` (rows p, r, q)."""
-    out = np.zeros((3, 3))
-    out[0, 0], out[0, 1] = c.l_da, c.l_dr
-    out[1, 0], out[1, 1] = c.n_da, c.n_dr
-    out[2, 2] = c.mbar_de
-    return out
+    return ((c.l_da, c.l_dr, 0.0), (c.n_da, c.n_dr, 0.0), (0.0, 0.0, c.mbar_de))
+
+
+@jit
+def _dot_n(a, b):
+    acc = 0.0
+    for i in range(len(a)):
+        acc += a[i] * b[i]
+    return acc
 
 
 @jit
 def f2w(x, c):
-    """``f2(x) w`` (3,), in x2 order (p, r, q)."""
+    """``f2(x) w`` in x2 order (p, r, q)."""
     F_p, F_r, F_q = f2_rows(x, c)
     w_p, w_r, w_q = w_vectors(c)
-    return np.array([(F_p * w_p).sum(), (F_r * w_r).sum(), (F_q * w_q).sum()])
-
-
-@jit
-def design_model(x, delta, c):
-    """Eq. (5): ``x1' = f10 + f11 lambda + G1 x2``, ``x2' = f2 w + B delta``, ``x3' = f3``."""
-    x1, x2, theta = x[0:3], x[3:6], x[6]
-    out = np.empty(7)
-    out[0:3] = f10(x1, theta, c) + mv(f11(x1, c), lam(c)) + mv(G1(x1, theta, c), x2)
-    out[3:6] = f2w(x, c) + mv(B_matrix(c), delta)
-    out[6] = f3(x)
-    return out
+    return (_dot_n(F_p, w_p), _dot_n(F_r, w_r), _dot_n(F_q, w_q))
 
 
 @jit
 def f3(x):
     """Eq. (1): ``theta' = f3(x1, x2) = q cos phi - r sin phi``."""
     return x[5] * np.cos(x[0]) - x[4] * np.sin(x[0])
+
+
+@jit
+def design_model(x, delta, c):
+    """Eq. (5): ``x1' = f10 + f11 lambda + G1 x2``, ``x2' = f2 w + B delta``, ``x3' = f3``."""
+    x1, x2, theta = (x[0], x[1], x[2]), (x[3], x[4], x[5]), x[6]
+    d = (delta[0], delta[1], delta[2])
+    x1d = add(add(f10(x1, theta, c), f11_mv(x1, lam(c), c)), mv(G1(x1, theta, c), x2))
+    x2d = add(f2w(x, c), mv(B_matrix(c), d))
+    out = np.empty(7)
+    out[0], out[1], out[2] = x1d
+    out[3], out[4], out[5] = x2d
+    out[6] = f3(x)
+    return out
 
 
 FULL, DESIGN = 0, 1

@@ -13,28 +13,22 @@ from ._jit import jit
 
 @jit
 def command_rhs(yr, y_star, lam_r):
-    """SPEC 6: ``d/dt (y, y', y'')`` for state ``yr = (y, y', y'')`` (3,), target ``y_star``.
+    """SPEC 6: ``d/dt (y, y', y'')`` for state ``yr = (y, y', y'')``, target ``y_star``.
 
     ``y''' = l^3 (y* - y) - 3 l^2 y' - 3 l y''``.
     """
-    out = np.empty(3)
-    out[0] = yr[1]
-    out[1] = yr[2]
-    out[2] = lam_r**3 * (y_star - yr[0]) - 3.0 * lam_r**2 * yr[1] - 3.0 * lam_r * yr[2]
-    return out
+    return (yr[1], yr[2],
+            lam_r**3 * (y_star - yr[0]) - 3.0 * lam_r**2 * yr[1] - 3.0 * lam_r * yr[2])
 
 
 @jit
-def x1r_derivatives(ref, y_star_phi, y_star_alpha, lam_r):
-    """``x1r``, ``x1r'``, ``x1r''`` (each (3,), order phi, alpha, beta) from the generators.
+def x1r_derivatives(ref):
+    """``x1r``, ``x1r'``, ``x1r''`` (3-tuples, order phi, alpha, beta) from the generators.
 
     ``ref = (phi_r, phi_r', phi_r'', alpha_r, alpha_r', alpha_r'')`` (6,); ``beta_r = 0``.
     ``x1r''`` uses the state ``y''`` directly; ``x1r'''`` is not needed (Eq. 22 uses x1r'').
     """
-    x1r = np.array([ref[0], ref[3], 0.0])
-    x1r_d = np.array([ref[1], ref[4], 0.0])
-    x1r_dd = np.array([ref[2], ref[5], 0.0])
-    return x1r, x1r_d, x1r_dd
+    return (ref[0], ref[3], 0.0), (ref[1], ref[4], 0.0), (ref[2], ref[5], 0.0)
 
 
 def command_analytic(t, y0: float, y_star: float, lam_r: float) -> np.ndarray:

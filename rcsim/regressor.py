@@ -57,32 +57,29 @@ if len(W_A_NAMES) != N_WA:  # pragma: no cover - a layout edit that breaks the c
 
 
 @jit
-def psi_a(x, h10, h11, kn):
+def psi_a(x, h10, h11_z_alpha, h11_y_beta, kn):
     """Eq. (27): the regressor ``psi_a`` (3, 42) in the layout of :data:`W_A_BLOCKS`.
 
-    ``x`` is the plant state (7,), ``h10`` (3,), ``h11`` (3, 2) from ``x2d_dot_split``.
+    ``x`` is the plant state (7,); ``h10`` and the columns of ``h11`` come from
+    :func:`rcsim.backstep.x2d_dot_split`. Row ``i`` of ``-h11`` is
+    ``(-h11_z_alpha[i], -h11_y_beta[i])``.
     """
     F_p, F_r, F_q = f2_rows(x, kn)
     out = np.zeros((3, 42))
-    a = S11_THETA_P  # p row: (F_p, -h10_p, -h11_p)
-    out[0, a:a + 7] = F_p
-    out[0, a + 7] = -h10[0]
-    out[0, a + 8:a + 10] = -h11[0]
-    out[1, S12_W_P:S12_W_P + 7] = F_p  # r row
-    out[0, S12_W_R:S12_W_R + 6] = F_r  # p row
-    d = S12_ONE_LAMBDA  # shared: p row sees the r-row terms, r row the p-row terms
-    out[0, d] = -h10[1]
-    out[0, d + 1:d + 3] = -h11[1]
-    out[1, d] = -h10[0]
-    out[1, d + 1:d + 3] = -h11[0]
-    e = S22_THETA_R  # r row: (F_r, -h10_r, -h11_r)
-    out[1, e:e + 6] = F_r
-    out[1, e + 6] = -h10[1]
-    out[1, e + 7:e + 9] = -h11[1]
-    f = S33_THETA_Q  # q row: (F_q, -h10_q, -h11_q)
-    out[2, f:f + 4] = F_q
-    out[2, f + 4] = -h10[2]
-    out[2, f + 5:f + 7] = -h11[2]
+    for j in range(7):
+        out[0, S11_THETA_P + j] = F_p[j]  # p row: (F_p, -h10_p, -h11_p)
+        out[1, S12_W_P + j] = F_p[j]  # r row
+    for j in range(6):
+        out[0, S12_W_R + j] = F_r[j]  # p row
+        out[1, S22_THETA_R + j] = F_r[j]  # r row: (F_r, -h10_r, -h11_r)
+    for j in range(4):
+        out[2, S33_THETA_Q + j] = F_q[j]  # q row: (F_q, -h10_q, -h11_q)
+    # The (1, z_alpha, y_beta) tails: own row for s11, s22, s33; the other row for s12.
+    for row, start, i in ((0, S11_THETA_P + 7, 0), (1, S22_THETA_R + 6, 1), (2, S33_THETA_Q + 4, 2),
+                          (0, S12_ONE_LAMBDA, 1), (1, S12_ONE_LAMBDA, 0)):
+        out[row, start] = -h10[i]
+        out[row, start + 1] = -h11_z_alpha[i]
+        out[row, start + 2] = -h11_y_beta[i]
     return out
 
 
@@ -95,8 +92,8 @@ def w_a_true(c, S_inv: np.ndarray) -> np.ndarray:
     if abs(S_inv[0, 2]) + abs(S_inv[1, 2]) > 1e-12 * np.max(np.abs(S_inv)):
         raise ValueError("S^-1 does not have the block structure [[s11, s12, 0], [s12, s22, 0], [0, 0, s33]]")
     s11, s12, s22, s33 = S_inv[0, 0], S_inv[0, 1], S_inv[1, 1], S_inv[2, 2]
-    w_p, w_r, w_q = w_vectors(c)
-    one_lam = np.concatenate([[1.0], lam(c)])
+    w_p, w_r, w_q = (np.array(w) for w in w_vectors(c))
+    one_lam = np.array((1.0, *lam(c)))
     return np.concatenate([
         s11 * np.concatenate([w_p, one_lam]), s12 * w_p, s12 * w_r, s12 * one_lam,
         s22 * np.concatenate([w_r, one_lam]), s33 * np.concatenate([w_q, one_lam]),

@@ -18,7 +18,7 @@ from . import integrate
 from .case import Case
 from .closedloop import outputs, rhs
 from .config import config_to_yaml
-from .layout import BLOCK, PLANT_ENTRIES, THETA
+from .layout import ALPHA, BETA, BLOCK, PHI, PLANT_ENTRIES, THETA
 from .plant import det_G1
 from .regressor import W_A_NAMES
 from .result import Result, Status
@@ -56,7 +56,7 @@ def _run_scipy(case: Case):
         return case.theta_max - abs(y[THETA])
 
     def det_event(t, y):
-        return abs(det_G1(y[0:3], y[THETA], kn)) - case.det_G1_min
+        return abs(det_G1((y[PHI], y[ALPHA], y[BETA]), y[THETA], kn)) - case.det_G1_min
 
     for ev in (theta_event, det_event):
         ev.terminal = True

@@ -23,8 +23,8 @@ import datetime as _dt
 import os
 import subprocess
 import tempfile
-from importlib.metadata import PackageNotFoundError, version
 from collections.abc import Callable
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import h5py

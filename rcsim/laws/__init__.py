@@ -21,23 +21,24 @@ SAT, SGN = 0, 1
 class LawParams(NamedTuple):
     """Compiled parameters of every law (unused fields keep neutral values).
 
-    Arrays hold diagonals: ``K0`` (3,), ``Gamma1_inv`` (2,), ``K`` (3,), ``Gamma_a_inv`` (42,).
-    ``ds`` (3,) is the diagonal of ``Ds = diag(sgn(d*_i) gamma_i)``: the controller knows the
-    minors' signs and its own gamma_i, nothing of B's values. Angles in rad.
+    Diagonal gains are tuples (``K0`` 3, ``Gamma1_inv`` 2, ``K`` 3, ``ds`` 3) or arrays
+    (``Gamma_a_inv`` and ``w_a_star``, 42). ``ds`` is the diagonal of
+    ``Ds = diag(sgn(d*_i) gamma_i)``: the controller knows the minors' signs and its own
+    gamma_i, nothing of B's values. Angles in rad.
     """
 
     law: int
-    delta_open: np.ndarray
+    delta_open: tuple[float, float, float]
     phi_star: float
     alpha_star: float
     lam_r: float
     C1: float
-    K0: np.ndarray
-    Gamma1_inv: np.ndarray
-    ds: np.ndarray
+    K0: tuple[float, float, float]
+    Gamma1_inv: tuple[float, float]
+    ds: tuple[float, float, float]
     sgn_D1: float
     C2: float
-    K: np.ndarray
+    K: tuple[float, float, float]
     eps: float
     switching: int
     use_nominal: bool
@@ -48,12 +49,25 @@ class LawParams(NamedTuple):
 
 
 def neutral_params(law: int, **fields) -> LawParams:
-    """A :class:`LawParams` with every field neutral except ``fields``."""
+    """A :class:`LawParams` with every field neutral except ``fields``.
+
+    Vector fields may be given as any sequence; they are stored as float tuples (or float
+    arrays for the 42-entry ones), the types the compiled laws are specialised for.
+    """
     base = dict(
-        law=law, delta_open=np.zeros(3), phi_star=0.0, alpha_star=0.0, lam_r=1.0, C1=1.0,
-        K0=np.zeros(3), Gamma1_inv=np.zeros(2), ds=np.ones(3), sgn_D1=1.0, C2=1.0,
-        K=np.zeros(3), eps=1.0, switching=SAT, use_nominal=False, w_a_star=np.zeros(42),
+        law=law, delta_open=(0.0, 0.0, 0.0), phi_star=0.0, alpha_star=0.0, lam_r=1.0, C1=1.0,
+        K0=(0.0, 0.0, 0.0), Gamma1_inv=(0.0, 0.0), ds=(1.0, 1.0, 1.0), sgn_D1=1.0, C2=1.0,
+        K=(0.0, 0.0, 0.0), eps=1.0, switching=SAT, use_nominal=False, w_a_star=np.zeros(42),
         u_s1_star=0.0, Gamma_a_inv=np.zeros(42), Gamma_s_inv=0.0,
     )
     base.update(fields)
+    for key in ("delta_open", "K0", "Gamma1_inv", "ds", "K"):
+        base[key] = tuple(float(v) for v in base[key])
+    for key in ("w_a_star", "Gamma_a_inv"):
+        base[key] = np.ascontiguousarray(base[key], dtype=float)
+    for key in ("phi_star", "alpha_star", "lam_r", "C1", "sgn_D1", "C2", "eps", "u_s1_star",
+                "Gamma_s_inv"):
+        base[key] = float(base[key])
+    base["law"], base["switching"] = int(base["law"]), int(base["switching"])
+    base["use_nominal"] = bool(base["use_nominal"])
     return LawParams(**base)

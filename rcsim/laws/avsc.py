@@ -7,7 +7,7 @@ import numpy as np
 from .._jit import jit
 from ..backstep import x2d_dot_split
 from ..layout import N_PLANT
-from ..linalg3 import mtv, mv
+from ..linalg3 import mtv, mul, scale, sub
 from ..regressor import psi_a
 from . import SGN
 from .common import backstep_front, solve_triangular_law
@@ -17,8 +17,9 @@ from .common import backstep_front, solve_triangular_law
 def switch(z2, eps, switching):
     """``sat(z2 / eps)`` elementwise (``|v| <= eps``: ``v/eps``; else ``sgn(v)``) or ``sgn(z2)``."""
     if switching == SGN:
-        return np.sign(z2)
-    return np.clip(z2 / eps, -1.0, 1.0)
+        return (np.sign(z2[0]), np.sign(z2[1]), np.sign(z2[2]))
+    return (min(1.0, max(-1.0, z2[0] / eps)), min(1.0, max(-1.0, z2[1] / eps)),
+            min(1.0, max(-1.0, z2[2] / eps)))
 
 
 @jit
@@ -33,11 +34,13 @@ def control(t, y, kn, lp):
     """
     x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat, head = (
         backstep_front(y, kn, lp))
-    u = -mtv(G1_, z1) - lp.C2 * z2 - lp.K * switch(z2, lp.eps, lp.switching)
+    u = sub(sub(scale(-1.0, mtv(G1_, z1)), scale(lp.C2, z2)),
+            mul(lp.K, switch(z2, lp.eps, lp.switching)))
     if lp.use_nominal:
-        h10, h11 = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1_inv,
-                                 kn, lp)
-        u = u - mv(psi_a(y[0:N_PLANT], h10, h11, kn), lp.w_a_star)
+        h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
+                                        G1_, G1_inv, kn, lp)
+        psi_w = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn) @ lp.w_a_star
+        u = sub(u, (psi_w[0], psi_w[1], psi_w[2]))
     gamma1 = abs(lp.ds[0])
     delta = solve_triangular_law(u, lp.ds, gamma1 * lp.sgn_D1 * lp.u_s1_star)
     return delta, head, z1, z2, x2d

@@ -10,5 +10,5 @@ from .._jit import jit
 @jit
 def control(t, y, kn, lp):
     """``delta = delta_open``; no law states; z1 = z2 = x2d = 0."""
-    z = np.zeros(3)
-    return lp.delta_open.copy(), np.zeros(0), z, z.copy(), z.copy()
+    zero = (0.0, 0.0, 0.0)
+    return lp.delta_open, np.zeros(0), zero, zero, zero
