@@ -6,7 +6,7 @@ compiles them on first call and caches the machine code on disk.
 Numba's cache checks only the source file of the function it caches, not of the functions it
 calls: edit ``backstep.py`` and a cached ``integrate.dopri5`` would silently keep the old
 Step 1. rcsim therefore keys its cache directory by a hash of the whole package's source,
-so any edit starts a fresh cache (``$XDG_CACHE_HOME/rcsim/numba-<hash>``; an explicit
+so any edit of a compiled module starts a fresh cache (``$XDG_CACHE_HOME/rcsim/numba-<hash>``; an explicit
 ``NUMBA_CACHE_DIR`` wins). Set ``NUMBA_DISABLE_JIT=1`` to run the math as plain Python.
 """
 
@@ -22,11 +22,13 @@ _PACKAGE = Path(__file__).resolve().parent
 
 
 def source_hash() -> str:
-    """A short hash of every ``.py`` file of the rcsim package (names and contents)."""
+    """A short hash of the package's compiled modules (every ``.py`` file that uses ``@jit``)."""
     h = hashlib.sha256()
     for path in sorted(_PACKAGE.rglob("*.py")):
-        h.update(str(path.relative_to(_PACKAGE)).encode())
-        h.update(path.read_bytes())
+        text = path.read_bytes()
+        if b"@jit" in text:
+            h.update(str(path.relative_to(_PACKAGE)).encode())
+            h.update(text)
     return h.hexdigest()[:16]
 
 

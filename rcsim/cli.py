@@ -26,7 +26,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console()
+console = Console(soft_wrap=True)
 err_console = Console(stderr=True)
 
 EXIT_INPUT = 2
@@ -65,7 +65,9 @@ def print_summary(result: Result, out: Path | None = None) -> None:
 @app.command()
 def run(
     config: Annotated[Path, typer.Argument(help="YAML experiment config")],
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="output HDF5 (default results/<stem>.h5)")] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="output HDF5 (default results/<stem>.h5)")
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing output")] = False,
 ) -> None:
     """Run one config and write its time histories to HDF5."""

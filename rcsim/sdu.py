@@ -89,7 +89,9 @@ def sdu(B: np.ndarray, gamma, pivot_rtol: float = PIVOT_RTOL) -> SDU:
     S = L @ np.diag(dstar / ds) @ L.T
     S = 0.5 * (S + S.T)  # exactly symmetric (it is symmetric in exact arithmetic)
     Linv_T = scipy.linalg.solve_triangular(L, np.eye(len(L)), lower=True, unit_diagonal=True).T
-    Us = np.diag(1.0 / ds) @ Linv_T @ np.diag(ds) @ U
+    # Us = (Ds^-1 L^-T Ds) U with (Ds^-1 L^-T Ds)_ik = (L^-T)_ik ds_k / ds_i: both factors
+    # are unit upper triangular with an exactly-1 diagonal, so Us's diagonal is exactly 1.
+    Us = (Linv_T * (ds[None, :] / ds[:, None])) @ U
     minors = np.cumprod(dstar)
     return SDU(
         B=B, gamma=gamma, L=L, Dstar=np.diag(dstar), U=U, Ds=np.diag(ds), S=S, Us=Us,

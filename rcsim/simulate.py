@@ -25,8 +25,10 @@ from .result import Result, Status
 
 _CODES = {
     integrate.COMPLETED: (Status.COMPLETED, "ran to t = {t:.4g} s"),
-    integrate.LEFT_THETA: (Status.LEFT_REGION, "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
-    integrate.LEFT_DET: (Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
+    integrate.LEFT_THETA: (
+        Status.LEFT_REGION, "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
+    integrate.LEFT_DET: (
+        Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
     integrate.NONFINITE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
     integrate.MAX_STEPS: (Status.FAILED, "solver.max_steps reached at t = {t:.4g} s"),
     integrate.STEP_UNDERFLOW: (Status.FAILED, "step size underflow at t = {t:.4g} s (the state diverges)"),

@@ -1,0 +1,45 @@
+"""Shared fixtures. Figures are closed after every test (python-control's habit)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+SHARED = ROOT.parent / "shared"
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261214)
+
+
+def random_plant_states(rng, n, alpha0):
+    """States inside the model's region: |theta| <= 60 deg, moderate angles and rates."""
+    x = np.empty((n, 7))
+    x[:, 0] = rng.uniform(-np.pi, np.pi, n)  # phi
+    x[:, 1] = alpha0 + rng.uniform(-0.2, 0.4, n)  # alpha
+    x[:, 2] = rng.uniform(-0.2, 0.2, n)  # beta
+    x[:, 3:6] = rng.uniform(-2.0, 2.0, (n, 3))  # p, r, q
+    x[:, 6] = rng.uniform(-1.0, 1.0, n)  # theta
+    return x
+
+
+def write_yaml(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path

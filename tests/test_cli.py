@@ -1,0 +1,106 @@
+"""The command line: runs, summaries, and bad input (exit 2, one line naming the key, no output)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from conftest import CONFIGS, write_yaml
+from typer.testing import CliRunner
+
+from rcsim.cli import app
+
+runner = CliRunner()
+
+GOOD = (CONFIGS / "fc1_avsc.yaml").read_text()
+
+
+def _run(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def test_run_writes_the_result_and_prints_a_summary(tmp_path):
+    cfg = shutil.copy(CONFIGS / "fc1_open_loop.yaml", tmp_path / "fig1.yaml")
+    out = tmp_path / "fig1.h5"
+    r = _run("run", cfg, "--out", out)
+    assert r.exit_code == 0, r.output
+    assert out.exists() and "completed" in r.output and "peak |beta|" in r.output and str(out) in r.output
+    again = _run("run", cfg, "--out", out)
+    assert again.exit_code == 2 and "--force" in again.output
+    assert _run("run", cfg, "--out", out, "--force").exit_code == 0
+
+
+def test_run_default_output_is_results_stem(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = shutil.copy(CONFIGS / "fc1_open_loop.yaml", tmp_path / "fig1.yaml")
+    assert _run("run", cfg).exit_code == 0
+    assert (tmp_path / "results" / "fig1.h5").exists()
+
+
+def test_validate_accepts_every_shipped_config():
+    for cfg in sorted(CONFIGS.glob("*.yaml")):
+        r = _run("validate", cfg)
+        assert r.exit_code == 0 and "ok" in r.output, (cfg, r.output)
+
+
+PARAM_FILE_MISSING = """\
+name: custom
+V_ftps: 900.0
+coefficients:
+  l_beta: -9.99
+"""
+
+BAD_CASES = {
+    "unknown_key": (GOOD.replace("  C2: 20.0", "  C2: 20.0\n  C3: 1.0"), "controller.C3", "unknown key"),
+    "wrong_type": (GOOD.replace("  C1: 10.0", "  C1: ten"), "controller.C1", "number"),
+    "negative_gain": (GOOD.replace("  C1: 10.0", "  C1: -10.0"), "controller.C1", "greater than 0"),
+    "zero_eps": (GOOD.replace("eps_radps: 0.9", "eps_radps: 0.0"), "controller.eps_radps", "greater than 0"),
+    "negative_gamma": (GOOD.replace("gamma: [0.5, 0.5, 0.1]", "gamma: [0.5, -0.5, 0.1]"),
+                       "controller.gamma.1", "greater than 0"),
+    "zero_duration": (GOOD.replace("duration_s: 10.0", "duration_s: 0"), "duration_s", "greater than 0"),
+    "unknown_fc": (GOOD.replace("flight_condition: fc1", "flight_condition: fc3"), "flight_condition", "fc1"),
+    "unknown_law": (GOOD.replace("law: avsc", "law: pid"), "controller", "unknown law"),
+    "malformed": (GOOD.replace("  C1: 10.0", "  C1: [10.0"), None, "malformed YAML"),
+    "missing_key": (GOOD.replace("  C2: 20.0\n", ""), "controller.C2", "missing"),
+    "bad_param_file": (GOOD.replace("flight_condition: fc1", "parameter_file: custom.yaml"),
+                       "coefficients.l_q", "missing coefficient"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CASES))
+@pytest.mark.parametrize("command", ["run", "validate"])
+def test_bad_input_exits_2_names_the_key_and_writes_nothing(case, command, tmp_path):
+    text, key, reason = BAD_CASES[case]
+    cfg = write_yaml(tmp_path / "bad.yaml", text)
+    write_yaml(tmp_path / "custom.yaml", PARAM_FILE_MISSING)
+    out = tmp_path / "out.h5"
+    args = ["run", cfg, "--out", out] if command == "run" else ["validate", cfg]
+    r = _run(*args)
+    assert r.exit_code == 2, r.output
+    line = r.output.strip()
+    assert len(line.splitlines()) == 1, line
+    assert str(cfg if case != "bad_param_file" else tmp_path / "custom.yaml") in line
+    if key:
+        assert key in line, line
+    assert reason in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml", "custom.yaml"]
+
+
+def test_missing_config_file(tmp_path):
+    r = _run("run", tmp_path / "nope.yaml", "--out", tmp_path / "o.h5")
+    assert r.exit_code == 2 and "file not found" in r.output and "nope.yaml" in r.output
+    assert not (tmp_path / "o.h5").exists()
+
+
+def test_parameter_file_is_resolved_relative_to_the_config(tmp_path):
+    import yaml
+
+    data = yaml.safe_load((Path(__file__).parents[1] / "rcsim" / "data" / "fc1.yaml").read_text())
+    data["name"] = "my_fc1"
+    write_yaml(tmp_path / "aircraft" / "my.yaml" if (tmp_path / "aircraft").mkdir() is None else None,
+               yaml.safe_dump(data))
+    cfg = write_yaml(tmp_path / "c.yaml", (CONFIGS / "fc1_open_loop.yaml").read_text().replace(
+        "flight_condition: fc1", "parameter_file: aircraft/my.yaml"))
+    r = _run("validate", cfg)
+    assert r.exit_code == 0 and "my_fc1" in r.output, r.output

@@ -1,0 +1,96 @@
+"""SPEC 9, check (b): along the design model, dV_a/dt = -C1 |z1|^2 - C2 |z2|^2 at every instant."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import CONFIGS
+from laws_helpers import along_field, dissipation, lyapunov_V
+from scipy.integrate import cumulative_trapezoid
+from test_regressor import random_closed_loop_states
+
+import rcsim
+from rcsim.closedloop import rhs
+from rcsim.layout import LAM, US1, WA
+from rcsim.plant import lam
+
+RTOL = 1e-10
+
+
+@pytest.fixture(scope="module")
+def design_run():
+    cfg = rcsim.load_config(CONFIGS / "fc1_adaptive.yaml").with_updates({
+        "plant": "design", "solver.rtol": RTOL, "solver.atol": 1e-12, "solver.output_dt_s": 0.001,
+    })
+    case = rcsim.build_case(cfg)
+    return case, rcsim.simulate(case)
+
+
+def V_from_signals(res, case):
+    """V_a from the stored signals alone (z1, z2, estimates) and the stored true values."""
+    s, a = res.signals, res.attrs
+    S_inv = np.linalg.inv(a["S"])
+    lt = np.array(lam(case.aircraft.coefficients)) - s["lambda_hat"]
+    wt = a["w_a_true"] - s["w_a_hat"]
+    ut = a["u_s1_true"] - s["u_s1_hat"]
+    lp = case.law_params
+    return 0.5 * (np.sum(s["z1"] ** 2, 1) + np.sum(lt**2 / np.array(lp.Gamma1_inv), 1)
+                  + np.einsum("ni,ij,nj->n", s["z2"], S_inv, s["z2"])
+                  + np.sum(wt**2 / lp.Gamma_a_inv, 1) + ut**2 / lp.Gamma_s_inv)
+
+
+def test_V_decreases_at_the_rate_of_the_dissipation_along_the_stored_trajectory(design_run):
+    case, res = design_run
+    assert res.status is rcsim.Status.COMPLETED
+    lp = case.law_params
+    V = V_from_signals(res, case)
+    D = lp.C1 * np.sum(res["z1"] ** 2, 1) + lp.C2 * np.sum(res["z2"] ** 2, 1)
+    t = res.t
+    # Integral form: V(t) - V(0) = -int_0^t D; the error is the solver's (relative to V) plus the
+    # trapezoid rule's on a 1 ms grid (D is smooth on that scale).
+    lost = cumulative_trapezoid(D, t, initial=0.0)
+    assert lost[-1] > 1.0  # the check is not vacuous: V really falls
+    assert np.max(np.abs(V - V[0] + lost)) <= 10 * RTOL * V[0] + 1e-6 * lost[-1]
+    # Pointwise derivative of the stored series.
+    dV = np.gradient(V, t)
+    assert np.max(np.abs(dV + D)[1:-1]) <= 1e-3 * np.max(D) + 10 * RTOL * V[0]
+    # V never increases (beyond the solver's noise).
+    assert np.max(np.diff(V)) <= 10 * RTOL * V[0]
+
+
+def test_dV_dt_identity_at_random_states(rng):
+    """dV_a/dt by the chain rule at arbitrary states: the quadratic parameter terms exactly,
+    the z1, z2 terms by finite differences along the closed-loop vector field."""
+    cfg = rcsim.load_config(CONFIGS / "fc1_adaptive.yaml").with_updates({"plant": "design"})
+    case = rcsim.build_case(cfg)
+    a, lp = case.analysis, case.law_params
+    lam_true = np.array(lam(case.aircraft.coefficients))
+
+    def V_z(y):
+        from laws_helpers import step1_at
+
+        z1, _, z2 = step1_at(y, case)
+        return 0.5 * (z1 @ z1 + z2 @ a.sdu.S_inv @ z2)
+
+    worst = 0.0
+    for y in random_closed_loop_states(case, rng, 200):
+        F = rhs(0.0, y, case.args)
+        lt, wt, ut = lam_true - y[LAM:LAM + 2], a.w_a - y[WA:US1], a.u_s1 - y[US1]
+        dV = (along_field(V_z, y, case, h=1e-5)
+              - lt @ (F[LAM:LAM + 2] / np.array(lp.Gamma1_inv))
+              - wt @ (F[WA:US1] / lp.Gamma_a_inv) - ut * F[US1] / lp.Gamma_s_inv)
+        D = dissipation(y, case)
+        worst = max(worst, abs(dV + D) / D)
+    assert worst <= 1e-6, worst
+
+
+def test_V_is_the_same_from_signals_and_from_states(design_run):
+    """The HDF5-level V (signals) equals V evaluated from the integrator's states."""
+    case, res = design_run
+    from rcsim import integrate
+
+    s = case.solver
+    _, Y, n, *_ = integrate.dopri5(case.t_out[:50], case.y0, case.args, s.rtol, s.atol, np.inf,
+                                   s.max_steps, case.theta_max, case.det_G1_min)
+    V_states = np.array([lyapunov_V(y, case) for y in Y[:n]])
+    np.testing.assert_allclose(V_from_signals(res, case)[:n], V_states, rtol=1e-12)

@@ -1,0 +1,66 @@
+"""Paper-level behaviour on the full model (issue 3), and independence from the integrator.
+
+These are behaviours the paper states (tracking, sideslip, peaks), with the bounds the issue
+sets, not numbers copied from rcsim's own output.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from conftest import CONFIGS, SHARED
+
+import rcsim
+
+PAPER = yaml.safe_load((SHARED / "reference" / "paper_figures.yaml").read_text())
+
+
+@pytest.fixture(scope="module")
+def fc1_avsc():
+    return rcsim.run(CONFIGS / "fc1_avsc.yaml")
+
+
+def test_fc1_avsc_tracks_the_commands(fc1_avsc):
+    r = fc1_avsc
+    assert r.status is rcsim.Status.COMPLETED
+    deg = np.degrees
+    assert np.max(np.abs(deg(r["phi"] - r["phi_ref"]))) <= 0.5
+    assert np.max(np.abs(deg(r["alpha"] - r["alpha_ref"]))) <= 0.5
+    late = r.t >= 7.0
+    assert np.max(np.abs(deg(r["phi"][late]) - 360.0)) <= 1.0
+    assert np.max(np.abs(deg(r["alpha"][late]) - 10.0)) <= 1.0
+
+
+def test_fc1_avsc_peaks_are_the_papers(fc1_avsc):
+    s = fc1_avsc.summary()
+    fig2 = PAPER["fig2_avsc_fc1"]
+    assert s["beta_peak_abs_deg"] < 0.05
+    assert s["p_peak_degps"] == pytest.approx(fig2["rate_peak_degps"]["p"], rel=0.05)
+    for k in ("a", "r", "e"):
+        assert abs(s[f"delta_{k}_peak_deg"] - fig2["delta_peak_deg"][k]) <= 1.0, k
+
+
+TIGHT = {"solver.rtol": 1e-11, "solver.atol": 1e-13}
+TIGHTISH = {"solver.rtol": 1e-10, "solver.atol": 1e-12}
+
+
+@pytest.mark.parametrize("config", ["fc1_avsc.yaml", "fc1_adaptive.yaml"])
+def test_results_do_not_depend_on_the_tolerance(config):
+    cfg = rcsim.load_config(CONFIGS / config)
+    default = rcsim.run(cfg)
+    tight = rcsim.run(cfg.with_updates(TIGHT))
+    assert tight.stats["nfev"] > default.stats["nfev"]  # the tight run really is different
+    for k in ("phi", "alpha", "beta"):
+        assert np.max(np.abs(np.degrees(default[k] - tight[k]))) <= 1e-3, k
+
+
+@pytest.mark.parametrize("config,method", [("fc1_adaptive.yaml", "DOP853"), ("fc1_avsc.yaml", "LSODA")])
+def test_results_do_not_depend_on_the_integrator(config, method):
+    """rcsim's compiled DOPRI5 against scipy's solve_ivp on the same vector field."""
+    cfg = rcsim.load_config(CONFIGS / config).with_updates({"duration_s": 4.0})
+    ours = rcsim.run(cfg)
+    theirs = rcsim.run(cfg.with_updates({"solver.method": method, **TIGHTISH}))
+    assert theirs.status is rcsim.Status.COMPLETED
+    for k in ("phi", "alpha", "beta"):
+        assert np.max(np.abs(np.degrees(ours[k] - theirs[k]))) <= 1e-3, k
