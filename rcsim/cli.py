@@ -93,5 +93,80 @@ def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config
                   f"{case.config.plant} model)", highlight=False)
 
 
+@app.command()
+def plot(
+    files: Annotated[list[Path], typer.Argument(help="rcsim HDF5 results (overlaid) or one sweep file")],
+    panels: Annotated[str | None, typer.Option(
+        "--panels", help="comma list: a,b,c,d (rates, angles, attitude, deflections), w_a10, w_a13, u_s1, "
+                         "w_norm, or the groups response, estimates")] = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/figures"),
+    fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg")] = "png",
+) -> None:
+    """Draw the paper's figure panels from stored results (never re-simulates)."""
+    from .plots import plot_results
+    from .store import read_result
+
+    try:
+        results = [read_result(f) for f in files]
+        written = plot_results(results, out, panels=panels, fmt=fmt)
+    except RcsimError as exc:
+        _fail(exc)
+    for p in written:
+        console.print(f"wrote {p}", highlight=False)
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/reproduce"),
+    check: Annotated[bool, typer.Option(
+        "--check", help="exit 1 if a key figure drifts from the expected values")] = False,
+    update_expected: Annotated[bool, typer.Option(
+        "--update-expected", help="rewrite the expected values from this run (a reviewed act)")] = False,
+    expected: Annotated[Path | None, typer.Option(
+        help="expected-values JSON (default: rcsim/data/expected.json)")] = None,
+    configs: Annotated[Path | None, typer.Option(
+        help="directory of the paper configs (default ./configs)")] = None,
+    force: Annotated[bool, typer.Option(
+        "--force", help="overwrite an earlier reproduction in --out")] = False,
+) -> None:
+    """Run every paper case, write results, fig1-fig7.png, report.md and report.json."""
+    from rich.progress import Progress
+
+    from . import reproduce as rp
+
+    exp_path = expected or rp.expected_path()
+    if check and not exp_path.exists():
+        _fail(InputError(exp_path, None, "expected-values file not found"))
+    try:
+        with Progress(console=err_console, transient=True) as bar:
+            task = bar.add_task("reproducing", total=len(rp.CASES))
+
+            def step(name: str) -> None:
+                bar.update(task, advance=1, description=f"case {name}")
+
+            report, _, measured = rp.reproduce(out, configs, progress=step, force=force)
+    except RcsimError as exc:
+        _fail(exc)
+    counts = {v: sum(r.verdict == v for r in report.rows) for v in ("matches", "close", "differs")}
+    console.print(f"{len(report.rows)} reported quantities: {counts['matches']} match, {counts['close']} "
+                  f"close, {counts['differs']} differ; wrote {out / 'report.md'}, {out / 'report.json'}, "
+                  f"fig1-fig7.png and results/", highlight=False)
+    if update_expected:
+        path = rp.write_expected(measured, exp_path)
+        console.print(f"updated expected values: {path}", highlight=False)
+    if check:
+        try:
+            drifts = rp.check_expected(measured, exp_path)
+        except RcsimError as exc:
+            _fail(exc)
+        if drifts:
+            for d in drifts:
+                err_console.print(f"drift: {d}", markup=False, highlight=False)
+            err_console.print(f"reproduce --check: {len(drifts)} key figures drifted from {exp_path}",
+                              markup=False, highlight=False)
+            raise typer.Exit(code=1)
+        console.print(f"reproduce --check: every key figure within tolerance of {exp_path}", highlight=False)
+
+
 def main() -> None:  # pragma: no cover - console-script entry point
     app()

@@ -1,0 +1,260 @@
+"""The reproduction report: the paper's reported numbers next to rcsim's, with verdicts.
+
+Pure logic, no simulation: :func:`build_rows` takes the paper's numbers
+(``rcsim/data/paper_figures.yaml``, a copy of ``shared/reference/paper_figures.yaml``) and
+the measured quantities of each case, and returns one :class:`Row` per reported quantity.
+Each row's verdict follows a stated :class:`Tolerance`:
+
+- ``abs``: ``|rcsim - paper| <= match`` matches, ``<= close`` is close, else differs;
+- ``rel``: the same on ``|rcsim - paper| / |paper|``;
+- ``upper``: the paper states a bound ("within", "less than"): ``rcsim <= paper`` matches,
+  ``rcsim <= close * paper`` is close, else differs;
+- ``approx``: the paper says "about": ``|rcsim/paper - 1| <= match`` matches, ``rcsim/paper``
+  within a factor ``close`` is close, else differs;
+- ``claim``: a qualitative statement checked by a stated predicate (matches or differs).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from typing import Any, Literal
+
+import yaml
+
+Verdict = Literal["matches", "close", "differs"]
+VERDICTS: tuple[str, ...] = ("matches", "close", "differs")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """How a measured value is judged against the paper's (see the module docstring)."""
+
+    kind: Literal["abs", "rel", "upper", "approx", "claim"]
+    match: float = 0.0
+    close: float = 0.0
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind in ("abs", "rel", "approx") and not 0 <= self.match <= self.close:
+            raise ValueError(f"need 0 <= match <= close, got {self.match}, {self.close}")
+        if self.kind == "upper" and self.close < 1.0:
+            raise ValueError("an upper-bound tolerance needs close >= 1 (a factor on the bound)")
+
+    def verdict(self, paper: float | bool, rcsim: float | bool) -> Verdict:
+        """The verdict for one pair of values (``claim``: ``rcsim`` is the predicate's result)."""
+        if self.kind == "claim":
+            return "matches" if bool(rcsim) else "differs"
+        if rcsim is None or not math.isfinite(rcsim):
+            return "differs"
+        if self.kind == "abs":
+            d = abs(rcsim - paper)
+        elif self.kind == "rel":
+            d = abs(rcsim - paper) / abs(paper)
+        elif self.kind == "approx":
+            d = abs(rcsim / paper - 1.0)
+            if d <= self.match:
+                return "matches"
+            ratio = rcsim / paper
+            return "close" if ratio > 0 and 1 / self.close <= ratio <= self.close else "differs"
+        else:  # upper
+            if rcsim <= paper:
+                return "matches"
+            return "close" if rcsim <= self.close * paper else "differs"
+        return "matches" if d <= self.match else ("close" if d <= self.close else "differs")
+
+    def describe(self) -> str:
+        u = f" {self.unit}" if self.unit else ""
+        return {
+            "abs": f"matches <= {self.match:g}{u}, close <= {self.close:g}{u}",
+            "rel": f"matches <= {100 * self.match:g} %, close <= {100 * self.close:g} %",
+            "upper": f"bound: matches <= paper, close <= {self.close:g} x paper",
+            "approx": f"'about': matches within {100 * self.match:g} %, close within x{self.close:g}",
+            "claim": "predicate (see note)",
+        }[self.kind]
+
+
+DEFLECTION = Tolerance("abs", 0.5, 1.5, "deg")
+RATE = Tolerance("rel", 0.05, 0.15)
+BOUND = Tolerance("upper", close=2.0)
+TIME_BOUND = Tolerance("upper", close=1.5)
+ABOUT = Tolerance("approx", 0.3, 2.0)
+CLAIM = Tolerance("claim")
+INPUT = Tolerance("abs", 1e-9, 1e-9, "deg")
+BETA_MIN = Tolerance("abs", 2.0, 5.0, "deg")
+APPENDIX = Tolerance("rel", 0.001, 0.05)
+
+
+@dataclass(frozen=True)
+class Row:
+    """One reported quantity: the paper's value, rcsim's, the difference and the verdict."""
+
+    figure: str
+    quantity: str
+    paper: Any
+    rcsim: Any
+    difference: float | None
+    verdict: Verdict
+    tolerance: str
+    case: str
+    qualitative: bool = False
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """How to measure and judge one reported quantity.
+
+    ``path`` is its dotted key in paper_figures.yaml; ``case`` the rcsim case measured;
+    ``measure(measured[case]) -> value`` (a number, or for claims a ``(bool, text)`` pair).
+    """
+
+    path: str
+    case: str
+    tolerance: Tolerance
+    measure: Callable[[Mapping[str, Any]], Any]
+    note: str = ""
+    qualitative: bool = False
+
+
+def value_of(key: str) -> Callable[[Mapping[str, Any]], Any]:
+    """A measurement that reads ``key`` from a case's measured quantities."""
+    return lambda m: m[key]
+
+
+def _lookup(tree: Mapping[str, Any], path: str) -> Any:
+    node: Any = tree
+    for part in path.split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    return node
+
+
+def paper_leaves(tree: Mapping[str, Any], prefix: str = "") -> list[str]:
+    """Every reported quantity of paper_figures.yaml as a dotted path (list items by index).
+
+    A ``note`` beside a number only words that number ("about 1 deg") and is not a quantity
+    of its own; a ``note`` standing alone is the paper's claim and is one.
+    """
+    out: list[str] = []
+    for key, value in tree.items():
+        if key == "note" and len(tree) > 1:
+            continue
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.extend(paper_leaves(value, path + "."))
+        elif isinstance(value, list):
+            out.extend(f"{path}.{i}" for i in range(len(value)))
+        else:
+            out.append(path)
+    return out
+
+
+def load_paper() -> dict:
+    """The paper's reported numbers (packaged copy of shared/reference/paper_figures.yaml)."""
+    return yaml.safe_load(resources.files("rcsim").joinpath("data", "paper_figures.yaml").read_text())
+
+
+def build_row(spec: Spec, paper_tree: Mapping[str, Any], measured: Mapping[str, Mapping[str, Any]]) -> Row:
+    """Measure and judge one quantity."""
+    paper = _lookup(paper_tree, spec.path)
+    value = spec.measure(measured[spec.case])
+    note = spec.note
+    figure, _, quantity = spec.path.partition(".")
+    if spec.tolerance.kind == "claim":
+        ok, text = value
+        verdict = spec.tolerance.verdict(paper, ok)
+        return Row(figure, quantity, paper, text, None, verdict, spec.tolerance.describe(), spec.case,
+                   spec.qualitative, note)
+    diff = None if not isinstance(paper, int | float) else float(value) - float(paper)
+    verdict = spec.tolerance.verdict(float(paper), float(value))
+    return Row(figure, quantity, paper, float(value), diff, verdict, spec.tolerance.describe(), spec.case,
+               spec.qualitative, note)
+
+
+def build_rows(specs: list[Spec], paper_tree: Mapping[str, Any],
+               measured: Mapping[str, Mapping[str, Any]]) -> list[Row]:
+    """All rows; raises ``ValueError`` unless ``specs`` cover every quantity of the paper."""
+    missing = sorted(set(paper_leaves(paper_tree)) - {s.path for s in specs})
+    if missing:
+        raise ValueError(f"no rcsim measurement for reported quantities: {', '.join(missing)}")
+    return [build_row(s, paper_tree, measured) for s in specs]
+
+
+@dataclass
+class Report:
+    """Everything report.md and report.json say."""
+
+    rows: list[Row]
+    provenance: dict[str, str]
+    readings: list[dict[str, Any]] = field(default_factory=list)
+    reading_verdict: str = ""
+    cases: dict[str, dict[str, Any]] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> str:
+        def clean(v):
+            if isinstance(v, float) and not math.isfinite(v):
+                return None
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            if isinstance(v, list | tuple):
+                return [clean(x) for x in v]
+            return v
+
+        return json.dumps(clean({
+            "meta": self.meta, "provenance": self.provenance, "rows": [asdict(r) for r in self.rows],
+            "gamma_readings": self.readings, "gamma_reading_verdict": self.reading_verdict,
+            "cases": self.cases, "notes": self.notes,
+        }), indent=2)
+
+    def to_markdown(self) -> str:
+        out = ["# rcsim reproduction of Lee, Nambisan & Singh", ""]
+        for k, v in self.meta.items():
+            out.append(f"- {k}: {v}")
+        out += ["", "## Flight-condition data", ""]
+        for name, text in self.provenance.items():
+            out.append(f"- **{name}**: {text}")
+        counts = {v: sum(r.verdict == v for r in self.rows) for v in VERDICTS}
+        out += ["", "## Reported quantities", "",
+                f"{len(self.rows)} rows: {counts['matches']} match, {counts['close']} close, "
+                f"{counts['differs']} differ. Rows marked (Q) are FC2: its data are an approximation "
+                "(SPEC 3), so those comparisons are qualitative.", "",
+                "| figure | quantity | paper | rcsim | difference | verdict | tolerance | note |",
+                "|---|---|---|---|---|---|---|---|"]
+        for r in self.rows:
+            q = " (Q)" if r.qualitative else ""
+            out.append(f"| {r.figure}{q} | {r.quantity} | {_fmt(r.paper)} | {_fmt(r.rcsim)} | "
+                       f"{_fmt(r.difference)} | {r.verdict} | {r.tolerance} | {r.note} |")
+        if self.readings:
+            out += ["", "## The adaptive law's gamma2: printed 100 or 1.00?", "",
+                    "| reading | gamma | peak abs(beta) (deg) | peak delta a, r, e (deg) | peak p (deg/s) | "
+                    "u_s1 | largest w_a entry | Fig. 4 rows matched |", "|---|---|---|---|---|---|---|---|"]
+            for rd in self.readings:
+                out.append(
+                    f"| {rd['reading']} | {tuple(rd['gamma'])} | {rd['beta_peak_abs_deg']:.4g} | "
+                    f"{rd['delta_a_peak_deg']:.2f}, {rd['delta_r_peak_deg']:.2f}, "
+                    f"{rd['delta_e_peak_deg']:.2f} | "
+                    f"{rd['p_peak_degps']:.1f} | {rd['u_s1']:.4f} | {rd['w_a_largest']:.1f} "
+                    f"({rd['w_a_largest_name']}) | {rd['fig4_matches']} |")
+            out += ["", "Paper: peak abs(beta) < 0.08 deg, delta = (-13.5, -3.7, -7.3) deg, p = 150 deg/s; "
+                    "appendix u_s1 = 0.1665, largest w_a entry -1493.4.", "", self.reading_verdict]
+        if self.notes:
+            out += ["", "## Notes on the differences", ""]
+            out += [f"- {n}" for n in self.notes]
+        return "\n".join(out) + "\n"
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, float):
+        return "" if not math.isfinite(v) else f"{v:.4g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_fmt(x)}" for k, x in v.items())
+    return str(v).replace("|", "/")
