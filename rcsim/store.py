@@ -35,6 +35,9 @@ from .result import UNITS, Result, Status
 
 FORMAT = "rcsim-run/1"
 
+_UMASK = os.umask(0)
+os.umask(_UMASK)  # read the process umask once: temporary files get 0600, results the usual mode
+
 
 def rcsim_version() -> str:
     """The installed rcsim version."""
@@ -76,6 +79,7 @@ def atomic_write(path: Path | str, write: Callable[[Path], None], force: bool = 
     tmp_path = Path(tmp)
     try:
         write(tmp_path)
+        os.chmod(tmp_path, 0o666 & ~_UMASK)
         if path.exists() and not force:
             raise OutputExistsError(f"{path}: appeared while writing; not overwritten")
         os.replace(tmp_path, path)
