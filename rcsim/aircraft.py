@@ -100,6 +100,7 @@ class Aircraft:
     approximate: bool
     coefficients: Coefficients
     source: str = "<memory>"
+    perturbed: bool = False
 
     def __post_init__(self) -> None:
         c = self.coefficients
@@ -112,11 +113,20 @@ class Aircraft:
     @property
     def label(self) -> str:
         """Short name for titles; approximate data are marked as such."""
-        return f"{self.name} (approximate)" if self.approximate else self.name
+        tags = [t for t, on in (("approximate", self.approximate), ("perturbed", self.perturbed)) if on]
+        return f"{self.name} ({', '.join(tags)})" if tags else self.name
 
     def with_coefficients(self, **changes: float) -> Aircraft:
-        """A copy with some coefficients replaced (for perturbation studies)."""
-        return replace(self, coefficients=self.coefficients._replace(**changes))
+        """A copy with some of the 29 coefficients replaced (perturbation studies); its label
+        and provenance say so."""
+        bad = sorted(set(changes) - set(COEFFICIENT_NAMES))
+        if bad:
+            raise ParameterFileError(self.source, bad[0], "unknown coefficient")
+        if not changes:
+            return self
+        note = f"; coefficients overridden: {', '.join(sorted(changes))}"
+        return replace(self, coefficients=self.coefficients._replace(**changes),
+                       provenance=self.provenance + note, perturbed=True)
 
 
 def _make_coefficients(values: dict[str, float], V: float, alpha0: float, theta0: float):

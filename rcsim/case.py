@@ -107,7 +107,7 @@ def _step1_params(ctl, cfg: Config, signs: np.ndarray) -> dict:
 
 def build_case(cfg: Config, source: str = "<config>") -> Case:
     """Resolve ``cfg`` (validated) into a :class:`Case`."""
-    aircraft = resolve_aircraft(cfg)
+    aircraft = resolve_aircraft(cfg).with_coefficients(**cfg.coefficient_overrides)
     c = aircraft.coefficients
     ctl = cfg.controller
     analysis = None

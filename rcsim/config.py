@@ -8,6 +8,7 @@ values are errors. :func:`load_config` turns any failure into a one-line
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -19,10 +20,11 @@ from pydantic import (
     PositiveFloat,
     PositiveInt,
     ValidationError,
+    field_validator,
     model_validator,
 )
 
-from .aircraft import BUILTIN
+from .aircraft import BUILTIN, COEFFICIENT_NAMES
 from .errors import ConfigError
 from .layout import N_WA
 
@@ -140,11 +142,25 @@ class Config(_Model):
     flight_condition: Literal["fc1", "fc2"] | None = None
     parameter_file: str | None = None
     plant: Literal["full", "design"] = "full"
+    coefficient_overrides: dict[str, float] = Field(
+        default_factory=dict,
+        description="true coefficients replaced in the plant (rad, rad/s, s), e.g. {l_da: -40.0}",
+    )
     duration_s: PositiveFloat
     controller: Controller
     targets: Targets = Targets()
     solver: Solver = Solver()
     region: Region = Region()
+
+    @field_validator("coefficient_overrides")
+    @classmethod
+    def _known_coefficients(cls, v: dict[str, float]) -> dict[str, float]:
+        for key, value in v.items():
+            if key not in COEFFICIENT_NAMES:
+                raise ValueError(f"unknown coefficient {key!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{key} must be finite")
+        return v
 
     @model_validator(mode="after")
     def _one_aircraft(self) -> Config:

@@ -104,3 +104,16 @@ def test_parameter_file_is_resolved_relative_to_the_config(tmp_path):
         "flight_condition: fc1", "parameter_file: aircraft/my.yaml"))
     r = _run("validate", cfg)
     assert r.exit_code == 0 and "my_fc1" in r.output, r.output
+
+
+def test_coefficient_overrides_reach_the_plant_only(tmp_path):
+    import rcsim
+
+    cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml")
+    cfg = cfg.with_updates({"coefficient_overrides": {"l_da": -40.0}})
+    case = rcsim.load_case(cfg)
+    assert case.aircraft.coefficients.l_da == -40.0 and case.aircraft.label == "FC1 (perturbed)"
+    assert case.analysis.sdu.B[0, 0] == -40.0  # the true B, for analysis
+    bad = write_yaml(tmp_path / "bad.yaml", GOOD + "coefficient_overrides: {l_xx: 1.0}\n")
+    r = _run("validate", bad)
+    assert r.exit_code == 2 and "coefficient_overrides" in r.output and "l_xx" in r.output
