@@ -10,14 +10,15 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
+from ._console import console, err_console, fail
 from .api import default_output, load_case
 from .errors import InputError, OutputExistsError, RcsimError
 from .result import Result
 from .simulate import simulate
 from .store import check_writable, write_result
+from .sweep_cli import bench_command, sweep_command
 
 app = typer.Typer(
     name="rcsim",
@@ -26,16 +27,8 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console(soft_wrap=True)
-err_console = Console(stderr=True)
-
-EXIT_INPUT = 2
-"""Exit code for bad input of any kind."""
-
-
-def _fail(exc: Exception) -> None:
-    err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-    raise typer.Exit(code=EXIT_INPUT)
+app.command("sweep")(sweep_command)
+app.command("bench")(bench_command)
 
 
 def print_summary(result: Result, out: Path | None = None) -> None:
@@ -76,7 +69,7 @@ def run(
         case = load_case(config)
         check_writable(target, force)
     except (InputError, OutputExistsError, RcsimError) as exc:
-        _fail(exc)
+        fail(exc)
     result = simulate(case)
     write_result(result, target, force=force)
     print_summary(result, target)
@@ -88,7 +81,7 @@ def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config
     try:
         case = load_case(config)
     except RcsimError as exc:
-        _fail(exc)
+        fail(exc)
     console.print(f"{config}: ok ({case.law}, {case.aircraft.label}, {case.config.duration_s:g} s, "
                   f"{case.config.plant} model)", highlight=False)
 
@@ -102,15 +95,21 @@ def plot(
     out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/figures"),
     fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg")] = "png",
 ) -> None:
-    """Draw the paper's figure panels from stored results (never re-simulates)."""
+    """Draw the paper's figure panels from stored results (never re-simulates); for a sweep
+    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more)."""
     from .plots import plot_results
+    from .plots_sweep import is_sweep_file, plot_sweep
     from .store import read_result
 
     try:
-        results = [read_result(f) for f in files]
-        written = plot_results(results, out, panels=panels, fmt=fmt)
+        if len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
+            metrics = [m.strip() for m in panels.split(",")] if panels else None
+            written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics)
+        else:
+            results = [read_result(f) for f in files]
+            written = plot_results(results, out, panels=panels, fmt=fmt)
     except RcsimError as exc:
-        _fail(exc)
+        fail(exc)
     for p in written:
         console.print(f"wrote {p}", highlight=False)
 
@@ -136,7 +135,7 @@ def reproduce(
 
     exp_path = expected or rp.expected_path()
     if check and not exp_path.exists():
-        _fail(InputError(exp_path, None, "expected-values file not found"))
+        fail(InputError(exp_path, None, "expected-values file not found"))
     try:
         with Progress(console=err_console, transient=True) as bar:
             task = bar.add_task("reproducing", total=len(rp.CASES))
@@ -146,7 +145,7 @@ def reproduce(
 
             report, _, measured = rp.reproduce(out, configs, progress=step, force=force)
     except RcsimError as exc:
-        _fail(exc)
+        fail(exc)
     counts = {v: sum(r.verdict == v for r in report.rows) for v in ("matches", "close", "differs")}
     console.print(f"{len(report.rows)} reported quantities: {counts['matches']} match, {counts['close']} "
                   f"close, {counts['differs']} differ; wrote {out / 'report.md'}, {out / 'report.json'}, "
@@ -158,7 +157,7 @@ def reproduce(
         try:
             drifts = rp.check_expected(measured, exp_path)
         except RcsimError as exc:
-            _fail(exc)
+            fail(exc)
         if drifts:
             for d in drifts:
                 err_console.print(f"drift: {d}", markup=False, highlight=False)
