@@ -100,8 +100,51 @@ class Adaptive(_Step1):
     initial_estimates: Nominal | None = None
 
 
-Controller = Annotated[OpenLoop | AVSC | Adaptive, Field(discriminator="law")]
-LAWS = ("open_loop", "avsc", "adaptive")
+class BacksteppingKnown(_Model):
+    """Baseline: the same backstepping with the true parameters (docs/baselines.md)."""
+
+    law: Literal["backstepping_known"]
+    C1: PositiveFloat
+    C2: PositiveFloat
+    K0: Vec3Pos = [1.0, 1.0, 1.0]
+
+
+class VSCNominal(_Model):
+    """Baseline: sliding mode on a nominal model, no decomposition (docs/baselines.md)."""
+
+    law: Literal["vsc_nominal"]
+    C1: PositiveFloat
+    C2: PositiveFloat
+    K0: Vec3Pos = [1.0, 1.0, 1.0]
+    Gamma1: Vec2Pos = [20.0, 20.0]
+    K: Vec3Pos
+    switching: Literal["sat", "sgn"] = "sat"
+    eps_radps: PositiveFloat = 0.9
+    nominal: Nominal = Field(description="the nominal model: B* = scale * B; w* = w_scale * w")
+    w_scale: float = Field(0.0, description="fraction of the nominal w used as w* (0: 100 % uncertainty)")
+
+
+class AdaptiveInverse(_Model):
+    """Baseline: certainty-equivalence adaptive feedback linearisation (docs/baselines.md)."""
+
+    law: Literal["adaptive_inverse"]
+    C1: PositiveFloat
+    C2: PositiveFloat
+    K0: Vec3Pos = [1.0, 1.0, 1.0]
+    Gamma1: Vec2Pos = [20.0, 20.0]
+    Gamma_w: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=17, max_length=17)] = 2.0
+    Gamma_B: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=5, max_length=5)] = 1.0
+    Gamma_lambda2: PositiveFloat | Vec2Pos = 20.0
+    initial_B: Nominal = Field(description="B_hat(0) = scale * B of this model (must be invertible)")
+    initial_w: Nominal | None = Field(
+        default=None, description="w_hat(0), lambda_hat(0), lambda2_hat(0) from this model (default 0)")
+    det_B_rel_min: PositiveFloat = Field(
+        1e-6, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)|")
+
+
+Controller = Annotated[OpenLoop | AVSC | Adaptive | BacksteppingKnown | VSCNominal | AdaptiveInverse,
+                       Field(discriminator="law")]
+LAWS = ("open_loop", "avsc", "adaptive", "backstepping_known", "vsc_nominal", "adaptive_inverse")
 
 
 class Targets(_Model):
@@ -125,6 +168,37 @@ class Solver(_Model):
     max_step_s: PositiveFloat | None = None
     output_dt_s: PositiveFloat = 0.005
     max_steps: PositiveInt = 5_000_000
+
+
+class Noise(_Model):
+    """Seeded Gaussian measurement error, drawn at each sample instant and held."""
+
+    angles_deg: Annotated[float, Field(ge=0.0)] = 0.0
+    rates_degps: Annotated[float, Field(ge=0.0)] = 0.0
+    seed: Annotated[int, Field(ge=0)] = 0
+
+
+class Actuators(_Model):
+    """Actuator realism and sampled-data control (docs/actuators.md); all off by default."""
+
+    position_limit_deg: Vec3Pos | None = None
+    rate_limit_degps: Vec3Pos | None = None
+    lag_s: Vec3Pos | None = None
+    sample_rate_hz: PositiveFloat | None = None
+    noise: Noise | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Actuators:
+        if self.rate_limit_degps is not None and self.lag_s is None and self.sample_rate_hz is None:
+            raise ValueError("rate_limit_degps needs lag_s (actuator states) or sample_rate_hz (ZOH)")
+        if self.noise is not None and self.sample_rate_hz is None:
+            raise ValueError("noise needs sample_rate_hz (the error is drawn at each sample)")
+        return self
+
+    @property
+    def active(self) -> bool:
+        return any(v is not None for v in (self.position_limit_deg, self.rate_limit_degps, self.lag_s,
+                                           self.sample_rate_hz, self.noise))
 
 
 class Region(_Model):
@@ -151,6 +225,7 @@ class Config(_Model):
     targets: Targets = Targets()
     solver: Solver = Solver()
     region: Region = Region()
+    actuators: Actuators = Actuators()
 
     @field_validator("coefficient_overrides")
     @classmethod
@@ -168,6 +243,9 @@ class Config(_Model):
             raise ValueError("give exactly one of flight_condition or parameter_file")
         if self.solver.output_dt_s > self.duration_s:
             raise ValueError("solver.output_dt_s must not exceed duration_s")
+        a = self.actuators
+        if (a.sample_rate_hz is not None or a.noise is not None) and self.solver.method != "dopri5":
+            raise ValueError("actuators.sample_rate_hz and noise need solver.method: dopri5")
         return self
 
     def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:

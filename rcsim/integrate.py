@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit
-from .closedloop import region_margin, rhs
+from .actuators import seed
+from .closedloop import law_margin, region_margin, rhs, sample
 from .layout import THETA
 
 # Butcher tableau of Dormand & Prince (1980), notation as in scipy's RK45.
@@ -47,7 +48,7 @@ ERROR_EXPONENT = -1.0 / 5.0  # -1 / (order of the error estimator + 1)
 BISECTIONS = 40  # halvings of a step to locate a region exit (2^-40 of a step)
 
 # Integer outcomes; rcsim.result.Status maps them to messages.
-COMPLETED, LEFT_THETA, LEFT_DET, NONFINITE, MAX_STEPS, STEP_UNDERFLOW = range(6)
+COMPLETED, LEFT_THETA, LEFT_DET, NONFINITE, MAX_STEPS, STEP_UNDERFLOW, LAW_SINGULAR = range(7)
 
 
 @jit
@@ -71,35 +72,62 @@ def _norm(e, y, y_new, rtol, atol):
 
 
 @jit
+def _exit_code(y, args, theta_max, det_min):
+    """Which edge of the region a state is past (called once the margin is negative)."""
+    if not np.all(np.isfinite(y)):
+        return NONFINITE
+    if abs(y[THETA]) >= theta_max:
+        return LEFT_THETA
+    if law_margin(y, args[3], args[5]) < 0.0:
+        return LAW_SINGULAR
+    return LEFT_DET
+
+
+@jit
 def dopri5(t_out, y0, args, rtol, atol, max_step, max_steps, theta_max, det_min):
     """Integrate ``rhs`` from ``t_out[0]`` to ``t_out[-1]``, sampling at ``t_out`` (m,).
 
     Stops at the first sign change of :func:`rcsim.closedloop.region_margin` (located by
     bisection on the dense output), at a non-finite state, or after ``max_steps`` steps.
-    Returns ``(code, Y, n_out, t_stop, y_stop, nfev, naccept, nreject)``: ``Y`` (m, n) holds
-    ``n_out`` valid rows; ``t_stop``/``y_stop`` the last time and state reached.
+    With a sampled-data controller (``args``' actuator has ``zoh``) steps end on the sample
+    instants ``t_out[0] + k dt``, where :func:`rcsim.closedloop.sample` refreshes the held
+    command and the measurement error.
+
+    Returns ``(code, Y, M, n_out, t_stop, y_stop, nfev, naccept, nreject)``: ``Y`` (m, n)
+    holds ``n_out`` valid rows and ``M`` the sampled-data memory (held command, measurement
+    error; :mod:`rcsim.actuators`) at those times; ``t_stop``/``y_stop`` the last time and
+    state reached.
     """
-    kn = args[2]
+    act, mem = args[6], args[7]
     n = y0.size
     m = t_out.size
     Y = np.full((m, n), np.nan)
+    M = np.zeros((m, mem.size))
     t, y = t_out[0], y0.copy()
     t_end = t_out[-1]
-    Y[0] = y
+    k_sample = 0
+    t_next = np.inf
+    if act.noisy:
+        seed(act)
+    if act.zoh:
+        sample(t, y, args)
+        k_sample = 1
+        t_next = t_out[0] + act.dt
+    Y[0], M[0] = y, mem
     n_out = 1
     K = np.empty((7, n))
     y_stage, y_new, e_vec = np.empty(n), np.empty(n), np.empty(n)
     f = rhs(t, y, args)
     nfev = 1
-    # Initial step (Hairer, II.4): h0 from the size of y and f, then one explicit Euler probe.
+    # Initial step (Hairer, II.4): h0 from the size of y and f.
     d0 = _norm(y, y, y, rtol, atol)
     d1 = _norm(f, y, y, rtol, atol)
     h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h = min(h, max_step, t_end - t)
     naccept, nreject = 0, 0
     code = COMPLETED
-    if not region_margin(y, kn, theta_max, det_min) >= 0.0:
-        return LEFT_THETA, Y, n_out, t, y, nfev, naccept, nreject
+    if not region_margin(y, args, theta_max, det_min) >= 0.0:
+        return _exit_code(y, args, theta_max, det_min), Y, M, n_out, t, y, nfev, naccept, nreject
     while t < t_end:
         if naccept + nreject >= max_steps:
             code = MAX_STEPS
@@ -108,6 +136,10 @@ def dopri5(t_out, y0, args, rtol, atol, max_step, max_steps, theta_max, det_min)
             code = STEP_UNDERFLOW
             break
         h = min(h, t_end - t)
+        at_sample = False
+        if t + h >= t_next - 1e-12 * max(1.0, abs(t_next)):
+            h = t_next - t
+            at_sample = True
         K[0] = f
         for s in range(1, 6):
             for i in range(n):
@@ -138,38 +170,45 @@ def dopri5(t_out, y0, args, rtol, atol, max_step, max_steps, theta_max, det_min)
                 h *= MIN_FACTOR
             continue
         naccept += 1
-        t_new = t + h
-        margin = region_margin(y_new, kn, theta_max, det_min)
+        t_new = t_next if at_sample else t + h
+        margin = region_margin(y_new, args, theta_max, det_min)
         s_stop = 1.0
         if not margin >= 0.0:
-            code = LEFT_THETA
-            if not np.all(np.isfinite(y_new)):
-                code = NONFINITE
             lo, hi = 0.0, 1.0
             for _ in range(BISECTIONS):
                 mid = 0.5 * (lo + hi)
-                if region_margin(_dense(y, K, h, mid), kn, theta_max, det_min) >= 0.0:
+                if region_margin(_dense(y, K, h, mid), args, theta_max, det_min) >= 0.0:
                     lo = mid
                 else:
                     hi = mid
             s_stop = hi
-            y_stop = _dense(y, K, h, s_stop)
-            if code == LEFT_THETA and abs(y_stop[THETA]) < theta_max:
-                code = LEFT_DET
-        # Samples inside (t, t + s_stop h].
+            code = _exit_code(_dense(y, K, h, s_stop), args, theta_max, det_min)
+        # Samples inside (t, t + s_stop h]; a sample at a sample instant is taken after the
+        # held command is refreshed (the next step's start), so held values are right-continuous.
         t_lim = t + s_stop * h
-        while n_out < m and t_out[n_out] <= t_lim:
-            Y[n_out] = _dense(y, K, h, (t_out[n_out] - t) / h)
+        t_take = t_lim - 1e-12 * max(1.0, abs(t_lim)) if (at_sample and code == COMPLETED) else t_lim
+        while n_out < m and t_out[n_out] <= t_take:
+            Y[n_out] = _dense(y, K, h, max(0.0, (t_out[n_out] - t) / h))
+            M[n_out] = mem
             n_out += 1
         if code != COMPLETED:
-            return code, Y, n_out, t_lim, _dense(y, K, h, s_stop), nfev, naccept, nreject
-        t, f = t_new, f_new
-        y[:] = y_new
+            return code, Y, M, n_out, t_lim, _dense(y, K, h, s_stop), nfev, naccept, nreject
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
-        h = min(h * factor, max_step)
+        h_next = min(h * factor, max_step)
+        t = t_new
+        y[:] = y_new
+        if at_sample:
+            sample(t, y, args)
+            k_sample += 1
+            t_next = t_out[0] + k_sample * act.dt
+            f = rhs(t, y, args)
+            nfev += 1
+        else:
+            f = f_new
+        h = h_next
     if code == COMPLETED:
         # Close any sample lost to rounding at t_end.
         while n_out < m:
-            Y[n_out] = y
+            Y[n_out], M[n_out] = y, mem
             n_out += 1
-    return code, Y, n_out, t, y, nfev, naccept, nreject
+    return code, Y, M, n_out, t, y, nfev, naccept, nreject

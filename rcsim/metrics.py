@@ -35,8 +35,16 @@ METRICS: dict[str, str] = {
     "t_reach_alpha_s": "first time |alpha - alpha*| <= 1 deg",
     "effort_deg2s": "control effort, integral of |delta|^2 dt",
     "tv_delta_deg": "chattering: total variation of delta (sum over surfaces)",
+    "switch_rate_hz": "chattering: sign changes of delta's increments per second (largest surface)",
 }
 """Metric name -> description; the name's suffix gives the unit."""
+
+
+def _sign_changes(v: np.ndarray) -> int:
+    """Sign changes of the nonzero increments of ``v``: how often a surface reverses."""
+    d = np.diff(v)
+    d = d[d != 0.0]
+    return int(np.sum(np.sign(d[1:]) != np.sign(d[:-1])))
 
 
 def _first_time(t: np.ndarray, mask: np.ndarray) -> float:
@@ -79,4 +87,6 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
             out[k] = math.nan
     out["effort_deg2s"] = float(trapezoid(np.sum(D**2, axis=1), t))
     out["tv_delta_deg"] = float(np.sum(np.abs(np.diff(D, axis=0))))
+    span = t[-1] - t[0]
+    out["switch_rate_hz"] = max(_sign_changes(D[:, i]) for i in range(3)) / span if span > 0 else 0.0
     return {k: out[k] for k in METRICS}

@@ -48,6 +48,8 @@ UNITS: dict[str, str] = {
     "phi_ref": "rad", "alpha_ref": "rad", "beta_ref": "rad",
     "z1": "rad", "z2": "rad/s", "x2d": "rad/s", "xs": "rad s",
     "lambda_hat": "1/s", "w_a_hat": "mixed (see attribute w_a_names)", "u_s1_hat": "1",
+    "delta_cmd": "rad", "noise": "rad, rad/s (plant-state order)", "w_hat": "mixed (w_p, w_r, w_q)",
+    "B_hat": "1/s^2 (l_da, l_dr, n_da, n_dr, mbar_de)", "lambda2_hat": "1/s",
 }
 """Unit of every signal rcsim stores."""
 

@@ -15,10 +15,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import integrate
+from .actuators import MEM_SIZE, NOISE
 from .case import Case
-from .closedloop import outputs, rhs
+from .closedloop import law_margin, outputs, rhs
 from .config import config_to_yaml
-from .layout import ALPHA, BETA, BLOCK, PHI, PLANT_ENTRIES, THETA
+from .layout import ALPHA, BETA, N_PLANT, PHI, PLANT_ENTRIES, THETA
 from .plant import det_G1
 from .regressor import W_A_NAMES
 from .result import Result, Status
@@ -32,19 +33,22 @@ _CODES = {
     integrate.NONFINITE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
     integrate.MAX_STEPS: (Status.FAILED, "solver.max_steps reached at t = {t:.4g} s"),
     integrate.STEP_UNDERFLOW: (Status.FAILED, "step size underflow at t = {t:.4g} s (the state diverges)"),
+    integrate.LAW_SINGULAR: (
+        Status.FAILED, "the law's estimate of B became singular (|det B_hat| below "
+        "controller.det_B_rel_min of its initial value) at t = {t:.4g} s"),
 }
 
 
 def _run_dopri5(case: Case):
     s = case.solver
     max_step = s.max_step_s if s.max_step_s is not None else math.inf
-    code, Y, n_out, t_stop, y_stop, nfev, nacc, nrej = integrate.dopri5(
-        case.t_out, case.y0, case.args, s.rtol, s.atol, max_step, s.max_steps,
+    args = case.args
+    code, Y, M, n_out, t_stop, y_stop, nfev, nacc, nrej = integrate.dopri5(
+        case.t_out, case.y0, args, s.rtol, s.atol, max_step, s.max_steps,
         case.theta_max, case.det_G1_min,
     )
-    t = case.t_out[:n_out]
-    Y = Y[:n_out]
-    return code, t, Y, t_stop, y_stop, {"nfev": nfev, "naccept": nacc, "nreject": nrej}
+    return code, case.t_out[:n_out], Y[:n_out], t_stop, y_stop, (M[:n_out], args[-1].copy()), {
+        "nfev": nfev, "naccept": nacc, "nreject": nrej}
 
 
 def _run_scipy(case: Case):
@@ -60,21 +64,24 @@ def _run_scipy(case: Case):
     def det_event(t, y):
         return abs(det_G1((y[PHI], y[ALPHA], y[BETA]), y[THETA], kn)) - case.det_G1_min
 
-    for ev in (theta_event, det_event):
+    def law_event(t, y):
+        return min(law_margin(y, case.law_params, case.layout.offsets), 1e300)  # finite for solve_ivp
+
+    for ev in (theta_event, det_event, law_event):
         ev.terminal = True
     sol = solve_ivp(
         fun, (case.t_out[0], case.t_out[-1]), case.y0, method=s.method, t_eval=case.t_out,
-        events=[theta_event, det_event], rtol=s.rtol, atol=s.atol,
+        events=[theta_event, det_event, law_event], rtol=s.rtol, atol=s.atol,
         max_step=s.max_step_s if s.max_step_s is not None else np.inf,
     )
     Y = sol.y.T
     t = sol.t
     stats = {"nfev": int(sol.nfev), "naccept": int(sol.t.size), "nreject": 0}
     if sol.status == 1:
-        which = 0 if sol.t_events[0].size else 1
+        which = next(i for i, te in enumerate(sol.t_events) if te.size)
         t_stop = float(sol.t_events[which][0])
         y_stop = sol.y_events[which][0]
-        code = integrate.LEFT_THETA if which == 0 else integrate.LEFT_DET
+        code = (integrate.LEFT_THETA, integrate.LEFT_DET, integrate.LAW_SINGULAR)[which]
     elif sol.status == 0 and np.all(np.isfinite(Y)):
         code, t_stop, y_stop = integrate.COMPLETED, float(t[-1]), Y[-1]
     else:
@@ -84,24 +91,25 @@ def _run_scipy(case: Case):
         code = integrate.NONFINITE if not good.all() else integrate.STEP_UNDERFLOW
         t_stop = float(t[-1]) if n else 0.0
         y_stop = Y[-1] if n else case.y0
-    return code, t, Y, t_stop, y_stop, stats
+    return code, t, Y, t_stop, y_stop, (np.zeros((len(t), MEM_SIZE)), np.zeros(MEM_SIZE)), stats
 
 
 def simulate(case: Case) -> Result:
     """Integrate the closed loop of ``case`` and package the time histories."""
     start = time.perf_counter()
     runner = _run_dopri5 if case.solver.method == "dopri5" else _run_scipy
-    code, t, Y, t_stop, y_stop, stats = runner(case)
+    code, t, Y, t_stop, y_stop, (M, m_last), stats = runner(case)
     if code != integrate.COMPLETED and t_stop > (t[-1] if len(t) else -1.0):
         # Keep the last state reached, so that a region exit shows where it happened.
         t = np.append(t, t_stop)
         Y = np.vstack([Y, y_stop[None, :]])
+        M = np.vstack([M, m_last[None, :]])
     if code != integrate.COMPLETED and not np.all(np.isfinite(y_stop)):
         code = integrate.NONFINITE
     wall = time.perf_counter() - start
     status, template = _CODES[code]
     detail = template.format(t=t_stop, thmax=case.config.region.theta_max_deg, dmin=case.det_G1_min)
-    signals = _signals(case, t, Y)
+    signals = _signals(case, t, Y, M)
     stats = {**stats, "wall_s": wall}
     return Result(
         name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
@@ -109,24 +117,34 @@ def simulate(case: Case) -> Result:
     )
 
 
-def _signals(case: Case, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
-    D, Z1, Z2, X2D = outputs(t, np.ascontiguousarray(Y), case.args)
+_BLOCK_SIGNALS = {"xs": "xs", "lambda_hat": "lambda_hat", "w_a_hat": "w_a_hat", "w_hat": "w_hat",
+                  "B_hat": "B_hat", "lambda2_hat": "lambda2_hat"}
+"""Law-state blocks stored as signals of the same name (N, size)."""
+
+
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[str, np.ndarray]:
+    D, Dc, Z1, Z2, X2D = outputs(t, np.ascontiguousarray(Y), np.ascontiguousarray(M), case.args)
+    lay = case.layout
     sig: dict[str, np.ndarray] = {"t": t}
     for i, name in enumerate(PLANT_ENTRIES):
-        sig[name] = Y[:, BLOCK["plant"].start + i].copy()
+        sig[name] = Y[:, lay["plant"].start + i].copy()
     for i, name in enumerate(("delta_a", "delta_r", "delta_e")):
         sig[name] = D[:, i].copy()
-    if "reference" in case.blocks:
-        ref = Y[:, BLOCK["reference"].slice]
+    if case.config.actuators.active:
+        sig["delta_cmd"] = Dc
+    if case.actuator.noisy:
+        sig["noise"] = M[:, NOISE:NOISE + N_PLANT].copy()
+    if "reference" in lay:
+        ref = Y[:, lay["reference"].slice]
         sig["phi_ref"] = ref[:, 0].copy()
         sig["alpha_ref"] = ref[:, 3].copy()
         sig["beta_ref"] = np.zeros_like(t)
         sig["z1"], sig["z2"], sig["x2d"] = Z1, Z2, X2D
-        sig["xs"] = Y[:, BLOCK["xs"].slice].copy()
-        sig["lambda_hat"] = Y[:, BLOCK["lambda_hat"].slice].copy()
-    if "w_a_hat" in case.blocks:
-        sig["w_a_hat"] = Y[:, BLOCK["w_a_hat"].slice].copy()
-        sig["u_s1_hat"] = Y[:, BLOCK["u_s1_hat"].start].copy()
+    for block, name in _BLOCK_SIGNALS.items():
+        if block in lay:
+            sig[name] = Y[:, lay[block].slice].copy()
+    if "u_s1_hat" in lay:
+        sig["u_s1_hat"] = Y[:, lay["u_s1_hat"].start].copy()
     return sig
 
 
@@ -141,6 +159,8 @@ def _attrs(case: Case) -> dict:
         "provenance": ac.provenance,
         "solver_method": case.solver.method,
     }
+    if case.config.actuators.active:
+        attrs["actuators"] = case.config.actuators.model_dump_json()
     if case.analysis is not None:
         a = case.analysis
         attrs.update({

@@ -7,21 +7,22 @@ import numpy as np
 from rcsim.backstep import x2d_dot_split
 from rcsim.closedloop import rhs
 from rcsim.laws.common import backstep_front
-from rcsim.layout import LAM, N_PLANT, US1, WA
+from rcsim.layout import N_PLANT
 from rcsim.plant import lam
 from rcsim.regressor import psi_a
 
 
 def step1_at(y, case):
     """``(z1, x2d, z2)`` as arrays at closed-loop state ``y``."""
-    out = backstep_front(y, case.known, case.law_params)
+    out = backstep_front(y, case.known, case.law_params, case.layout.offsets, np.empty(y.size))
     return np.array(out[4]), np.array(out[5]), np.array(out[6])
 
 
 def psi_at(y, case):
     """The regressor psi_a (3, 42) at ``y``."""
-    kn, lp = case.known, case.law_params
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lh, _ = backstep_front(y, kn, lp)
+    kn, lp, L = case.known, case.law_params, case.layout.offsets
+    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lh = backstep_front(
+        y, kn, lp, L, np.empty(y.size))
     h10, ha, hb = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lh, G1_, G1_inv, kn, lp)
     return psi_a(y[:N_PLANT], h10, ha, hb, kn)
 
@@ -39,11 +40,11 @@ def along_field(fun, y, case, h):
 
 def lyapunov_V(y, case):
     """SPEC 9: V_a = (|z1|^2 + lt' Gamma1 lt + z2' S^-1 z2 + wt' Gamma_a wt + Gamma_s ut^2) / 2."""
-    a, lp = case.analysis, case.law_params
+    a, lp, lay = case.analysis, case.law_params, case.layout
     z1, _, z2 = step1_at(y, case)
-    lt = np.array(lam(case.aircraft.coefficients)) - y[LAM:LAM + 2]
-    wt = a.w_a - y[WA:US1]
-    ut = a.u_s1 - y[US1]
+    lt = np.array(lam(case.aircraft.coefficients)) - y[lay["lambda_hat"].slice]
+    wt = a.w_a - y[lay["w_a_hat"].slice]
+    ut = a.u_s1 - y[lay["u_s1_hat"].start]
     Gamma1 = 1.0 / np.array(lp.Gamma1_inv)
     Gamma_a = 1.0 / lp.Gamma_a_inv
     return 0.5 * (z1 @ z1 + lt @ (Gamma1 * lt) + z2 @ a.sdu.S_inv @ z2 + wt @ (Gamma_a * wt)

@@ -11,7 +11,6 @@ from test_regressor import random_closed_loop_states
 
 import rcsim
 from rcsim.closedloop import rhs
-from rcsim.layout import LAM, US1, WA
 from rcsim.plant import lam
 
 RTOL = 1e-10
@@ -73,12 +72,13 @@ def test_dV_dt_identity_at_random_states(rng):
         return 0.5 * (z1 @ z1 + z2 @ a.sdu.S_inv @ z2)
 
     worst = 0.0
+    lam_, wa, us1 = (case.layout[b].slice for b in ("lambda_hat", "w_a_hat", "u_s1_hat"))
     for y in random_closed_loop_states(case, rng, 200):
         F = rhs(0.0, y, case.args)
-        lt, wt, ut = lam_true - y[LAM:LAM + 2], a.w_a - y[WA:US1], a.u_s1 - y[US1]
+        lt, wt, ut = lam_true - y[lam_], a.w_a - y[wa], a.u_s1 - y[us1][0]
         dV = (along_field(V_z, y, case, h=1e-5)
-              - lt @ (F[LAM:LAM + 2] / np.array(lp.Gamma1_inv))
-              - wt @ (F[WA:US1] / lp.Gamma_a_inv) - ut * F[US1] / lp.Gamma_s_inv)
+              - lt @ (F[lam_] / np.array(lp.Gamma1_inv))
+              - wt @ (F[wa] / lp.Gamma_a_inv) - ut * F[us1][0] / lp.Gamma_s_inv)
         D = dissipation(y, case)
         worst = max(worst, abs(dV + D) / D)
     assert worst <= 1e-6, worst
@@ -90,7 +90,7 @@ def test_V_is_the_same_from_signals_and_from_states(design_run):
     from rcsim import integrate
 
     s = case.solver
-    _, Y, n, *_ = integrate.dopri5(case.t_out[:50], case.y0, case.args, s.rtol, s.atol, np.inf,
-                                   s.max_steps, case.theta_max, case.det_G1_min)
+    _, Y, _, n, *_ = integrate.dopri5(case.t_out[:50], case.y0, case.args, s.rtol, s.atol, np.inf,
+                                         s.max_steps, case.theta_max, case.det_G1_min)
     V_states = np.array([lyapunov_V(y, case) for y in Y[:n]])
     np.testing.assert_allclose(V_from_signals(res, case)[:n], V_states, rtol=1e-12)

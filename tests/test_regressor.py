@@ -13,20 +13,27 @@ from conftest import CONFIGS, random_plant_states
 from laws_helpers import along_field, psi_at, step1_at
 
 import rcsim
-from rcsim.layout import LAM, N_PLANT, REF, US1, WA, XS
+from rcsim.layout import N_PLANT
 from rcsim.plant import f2w
 from rcsim.regressor import S11_Z_ALPHA, S12_Y_BETA, W_A_NAMES
 
 
 def random_closed_loop_states(case, rng, n):
     c = case.aircraft.coefficients
-    Y = np.zeros((n, case.y0.size))
+    lay = case.layout
+    Y = np.zeros((n, lay.n))
     Y[:, :N_PLANT] = random_plant_states(rng, n, c.alpha0)
-    Y[:, REF:XS] = rng.uniform(-1.0, 1.0, (n, 6)) + [3.0, 0.0, 0.0, c.alpha0, 0.0, 0.0]
-    Y[:, XS:LAM] = rng.uniform(-0.5, 0.5, (n, 3))
-    Y[:, LAM:LAM + 2] = rng.uniform(-3.0, 3.0, (n, 2))
-    Y[:, WA:US1] = rng.normal(0.0, 5.0, (n, US1 - WA))
-    Y[:, US1] = rng.normal()
+    Y[:, lay["reference"].slice] = rng.uniform(-1.0, 1.0, (n, 6)) + [3.0, 0.0, 0.0, c.alpha0, 0.0, 0.0]
+    Y[:, lay["xs"].slice] = rng.uniform(-0.5, 0.5, (n, 3))
+    Y[:, lay["lambda_hat"].slice] = rng.uniform(-3.0, 3.0, (n, 2))
+    for name in ("w_a_hat", "w_hat", "lambda2_hat"):
+        if name in lay:
+            Y[:, lay[name].slice] = rng.normal(0.0, 5.0, (n, lay[name].size))
+    if "u_s1_hat" in lay:
+        Y[:, lay["u_s1_hat"].start] = rng.normal(size=n)
+    if "B_hat" in lay:
+        B_fc1 = np.array([c.l_da, c.l_dr, c.n_da, c.n_dr, c.mbar_de])
+        Y[:, lay["B_hat"].slice] = B_fc1 * rng.uniform(0.5, 1.5, (n, 5))
     return Y
 
 

@@ -23,7 +23,7 @@ def switch(z2, eps, switching):
 
 
 @jit
-def control(t, y, kn, lp):
+def control(t, y, kn, lp, la, L, out):
     """Eq. (29):
 
         delta = Ds^-1 { -G1^T z1 - C2 z2 - psi_a w_a* - [gamma1 sgn(D1) u_s1* delta_r, 0, 0]^T
@@ -32,15 +32,18 @@ def control(t, y, kn, lp):
     with Step 1 (Eqs. 13-19). The regressor is evaluated only when a nonzero nominal w_a* is
     configured (the paper's runs use w_a* = 0 and u_s1* = 0 and need none).
     """
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat, head = (
-        backstep_front(y, kn, lp))
+    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = (
+        backstep_front(y, kn, lp, L, out))
     u = sub(sub(scale(-1.0, mtv(G1_, z1)), scale(lp.C2, z2)),
             mul(lp.K, switch(z2, lp.eps, lp.switching)))
     if lp.use_nominal:
         h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
                                         G1_, G1_inv, kn, lp)
-        psi_w = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn) @ lp.w_a_star
+        psi_w = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn) @ la.w_a_star
         u = sub(u, (psi_w[0], psi_w[1], psi_w[2]))
     gamma1 = abs(lp.ds[0])
     delta = solve_triangular_law(u, lp.ds, gamma1 * lp.sgn_D1 * lp.u_s1_star)
-    return delta, head, z1, z2, x2d
+    return delta, z1, z2, x2d
+
+
+__all__ = ["control", "switch"]

@@ -1,40 +1,36 @@
 """What every backstepping law does first: read its states, advance the command generators
-and run Step 1 (Eqs. 13-19). One definition, shared by the AVSC and adaptive laws."""
+and run Step 1 (Eqs. 13-19). One definition, shared by every law built on Step 1."""
 
 from __future__ import annotations
 
-import numpy as np
-
 from .._jit import jit
 from ..backstep import lambda_hat_dot, step1
-from ..layout import ALPHA, BETA, LAM, N_PLANT, PHI, REF, THETA, XS, P, Q, R
+from ..layout import ALPHA, BETA, PHI, THETA, P, Q, R
+from ..plant import f2_rows
 from ..reference import command_rhs, x1r_derivatives
 
 
 @jit
-def backstep_front(y, kn, lp):
-    """Unpack the closed-loop state ``y`` and evaluate Step 1.
+def backstep_front(y, kn, lp, L, out):
+    """Unpack the closed-loop state ``y``, evaluate Step 1 and write the derivatives of the
+    reference, xs and lambda_hat blocks into ``out``.
 
-    Returns ``(x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat, head)``;
-    ``head`` (array) is the derivative of the blocks reference, xs and lambda_hat, in layout order.
+    Returns ``(x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat)``.
     """
     x1 = (y[PHI], y[ALPHA], y[BETA])
     x2 = (y[P], y[R], y[Q])
     theta = y[THETA]
-    ref = (y[REF], y[REF + 1], y[REF + 2], y[REF + 3], y[REF + 4], y[REF + 5])
-    xs = (y[XS], y[XS + 1], y[XS + 2])
-    lambda_hat = (y[LAM], y[LAM + 1])
+    o = L.ref
+    ref = (y[o], y[o + 1], y[o + 2], y[o + 3], y[o + 4], y[o + 5])
+    xs = (y[L.xs], y[L.xs + 1], y[L.xs + 2])
+    lambda_hat = (y[L.lam], y[L.lam + 1])
     x1r, x1r_d, x1r_dd = x1r_derivatives(ref)
     xt, z1, x2d, z2, G1_, G1_inv = step1(x1, x2, theta, xs, x1r, x1r_d, lambda_hat, kn, lp)
-    head = np.empty(LAM + 2 - N_PLANT)
-    o = REF - N_PLANT
-    head[o], head[o + 1], head[o + 2] = command_rhs(ref[0:3], lp.phi_star, lp.lam_r)
-    head[o + 3], head[o + 4], head[o + 5] = command_rhs(ref[3:6], lp.alpha_star, lp.lam_r)
-    o = XS - N_PLANT
-    head[o], head[o + 1], head[o + 2] = xt
-    o = LAM - N_PLANT
-    head[o], head[o + 1] = lambda_hat_dot(x1, z1, kn, lp)
-    return x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat, head
+    out[o], out[o + 1], out[o + 2] = command_rhs(ref[0:3], lp.phi_star, lp.lam_r)
+    out[o + 3], out[o + 4], out[o + 5] = command_rhs(ref[3:6], lp.alpha_star, lp.lam_r)
+    out[L.xs], out[L.xs + 1], out[L.xs + 2] = xt
+    out[L.lam], out[L.lam + 1] = lambda_hat_dot(x1, z1, kn, lp)
+    return x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat
 
 
 @jit
@@ -48,3 +44,19 @@ def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
     delta_e = u[2] / ds[2]
     delta_a = (u[0] - gamma1_sgn_D1_u_s1 * delta_r) / ds[0]
     return (delta_a, delta_r, delta_e)
+
+
+@jit
+def f2_times(x, w, kn):
+    """``f2(x) w`` for any parameter vector ``w`` (17,) laid out as (w_p, w_r, w_q) (Eq. 2)."""
+    F_p, F_r, F_q = f2_rows(x, kn)
+    a = 0.0
+    for j in range(7):
+        a += F_p[j] * w[j]
+    b = 0.0
+    for j in range(6):
+        b += F_r[j] * w[7 + j]
+    c = 0.0
+    for j in range(4):
+        c += F_q[j] * w[13 + j]
+    return (a, b, c)

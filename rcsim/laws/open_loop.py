@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .._jit import jit
 
 
 @jit
-def control(t, y, kn, lp):
+def control(t, y, kn, lp, la, L, out):
     """``delta = delta_open``; no law states; z1 = z2 = x2d = 0."""
     zero = (0.0, 0.0, 0.0)
-    return lp.delta_open, np.zeros(0), zero, zero, zero
+    return lp.delta_open, zero, zero, zero
