@@ -27,7 +27,7 @@ from .laws import (
     inverse,
     open_loop,
 )
-from .layout import ALPHA, BETA, N_PLANT, PHI, THETA
+from .layout import ALPHA, BETA, PHI, THETA
 from .plant import det_G1, plant_rhs
 
 
@@ -51,12 +51,10 @@ def rhs(t, y, args):
     """The closed-loop vector field ``y' = F(t, y)`` (n,)."""
     c, model, kn, lp, la, L, act, mem = args
     out = np.empty(y.size)
-    if act.active:
-        delta_cmd, z1, z2, x2d = control(t, measured(y, act, mem), kn, lp, la, L, out)
-        delta = actuate(y, delta_cmd, act, mem, L, out)
-    else:
-        delta, z1, z2, x2d = control(t, y, kn, lp, la, L, out)
-    out[:N_PLANT] = plant_rhs(y[:N_PLANT], delta, c, model)
+    ym = measured(y, act, mem) if act.noisy else y
+    delta_cmd, z1, z2, x2d = control(t, ym, kn, lp, la, L, out)
+    delta = actuate(y, delta_cmd, act, mem, L, out) if act.active else delta_cmd
+    plant_rhs(y, delta, c, model, out)
     return out
 
 

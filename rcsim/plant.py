@@ -19,6 +19,14 @@ from .linalg3 import add, mv
 @jit
 def full_model(x, delta, c):
     """Eq. (1): the full seven-state model. ``x`` (7,), ``delta`` (3,) -> ``xdot`` (7,)."""
+    out = np.empty(7)
+    full_model_into(x, delta, c, out)
+    return out
+
+
+@jit
+def full_model_into(x, delta, c, out):
+    """Eq. (1), written into ``out[0:7]`` (the hot path: no allocation)."""
     phi, alpha, beta, p, r, q, theta = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     da, dr, de = delta[0], delta[1], delta[2]
     dalpha = alpha - c.alpha0
@@ -38,11 +46,9 @@ def full_model(x, delta, c):
     tth = sth / cth
     phidot = p + q * tth * sph + r * tth * cph
     thetadot = q * cph - r * sph
-    out = np.empty(7)
     out[0], out[1], out[2] = phidot, alphadot, betadot
     out[3], out[4], out[5] = pdot, rdot, qdot
     out[6] = thetadot
-    return out
 
 
 @jit
@@ -171,8 +177,10 @@ FULL, DESIGN = 0, 1
 
 
 @jit
-def plant_rhs(x, delta, c, model):
-    """The plant the closed loop integrates: ``full_model`` or ``design_model``."""
+def plant_rhs(x, delta, c, model, out):
+    """The plant the closed loop integrates, ``full_model`` or ``design_model``, written into
+    ``out[0:7]``."""
     if model == DESIGN:
-        return design_model(x, delta, c)
-    return full_model(x, delta, c)
+        out[0:7] = design_model(x, delta, c)
+    else:
+        full_model_into(x, delta, c, out)

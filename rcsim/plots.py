@@ -48,7 +48,9 @@ STYLE = {
 }
 SIGNAL_STYLES = ("-", "--", ":")
 REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
-LAW_LABEL = {"open_loop": "open loop", "avsc": "adaptive VSC (Eq. 29)", "adaptive": "adaptive (Eq. 35)"}
+LAW_LABEL = {"open_loop": "open loop", "avsc": "adaptive VSC (Eq. 29)", "adaptive": "adaptive (Eq. 35)",
+             "backstepping_known": "backstepping, known parameters", "vsc_nominal": "nominal VSC, no SDU",
+             "adaptive_inverse": "adaptive inversion of B_hat"}
 
 RESPONSE = ("rates", "angles", "attitude", "deflections")
 ESTIMATES = ("w_a10", "w_a13", "u_s1", "w_norm")

@@ -87,3 +87,11 @@ def test_baseline_config_errors(bad, key):
     cfg = rcsim.load_config(CONFIGS / "fc1_adaptive_inverse.yaml")
     with pytest.raises(rcsim.ConfigError, match=key.replace(".", r"\.")):
         rcsim.load_case(cfg.with_updates(bad))
+
+
+def test_demo_pair():
+    sdu_law = _run("demo_sdu_adaptive")
+    inv = _run("demo_sdu_adaptive_inverse")
+    assert sdu_law.status is rcsim.Status.COMPLETED and _track_err(sdu_law) < 1.0
+    assert inv.status is rcsim.Status.FAILED and inv.t_stop < 2.0
+    assert np.max(np.abs(DEG(inv["delta_r"]))) == pytest.approx(30.0)  # saturated at the limit
