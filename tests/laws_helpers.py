@@ -46,7 +46,7 @@ def lyapunov_V(y, case):
     wt = a.w_a - y[lay["w_a_hat"].slice]
     ut = a.u_s1 - y[lay["u_s1_hat"].start]
     Gamma1 = 1.0 / np.array(lp.Gamma1_inv)
-    Gamma_a = 1.0 / lp.Gamma_a_inv
+    Gamma_a = 1.0 / case.law_arrays.Gamma_a_inv
     return 0.5 * (z1 @ z1 + lt @ (Gamma1 * lt) + z2 @ a.sdu.S_inv @ z2 + wt @ (Gamma_a * wt)
                   + ut**2 / lp.Gamma_s_inv)
 

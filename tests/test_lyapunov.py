@@ -35,7 +35,7 @@ def V_from_signals(res, case):
     lp = case.law_params
     return 0.5 * (np.sum(s["z1"] ** 2, 1) + np.sum(lt**2 / np.array(lp.Gamma1_inv), 1)
                   + np.einsum("ni,ij,nj->n", s["z2"], S_inv, s["z2"])
-                  + np.sum(wt**2 / lp.Gamma_a_inv, 1) + ut**2 / lp.Gamma_s_inv)
+                  + np.sum(wt**2 / case.law_arrays.Gamma_a_inv, 1) + ut**2 / lp.Gamma_s_inv)
 
 
 def test_V_decreases_at_the_rate_of_the_dissipation_along_the_stored_trajectory(design_run):
@@ -78,7 +78,7 @@ def test_dV_dt_identity_at_random_states(rng):
         lt, wt, ut = lam_true - y[lam_], a.w_a - y[wa], a.u_s1 - y[us1][0]
         dV = (along_field(V_z, y, case, h=1e-5)
               - lt @ (F[lam_] / np.array(lp.Gamma1_inv))
-              - wt @ (F[wa] / lp.Gamma_a_inv) - ut * F[us1][0] / lp.Gamma_s_inv)
+              - wt @ (F[wa] / case.law_arrays.Gamma_a_inv) - ut * F[us1][0] / lp.Gamma_s_inv)
         D = dissipation(y, case)
         worst = max(worst, abs(dV + D) / D)
     assert worst <= 1e-6, worst
