@@ -8,6 +8,7 @@ named tuples natively). FC1 is read from ``rcsim/data/fc1.yaml``; FC2 is *derive
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -255,8 +256,14 @@ def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
 def flight_condition(name: str, _depth: int = 0) -> Aircraft:
     """A built-in flight condition by name (``"fc1"`` or ``"fc2"``)."""
     key = name.lower()
-    if key not in BUILTIN:
-        raise ParameterFileError(name, None, f"unknown flight condition (known: {', '.join(BUILTIN)})")
+    if key in BUILTIN:
+        return _builtin(key, _depth)
+    raise ParameterFileError(name, None, f"unknown flight condition (known: {', '.join(BUILTIN)})")
+
+
+@functools.cache
+def _builtin(key: str, _depth: int) -> Aircraft:
+    """Parse a packaged flight condition once per process (an Aircraft is immutable)."""
     text = resources.files("rcsim").joinpath("data", f"{key}.yaml").read_text()
     return _from_mapping(_read_yaml(f"rcsim/data/{key}.yaml", text), f"rcsim/data/{key}.yaml", _depth)
 

@@ -51,6 +51,8 @@ def print_summary(result: Result, out: Path | None = None) -> None:
     for k, v in rows:
         table.add_row(k, v)
     console.print(table)
+    if not result.success:
+        console.print(f"note: {result.status.advice}", highlight=False)
     if out is not None:
         console.print(f"wrote {out}", highlight=False)
 

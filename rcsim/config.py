@@ -163,8 +163,10 @@ class Solver(_Model):
     are ``scipy.integrate.solve_ivp`` methods."""
 
     method: Literal["dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "dopri5"
-    rtol: PositiveFloat = 1e-7
-    atol: PositiveFloat = 1e-9
+    # rtol 1e-9 keeps every metric of a run within 1e-3 deg of a 1e-11 run across the gamma
+    # range (docs/sweeps.md); the stiff AVSC loop is stability-limited, so it costs ~6 %.
+    rtol: PositiveFloat = 1e-9
+    atol: PositiveFloat = 1e-11
     max_step_s: PositiveFloat | None = None
     output_dt_s: PositiveFloat = 0.005
     max_steps: PositiveInt = 5_000_000
@@ -326,9 +328,12 @@ def load_config(path: str | Path) -> Config:
     return cfg.model_copy(update=updates) if updates else cfg
 
 
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's, ~6x faster when present
+
+
 def config_to_yaml(cfg: Config) -> str:
     """The resolved config (every default filled in) as YAML."""
-    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)
+    return yaml.dump(cfg.model_dump(mode="json"), Dumper=_DUMPER, sort_keys=False)
 
 
 __all__ = ["BUILTIN", "Config", "load_config", "validate_config", "config_to_yaml"]

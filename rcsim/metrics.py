@@ -40,6 +40,17 @@ METRICS: dict[str, str] = {
 """Metric name -> description; the name's suffix gives the unit."""
 
 
+def _targets(result: Result) -> tuple[float, float]:
+    """``(phi*, alpha*)`` in degrees: from the run's attributes, else from its config."""
+    a = result.attrs
+    if "phi_star_deg" in a and "alpha_star_deg" in a:
+        return float(a["phi_star_deg"]), float(a["alpha_star_deg"])
+    import yaml
+
+    t = (yaml.safe_load(result.config_yaml) or {}).get("targets", {})
+    return float(t.get("phi_star_deg", 360.0)), float(t.get("alpha_star_deg", 10.0))
+
+
 def _sign_changes(v: np.ndarray) -> int:
     """Sign changes of the nonzero increments of ``v``: how often a surface reverses."""
     d = np.diff(v)
@@ -74,11 +85,9 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
             out[f"{k}_err_rms_deg"] = float(np.sqrt(trapezoid(e**2, t) / span)) if span > 0 else 0.0
             out[f"{k}_err_peak_deg"] = float(np.max(np.abs(e)))
         if phi_star_deg is None or alpha_star_deg is None:
-            import yaml
-
-            targets = (yaml.safe_load(result.config_yaml) or {}).get("targets", {})
-            phi_star_deg = targets.get("phi_star_deg", 360.0) if phi_star_deg is None else phi_star_deg
-            alpha_star_deg = targets.get("alpha_star_deg", 10.0) if alpha_star_deg is None else alpha_star_deg
+            targets = _targets(result)
+            phi_star_deg = targets[0] if phi_star_deg is None else phi_star_deg
+            alpha_star_deg = targets[1] if alpha_star_deg is None else alpha_star_deg
         out["t_reach_phi_s"] = _first_time(t, np.abs(deg(s["phi"]) - phi_star_deg) <= TARGET_BAND_DEG)
         out["t_reach_alpha_s"] = _first_time(t, np.abs(deg(s["alpha"]) - alpha_star_deg) <= TARGET_BAND_DEG)
     else:

@@ -34,8 +34,9 @@ class Status(Enum):
                 "maneuver, or relax region.theta_max_deg / region.det_G1_min"
             ),
             Status.FAILED: (
-                "the integrator failed; try a tighter solver.rtol, a stiff method "
-                "(solver.method: Radau) or a larger solver.max_steps"
+                "the integrator or the law failed; try a tighter solver.rtol, a stiff method "
+                "(solver.method: Radau) or a larger solver.max_steps; the discontinuous "
+                "switching: sgn needs actuators.sample_rate_hz (or use sat)"
             ),
         }[self]
 

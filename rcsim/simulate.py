@@ -158,6 +158,8 @@ def _attrs(case: Case) -> dict:
         "approximate": bool(ac.approximate),
         "provenance": ac.provenance,
         "solver_method": case.solver.method,
+        "phi_star_deg": case.config.targets.phi_star_deg,
+        "alpha_star_deg": case.config.targets.alpha_star_deg,
     }
     if case.config.actuators.active:
         attrs["actuators"] = case.config.actuators.model_dump_json()
