@@ -169,5 +169,44 @@ def reproduce(
         console.print(f"reproduce --check: every key figure within tolerance of {exp_path}", highlight=False)
 
 
+@app.command()
+def campaign(
+    file: Annotated[Path, typer.Argument(help="campaign file (YAML)")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="output directory (default results/campaign_<name>)")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="continue an interrupted campaign")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite an earlier campaign in --out")] = False,
+    workers: Annotated[int | None, typer.Option("--workers", "-j", help="parallel workers")] = None,
+    executor: Annotated[str, typer.Option("--executor", help="local or dask")] = "local",
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="dask scheduler address")] = None,
+) -> None:
+    """Run controllers on the same perturbed aircraft; report success rates and worst cases."""
+    from .campaign import load_campaign, run_campaign
+    from .executors import make_executor
+    from .sweep_cli import execute
+
+    try:
+        plan = load_campaign(file)
+        ex = make_executor(executor, workers=workers, scheduler=scheduler)
+    except RcsimError as exc:
+        fail(exc)
+    target = out if out is not None else Path("results") / f"campaign_{plan.name}"
+    try:
+        summary = run_campaign(plan, target, ex, resume=resume, force=force,
+                               execute=lambda p, path, e, r, f: execute(p, path, e, resume=r, force=f))
+    except (RcsimError, OutputExistsError) as exc:
+        fail(exc)
+    table = Table(title=f"campaign {plan.name}: {plan.campaign.draws} parameter sets")
+    for col in ("controller", "success rate", "completed", "left region", "failed"):
+        table.add_column(col, justify="right" if col != "controller" else "left")
+    for label, v in summary.items():
+        st = v["status"]
+        table.add_row(label, f"{100 * v['success_rate']:.1f} %", str(st["completed"]),
+                      str(st["left_region"]), str(st["failed"]))
+    console.print(table)
+    console.print(f"wrote {target / 'report.md'}, report.json, success.png, metrics.png, campaign.h5",
+                  highlight=False)
+
+
 def main() -> None:  # pragma: no cover - console-script entry point
     app()

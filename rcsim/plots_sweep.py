@@ -175,4 +175,37 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
     return written
 
 
-__all__ = ["is_sweep_file", "plot_sweep"]
+def campaign_figures(records, labels, n_draws: int, success, out_dir) -> list[Path]:
+    """``success.png`` (success rate per controller) and ``metrics.png`` (distributions of
+    the peak tracking error and the peak deflections per controller) of a campaign."""
+    from .campaign import DEFLECTIONS, TRACKING, succeeded
+    from .store import atomic_write
+
+    out_dir = Path(out_dir)
+    by = {label: [r for r in records if r.index // n_draws == i] for i, label in enumerate(labels)}
+    fig = Figure(figsize=(3.5, 2.4), layout="constrained")
+    ax = fig.add_subplot()
+    rates = [100 * np.mean([succeeded(r, success) for r in rs]) for rs in by.values()]
+    ax.bar(list(by), rates, color=[f"C{i}" for i in range(len(by))])
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title(f"{n_draws} parameter sets", fontsize=8)
+    ax.tick_params(axis="x", labelsize=7, rotation=20)
+    written = [atomic_write(out_dir / "success.png", lambda p: fig.savefig(p, format="png", dpi=200),
+                            force=True)]
+    fig = Figure(figsize=(7.0, 2.6), layout="constrained")
+    for j, (title, keys, unit) in enumerate((("peak tracking error", TRACKING, "deg"),
+                                              ("peak deflection", DEFLECTIONS, "deg"))):
+        ax = fig.add_subplot(1, 2, j + 1)
+        data = [np.array([max(r.metrics[k] for k in keys) for r in rs if np.isfinite(r.metrics[keys[0]])])
+                for rs in by.values()]
+        ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=list(by))
+        ax.set_yscale("log")
+        ax.set_ylabel(f"{title} ({unit})")
+        ax.tick_params(axis="x", labelsize=7, rotation=20)
+    written.append(atomic_write(out_dir / "metrics.png", lambda p: fig.savefig(p, format="png", dpi=200),
+                                force=True))
+    return written
+
+
+__all__ = ["campaign_figures", "is_sweep_file", "plot_sweep"]

@@ -141,6 +141,12 @@ def sweep_command(
     except RcsimError as exc:
         fail(exc)
     target_path = out if out is not None else default_sweep_output(plan)
+    _print_outcome(plan, execute(plan, target_path, ex, resume=resume, force=force))
+
+
+def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> SweepOutcome:
+    """Run ``plan`` with a progress bar; bad input ends in :func:`fail`, Ctrl-C in exit 130
+    with the finished runs safe in the journal. Shared by ``sweep`` and ``campaign``."""
     bar = _ProgressBar(plan.name)
     try:
         outcome = run_sweep(plan, target_path, executor=ex, resume=resume, force=force, progress=bar)
@@ -153,7 +159,7 @@ def sweep_command(
                           "rerun with --resume to continue", highlight=False)
         raise typer.Exit(code=EXIT_INTERRUPTED) from None
     bar.close()
-    _print_outcome(plan, outcome)
+    return outcome
 
 
 def bench_command(
