@@ -66,12 +66,23 @@ class OpenLoop(_Model):
     delta_e_deg: float = 0.0
 
 
-class _Step1(_Model):
-    """Gains of Step 1 (Eqs. 13-19) and the SDU design parameters (Eq. 10)."""
+class _Backstepping(_Model):
+    """Gains of every law built on the backstepping steps: C1, K0 (Eqs. 13-15), C2 (Step 2)."""
 
     C1: PositiveFloat
+    C2: PositiveFloat
     K0: Vec3Pos = [1.0, 1.0, 1.0]
+
+
+class _AdaptiveStep1(_Backstepping):
+    """... with the lambda_hat adaptation of Step 1 (Eq. 19)."""
+
     Gamma1: Vec2Pos = [20.0, 20.0]
+
+
+class _SDULaw(_AdaptiveStep1):
+    """... and the SDU design parameters (Eq. 10) of the paper's laws."""
+
     gamma: Vec3Pos
     minor_signs: Annotated[list[Sign], Field(min_length=3, max_length=3)] | None = Field(
         default=None,
@@ -79,44 +90,35 @@ class _Step1(_Model):
     )
 
 
-class AVSC(_Step1):
+class AVSC(_SDULaw):
     """The adaptive variable structure law, Eq. (29)."""
 
     law: Literal["avsc"]
-    C2: PositiveFloat
     K: Vec3Pos
     switching: Literal["sat", "sgn"] = "sat"
     eps_radps: PositiveFloat = 0.9
     nominal: Nominal | None = None
 
 
-class Adaptive(_Step1):
+class Adaptive(_SDULaw):
     """The adaptive law, Eqs. (35) and (37)."""
 
     law: Literal["adaptive"]
-    C2: PositiveFloat
     Gamma_a: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=N_WA, max_length=N_WA)]
     Gamma_s: PositiveFloat
     initial_estimates: Nominal | None = None
 
 
-class BacksteppingKnown(_Model):
+class BacksteppingKnown(_Backstepping):
     """Baseline: the same backstepping with the true parameters (docs/baselines.md)."""
 
     law: Literal["backstepping_known"]
-    C1: PositiveFloat
-    C2: PositiveFloat
-    K0: Vec3Pos = [1.0, 1.0, 1.0]
 
 
-class VSCNominal(_Model):
+class VSCNominal(_AdaptiveStep1):
     """Baseline: sliding mode on a nominal model, no decomposition (docs/baselines.md)."""
 
     law: Literal["vsc_nominal"]
-    C1: PositiveFloat
-    C2: PositiveFloat
-    K0: Vec3Pos = [1.0, 1.0, 1.0]
-    Gamma1: Vec2Pos = [20.0, 20.0]
     K: Vec3Pos
     switching: Literal["sat", "sgn"] = "sat"
     eps_radps: PositiveFloat = 0.9
@@ -124,14 +126,10 @@ class VSCNominal(_Model):
     w_scale: float = Field(0.0, description="fraction of the nominal w used as w* (0: 100 % uncertainty)")
 
 
-class AdaptiveInverse(_Model):
+class AdaptiveInverse(_AdaptiveStep1):
     """Baseline: certainty-equivalence adaptive feedback linearisation (docs/baselines.md)."""
 
     law: Literal["adaptive_inverse"]
-    C1: PositiveFloat
-    C2: PositiveFloat
-    K0: Vec3Pos = [1.0, 1.0, 1.0]
-    Gamma1: Vec2Pos = [20.0, 20.0]
     Gamma_w: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=17, max_length=17)] = 2.0
     Gamma_B: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=5, max_length=5)] = 1.0
     Gamma_lambda2: PositiveFloat | Vec2Pos = 20.0

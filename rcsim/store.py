@@ -125,7 +125,8 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
     return atomic_write(path, write, force)
 
 
-def _attr_value(v):
+def attr_value(v):
+    """An HDF5 attribute as a plain Python value (bytes and string arrays decoded)."""
     if isinstance(v, bytes):
         return v.decode()
     if isinstance(v, np.ndarray) and v.dtype.kind in "OS":
@@ -139,9 +140,9 @@ _CORE = {"format", "name", "config", "rcsim_version", "git_commit", "status", "s
          "t_stop", "created"}
 
 
-def read_result(path: Path | str) -> Result:
-    """Read a run written by :func:`write_result`; a missing or foreign file is a
-    :class:`~rcsim.errors.ResultFileError`."""
+def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
+    """Open an rcsim HDF5 file of format ``fmt`` for reading (the caller closes it); a missing,
+    non-HDF5 or foreign file is a :class:`~rcsim.errors.ResultFileError` naming the reason."""
     path = Path(path)
     if not path.exists():
         raise ResultFileError(path, None, "file not found")
@@ -149,29 +150,37 @@ def read_result(path: Path | str) -> Result:
         f = h5py.File(path, "r")
     except OSError:
         raise ResultFileError(path, None, "not an HDF5 file") from None
-    with f:
-        fmt = _attr_value(f.attrs.get("format", ""))
-        if fmt != FORMAT:
-            found = f"format {fmt!r}" if fmt else "no 'format' attribute"
-            raise ResultFileError(path, "format", f"not an rcsim run file ({found}; expected {FORMAT!r})")
+    found = attr_value(f.attrs.get("format", ""))
+    if found != fmt:
+        f.close()
+        got = f"format {found!r}" if found else "no 'format' attribute"
+        raise ResultFileError(path, "format", f"not an rcsim {what} file ({got}; expected {fmt!r})")
+    return f
+
+
+def read_result(path: Path | str) -> Result:
+    """Read a run written by :func:`write_result`; a missing or foreign file is a
+    :class:`~rcsim.errors.ResultFileError`."""
+    path = Path(path)
+    with open_rcsim_file(path, FORMAT, "run") as f:
         if "signals" not in f or "t" not in f["signals"]:
             raise ResultFileError(path, "signals/t", "missing")
         try:
-            status = Status(_attr_value(f.attrs["status"]))
+            status = Status(attr_value(f.attrs["status"]))
         except (KeyError, ValueError):
             raise ResultFileError(path, "status", "missing or unknown") from None
         signals = {name: ds[()] for name, ds in f["signals"].items()}
-        attrs = {k: _attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
-        attrs.update({k: _attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "created")
+        attrs = {k: attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
+        attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "created")
                       if k in f.attrs})
-        stats = {k: _attr_value(v) for k, v in f["solver"].attrs.items()} if "solver" in f else {}
+        stats = {k: attr_value(v) for k, v in f["solver"].attrs.items()} if "solver" in f else {}
         return Result(
-            name=_attr_value(f.attrs.get("name", path.stem)),
+            name=attr_value(f.attrs.get("name", path.stem)),
             status=status,
-            status_detail=_attr_value(f.attrs.get("status_detail", "")),
+            status_detail=attr_value(f.attrs.get("status_detail", "")),
             t_stop=float(f.attrs.get("t_stop", signals["t"][-1])),
             signals=signals,
-            config_yaml=_attr_value(f.attrs.get("config", "")),
+            config_yaml=attr_value(f.attrs.get("config", "")),
             attrs=attrs,
             stats=stats,
         )

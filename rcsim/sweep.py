@@ -76,7 +76,7 @@ from .executors import Executor, LocalExecutor
 from .metrics import METRICS, metrics
 from .result import Result, Status
 from .simulate import simulate
-from .store import atomic_write, check_writable, git_commit, rcsim_version, write_result
+from .store import atomic_write, check_writable, git_commit, open_rcsim_file, rcsim_version, write_result
 
 FORMAT = "rcsim-sweep/1"
 JOURNAL_FORMAT = "rcsim-sweep-journal/1"
@@ -803,18 +803,7 @@ def _decode(v: Any) -> Any:
 
 
 def _open_sweep(path: Path) -> h5py.File:
-    if not path.exists():
-        raise ResultFileError(path, None, "file not found")
-    try:
-        f = h5py.File(path, "r")
-    except OSError:
-        raise ResultFileError(path, None, "not an HDF5 file") from None
-    fmt = _decode(f.attrs.get("format", ""))
-    if fmt != FORMAT:
-        f.close()
-        found = f"format {fmt!r}" if fmt else "no 'format' attribute"
-        raise ResultFileError(path, "format", f"not an rcsim sweep file ({found}; expected {FORMAT!r})")
-    return f
+    return open_rcsim_file(path, FORMAT, "sweep")
 
 
 def is_sweep_file(path: str | Path) -> bool:

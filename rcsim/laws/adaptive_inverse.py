@@ -18,10 +18,9 @@ failure mode the SDU laws avoid. The run stops when ``|det B_hat|`` falls below
 from __future__ import annotations
 
 from .._jit import jit
-from ..backstep import x2d_dot_split
-from ..linalg3 import add, det3, inv3, mtv, mv, scale, sub
+from ..linalg3 import det3, inv3, mv
 from ..plant import f2_rows
-from .common import backstep_front, f2_times
+from .common import cancel_model
 
 
 @jit
@@ -40,14 +39,8 @@ def law_margin(y, lp, L):
 @jit
 def control(t, y, kn, lp, la, L, out):
     """The certainty-equivalence law and its adaptation (module docstring)."""
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = (
-        backstep_front(y, kn, lp, L, out))
-    h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
-                                    G1_, G1_inv, kn, lp)
     lam2 = (y[L.lam2], y[L.lam2 + 1])
-    x2d_dot = add(h10, add(scale(lam2[0], h11a), scale(lam2[1], h11b)))
-    w_hat = y[L.w:L.w + 17]
-    v = sub(sub(sub(x2d_dot, f2_times(y, w_hat, kn)), scale(lp.C2, z2)), mtv(G1_, z1))
+    v, z1, z2, x2d, h11a, h11b = cancel_model(y, kn, lp, L, out, y[L.w:L.w + 17], lam2, False)
     B_hat = B_hat_of(y, L)
     delta = mv(inv3(B_hat), v)  # not finite if B_hat is singular: the run then stops
     F_p, F_r, F_q = f2_rows(y, kn)

@@ -4,8 +4,9 @@ and run Step 1 (Eqs. 13-19). One definition, shared by every law built on Step 1
 from __future__ import annotations
 
 from .._jit import jit
-from ..backstep import lambda_hat_dot, step1
+from ..backstep import lambda_hat_dot, step1, x2d_dot_split
 from ..layout import ALPHA, BETA, PHI, THETA, P, Q, R
+from ..linalg3 import add, mtv, scale, sub
 from ..plant import f2_rows
 from ..reference import command_rhs, x1r_derivatives
 
@@ -60,3 +61,22 @@ def f2_times(x, w, kn):
     for j in range(4):
         c += F_q[j] * w[13 + j]
     return (a, b, c)
+
+
+@jit
+def cancel_model(y, kn, lp, L, out, w, lam, use_lambda_hat):
+    """Step 1, then the model-cancelling part of Step 2 shared by the laws that invert a model
+    of B (docs/baselines.md): ``v = h10 + h11 lam - f2(x) w - C2 z2 - G1^T z1`` (Eqs. 21-23).
+
+    ``lam`` is the lambda of the model, or the Step-1 estimate if ``use_lambda_hat``.
+    Returns ``(v, z1, z2, x2d, h11_z_alpha, h11_y_beta)``.
+    """
+    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = (
+        backstep_front(y, kn, lp, L, out))
+    h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
+                                    G1_, G1_inv, kn, lp)
+    if use_lambda_hat:
+        lam = lambda_hat
+    x2d_dot = add(h10, add(scale(lam[0], h11a), scale(lam[1], h11b)))
+    v = sub(sub(sub(x2d_dot, f2_times(y, w, kn)), scale(lp.C2, z2)), mtv(G1_, z1))
+    return v, z1, z2, x2d, h11a, h11b

@@ -15,22 +15,16 @@ and with a nominal ``B* = B_m``, ``w* = w_m`` and the Step-1 estimate ``lambda_h
 from __future__ import annotations
 
 from .._jit import jit
-from ..backstep import x2d_dot_split
-from ..linalg3 import add, mtv, mul, mv, scale, sub
-from . import BACKSTEPPING_KNOWN
+from ..linalg3 import mul, mv, sub
+from . import VSC_NOMINAL
 from .avsc import switch
-from .common import backstep_front, f2_times
+from .common import cancel_model
 
 
 @jit
 def control(t, y, kn, lp, la, L, out):
     """The model-inverting Step 2 above, after the shared Step 1 (Eqs. 13-19)."""
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = (
-        backstep_front(y, kn, lp, L, out))
-    h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
-                                    G1_, G1_inv, kn, lp)
-    lam = lp.lam_model if lp.law == BACKSTEPPING_KNOWN else lambda_hat
-    x2d_dot = add(h10, add(scale(lam[0], h11a), scale(lam[1], h11b)))
-    v = sub(sub(sub(x2d_dot, f2_times(y, la.w_model, kn)), scale(lp.C2, z2)), mtv(G1_, z1))
+    v, z1, z2, x2d, _, _ = cancel_model(y, kn, lp, L, out, la.w_model, lp.lam_model,
+                                        lp.law == VSC_NOMINAL)
     v = sub(v, mul(lp.K, switch(z2, lp.eps, lp.switching)))
     return mv(lp.B_model_inv, v), z1, z2, x2d
