@@ -94,3 +94,73 @@ def test_V_is_the_same_from_signals_and_from_states(design_run):
                                          s.max_steps, case.theta_max, case.det_G1_min)
     V_states = np.array([lyapunov_V(y, case) for y in Y[:n]])
     np.testing.assert_allclose(V_from_signals(res, case)[:n], V_states, rtol=1e-12)
+
+
+def _chain_rule_check(case, rng, V_z, param_terms, expected_extra=lambda y: 0.0, n=150):
+    """Worst relative error of dV/dt + C1|z1|^2 + C2|z2|^2 - extra(y) at random states, with the
+    z-part of V differentiated along the vector field and the parameter parts exactly."""
+    worst = 0.0
+    for y in random_closed_loop_states(case, rng, n):
+        F = rhs(0.0, y, case.args)
+        dV = along_field(V_z, y, case, h=1e-5) + sum(term(y, F) for term in param_terms)
+        D = dissipation(y, case)
+        worst = max(worst, abs(dV + D - expected_extra(y)) / D)
+    return worst
+
+
+def test_avsc_with_the_true_nominal_parameters_has_the_exact_lyapunov_derivative(rng):
+    """Eq. (29) with w_a* = w_a and u_s1* = u_s1 (Delta w_a = Delta u_s1 = 0, Eq. 30) on the
+    design model: V2 = V1 + z2' S^-1 z2 / 2 has V2' = -C1|z1|^2 - C2|z2|^2 - z2' K sat(z2)."""
+    from laws_helpers import step1_at
+
+    from rcsim.laws.avsc import switch
+
+    cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates({
+        "plant": "design", "controller.nominal": {"flight_condition": "fc1"}})
+    case = rcsim.build_case(cfg)
+    lp, S_inv = case.law_params, case.analysis.sdu.S_inv
+    assert lp.use_nominal and lp.u_s1_star == pytest.approx(case.analysis.u_s1)
+    lam_true = np.array(lam(case.aircraft.coefficients))
+    lam_ = case.layout["lambda_hat"].slice
+
+    def V_z(y):
+        z1, _, z2 = step1_at(y, case)
+        return 0.5 * (z1 @ z1 + z2 @ S_inv @ z2)
+
+    def lam_term(y, F):
+        return -(lam_true - y[lam_]) @ (F[lam_] / np.array(lp.Gamma1_inv))
+
+    def sliding(y):
+        z2 = step1_at(y, case)[2]
+        return -z2 @ (np.array(lp.K) * np.array(switch(tuple(z2), lp.eps, lp.switching)))
+
+    assert _chain_rule_check(case, rng, V_z, [lam_term], sliding) <= 1e-6
+
+
+def test_adaptive_inverse_has_the_lyapunov_derivative_of_docs_baselines(rng):
+    """docs/baselines.md: on the design model, V = V1 + (|z2|^2 + w~'Gw w~ + b~'GB b~
+    + l2~'Gl2 l2~)/2 has V' = -C1|z1|^2 - C2|z2|^2 (while B_hat is invertible)."""
+    from laws_helpers import step1_at
+
+    cfg = rcsim.load_config(CONFIGS / "fc1_adaptive_inverse.yaml").with_updates({"plant": "design"})
+    case = rcsim.build_case(cfg)
+    lp, la, lay = case.law_params, case.law_arrays, case.layout
+    c = case.aircraft.coefficients
+    from rcsim.plant import w_vectors
+
+    w_true = np.concatenate([np.array(v) for v in w_vectors(c)])
+    b_true = np.array([c.l_da, c.l_dr, c.n_da, c.n_dr, c.mbar_de])
+    lam_true = np.array(lam(c))
+    s_lam, s_w, s_b, s_l2 = (lay[b].slice for b in ("lambda_hat", "w_hat", "B_hat", "lambda2_hat"))
+
+    def V_z(y):
+        z1, _, z2 = step1_at(y, case)
+        return 0.5 * (z1 @ z1 + z2 @ z2)
+
+    terms = [
+        lambda y, F: -(lam_true - y[s_lam]) @ (F[s_lam] / np.array(lp.Gamma1_inv)),
+        lambda y, F: -(w_true - y[s_w]) @ (F[s_w] / la.Gamma_w_inv),
+        lambda y, F: -(b_true - y[s_b]) @ (F[s_b] / la.Gamma_B_inv),
+        lambda y, F: -(lam_true - y[s_l2]) @ (F[s_l2] / np.array(lp.Gamma_lam2_inv)),
+    ]
+    assert _chain_rule_check(case, rng, V_z, terms) <= 1e-6
