@@ -12,7 +12,6 @@ from .errors import (
     ConfigError,
     DecompositionError,
     InputError,
-    IntegrationError,
     OutputExistsError,
     ParameterFileError,
     RcsimError,
@@ -25,7 +24,7 @@ from .store import read_result, write_result
 
 __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
-    "InputError", "IntegrationError", "OutputExistsError", "ParameterFileError", "RcsimError",
+    "InputError", "OutputExistsError", "ParameterFileError", "RcsimError",
     "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
     "sdu", "simulate", "true_analysis", "validate_config", "write_result",

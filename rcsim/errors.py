@@ -2,7 +2,9 @@
 
 Every user-facing error subclasses a builtin it refines (as python-control's
 ``ControlArgument(TypeError)`` does) and carries a one-line message that names the file,
-the key and the reason. The CLI maps them to exit codes in one place (``cli._fail``).
+the key and the reason. The CLI maps them to exit codes in one place
+(``rcsim._console.fail``). A run that fails or leaves the model's region is not an
+exception: its :class:`~rcsim.result.Status` says so.
 """
 
 from __future__ import annotations
@@ -44,7 +46,3 @@ class OutputExistsError(RcsimError, FileExistsError):
 
 class DecompositionError(RcsimError, ValueError):
     """A matrix without the SDU decomposition (a leading principal minor is zero or tiny)."""
-
-
-class IntegrationError(RcsimError, RuntimeError):
-    """The integrator failed for a reason other than leaving the model's region."""
