@@ -79,17 +79,20 @@ def law_margin(y, lp, L):
 
 
 @jit
-def region_margin(y, args, theta_max, det_min):
-    """Distance to the edge of where the run is valid; negative outside, NaN if not finite.
-
-    ``min(theta_max - |theta|, |det G1| - det_min, law margin)`` (SPEC 2; the law margin is
-    :func:`law_margin`).
-    """
-    lp, L = args[3], args[5]
-    kn = args[2]
+def margins(y, args, theta_max, det_min):
+    """Distances to the edges of where the run is valid, each negative outside (SPEC 2):
+    ``(theta_max - |theta|, |det G1| - det_min, law margin)`` (:func:`law_margin`)."""
+    kn, lp, L = args[2], args[3], args[5]
     theta = y[THETA]
     x1 = (y[PHI], y[ALPHA], y[BETA])
-    return min(theta_max - abs(theta), abs(det_G1(x1, theta, kn)) - det_min, law_margin(y, lp, L))
+    return theta_max - abs(theta), abs(det_G1(x1, theta, kn)) - det_min, law_margin(y, lp, L)
+
+
+@jit
+def region_margin(y, args, theta_max, det_min):
+    """The smallest of :func:`margins`: negative outside the region, NaN if not finite."""
+    m_theta, m_det, m_law = margins(y, args, theta_max, det_min)
+    return min(m_theta, m_det, m_law)
 
 
 @jit

@@ -16,8 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .actuators import seed
-from .closedloop import law_margin, region_margin, rhs, sample
-from .layout import THETA
+from .closedloop import margins, region_margin, rhs, sample
 
 # Butcher tableau of Dormand & Prince (1980), notation as in scipy's RK45.
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -72,15 +71,15 @@ def _norm(e, y, y_new, rtol, atol):
 
 
 @jit
-def _exit_code(y, args, theta_max, det_min):
-    """Which edge of the region a state is past (called once the margin is negative)."""
+def exit_code(y, args, theta_max, det_min):
+    """Which edge of the region a state at (or past) it is closest to: the constraint with the
+    smallest of :func:`rcsim.closedloop.margins`."""
     if not np.all(np.isfinite(y)):
         return NONFINITE
-    if abs(y[THETA]) >= theta_max:
+    m_theta, m_det, m_law = margins(y, args, theta_max, det_min)
+    if m_theta <= m_det and m_theta <= m_law:
         return LEFT_THETA
-    if law_margin(y, args[3], args[5]) < 0.0:
-        return LAW_SINGULAR
-    return LEFT_DET
+    return LAW_SINGULAR if m_law < m_det else LEFT_DET
 
 
 @jit
@@ -127,7 +126,7 @@ def dopri5(t_out, y0, args, rtol, atol, max_step, max_steps, theta_max, det_min)
     naccept, nreject = 0, 0
     code = COMPLETED
     if not region_margin(y, args, theta_max, det_min) >= 0.0:
-        return _exit_code(y, args, theta_max, det_min), Y, M, n_out, t, y, nfev, naccept, nreject
+        return exit_code(y, args, theta_max, det_min), Y, M, n_out, t, y, nfev, naccept, nreject
     while t < t_end:
         if naccept + nreject >= max_steps:
             code = MAX_STEPS
@@ -182,7 +181,7 @@ def dopri5(t_out, y0, args, rtol, atol, max_step, max_steps, theta_max, det_min)
                 else:
                     hi = mid
             s_stop = hi
-            code = _exit_code(_dense(y, K, h, s_stop), args, theta_max, det_min)
+            code = exit_code(_dense(y, K, h, s_stop), args, theta_max, det_min)
         # Samples inside (t, t + s_stop h]; a sample at a sample instant is taken after the
         # held command is refreshed (the next step's start), so held values are right-continuous.
         t_lim = t + s_stop * h

@@ -115,6 +115,10 @@ def f2_rows(x, c):
     return F_p, F_r, F_q
 
 
+N_WP, N_WR, N_WQ = 7, 6, 4
+"""Lengths of w_p, w_r, w_q; w = (w_p, w_r, w_q) (17,) is laid out in that order (Eq. 2)."""
+
+
 @jit
 def w_vectors(c):
     """Eq. (2): ``w_p`` (7), ``w_r`` (6), ``w_q`` (4), the unknown parameters of ``f2 w``."""

@@ -17,10 +17,9 @@ from scipy.integrate import solve_ivp
 from . import integrate
 from .actuators import MEM_SIZE, NOISE
 from .case import Case
-from .closedloop import law_margin, outputs, rhs
+from .closedloop import outputs, region_margin, rhs
 from .config import config_to_yaml
-from .layout import ALPHA, BETA, N_PLANT, PHI, PLANT_ENTRIES, THETA
-from .plant import det_G1
+from .layout import N_PLANT, PLANT_ENTRIES
 from .regressor import W_A_NAMES
 from .result import Result, Status
 
@@ -53,35 +52,26 @@ def _run_dopri5(case: Case):
 
 def _run_scipy(case: Case):
     s = case.solver
-    args, kn = case.args, case.known
+    args = case.args
 
     def fun(t, y):
         return rhs(t, y, args)
 
-    def theta_event(t, y):
-        return case.theta_max - abs(y[THETA])
+    def region_event(t, y):  # the compiled integrator's margin; finite for solve_ivp's root finder
+        return min(region_margin(y, args, case.theta_max, case.det_G1_min), 1e300)
 
-    def det_event(t, y):
-        return abs(det_G1((y[PHI], y[ALPHA], y[BETA]), y[THETA], kn)) - case.det_G1_min
-
-    def law_event(t, y):
-        return min(law_margin(y, case.law_params, case.layout.offsets), 1e300)  # finite for solve_ivp
-
-    for ev in (theta_event, det_event, law_event):
-        ev.terminal = True
+    region_event.terminal = True
     sol = solve_ivp(
         fun, (case.t_out[0], case.t_out[-1]), case.y0, method=s.method, t_eval=case.t_out,
-        events=[theta_event, det_event, law_event], rtol=s.rtol, atol=s.atol,
+        events=[region_event], rtol=s.rtol, atol=s.atol,
         max_step=s.max_step_s if s.max_step_s is not None else np.inf,
     )
     Y = sol.y.T
     t = sol.t
     stats = {"nfev": int(sol.nfev), "naccept": int(sol.t.size), "nreject": 0}
     if sol.status == 1:
-        which = next(i for i, te in enumerate(sol.t_events) if te.size)
-        t_stop = float(sol.t_events[which][0])
-        y_stop = sol.y_events[which][0]
-        code = (integrate.LEFT_THETA, integrate.LEFT_DET, integrate.LAW_SINGULAR)[which]
+        t_stop, y_stop = float(sol.t_events[0][0]), sol.y_events[0][0]
+        code = integrate.exit_code(y_stop, args, case.theta_max, case.det_G1_min)
     elif sol.status == 0 and np.all(np.isfinite(Y)):
         code, t_stop, y_stop = integrate.COMPLETED, float(t[-1]), Y[-1]
     else:
@@ -117,8 +107,7 @@ def simulate(case: Case) -> Result:
     )
 
 
-_BLOCK_SIGNALS = {"xs": "xs", "lambda_hat": "lambda_hat", "w_a_hat": "w_a_hat", "w_hat": "w_hat",
-                  "B_hat": "B_hat", "lambda2_hat": "lambda2_hat"}
+_BLOCK_SIGNALS = ("xs", "lambda_hat", "w_a_hat", "w_hat", "B_hat", "lambda2_hat")
 """Law-state blocks stored as signals of the same name (N, size)."""
 
 
@@ -140,9 +129,9 @@ def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[st
         sig["alpha_ref"] = ref[:, 3].copy()
         sig["beta_ref"] = np.zeros_like(t)
         sig["z1"], sig["z2"], sig["x2d"] = Z1, Z2, X2D
-    for block, name in _BLOCK_SIGNALS.items():
+    for block in _BLOCK_SIGNALS:
         if block in lay:
-            sig[name] = Y[:, lay[block].slice].copy()
+            sig[block] = Y[:, lay[block].slice].copy()
     if "u_s1_hat" in lay:
         sig["u_s1_hat"] = Y[:, lay["u_s1_hat"].start].copy()
     return sig

@@ -18,8 +18,9 @@ failure mode the SDU laws avoid. The run stops when ``|det B_hat|`` falls below
 from __future__ import annotations
 
 from .._jit import jit
+from ..layout import N_W
 from ..linalg3 import det3, inv3, mv
-from ..plant import f2_rows
+from ..plant import N_WP, N_WQ, N_WR, f2_rows
 from .common import cancel_model
 
 
@@ -40,16 +41,18 @@ def law_margin(y, lp, L):
 def control(t, y, kn, lp, la, L, out):
     """The certainty-equivalence law and its adaptation (module docstring)."""
     lam2 = (y[L.lam2], y[L.lam2 + 1])
-    v, z1, z2, x2d, h11a, h11b = cancel_model(y, kn, lp, L, out, y[L.w:L.w + 17], lam2, False)
+    v, z1, z2, x2d, h11a, h11b = cancel_model(y, kn, lp, L, out, y[L.w:L.w + N_W], lam2, False)
     B_hat = B_hat_of(y, L)
     delta = mv(inv3(B_hat), v)  # not finite if B_hat is singular: the run then stops
     F_p, F_r, F_q = f2_rows(y, kn)
-    for j in range(7):
+    # w_hat' = Gamma_w^-1 f2^T z2: f2 is block diagonal, row p over w_p, r over w_r, q over w_q
+    o_r, o_q = N_WP, N_WP + N_WR
+    for j in range(N_WP):
         out[L.w + j] = la.Gamma_w_inv[j] * F_p[j] * z2[0]
-    for j in range(6):
-        out[L.w + 7 + j] = la.Gamma_w_inv[7 + j] * F_r[j] * z2[1]
-    for j in range(4):
-        out[L.w + 13 + j] = la.Gamma_w_inv[13 + j] * F_q[j] * z2[2]
+    for j in range(N_WR):
+        out[L.w + o_r + j] = la.Gamma_w_inv[o_r + j] * F_r[j] * z2[1]
+    for j in range(N_WQ):
+        out[L.w + o_q + j] = la.Gamma_w_inv[o_q + j] * F_q[j] * z2[2]
     gb = la.Gamma_B_inv
     out[L.b], out[L.b + 1] = gb[0] * z2[0] * delta[0], gb[1] * z2[0] * delta[1]
     out[L.b + 2], out[L.b + 3] = gb[2] * z2[1] * delta[0], gb[3] * z2[1] * delta[1]

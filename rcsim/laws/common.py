@@ -7,7 +7,7 @@ from .._jit import jit
 from ..backstep import lambda_hat_dot, step1, x2d_dot_split
 from ..layout import ALPHA, BETA, PHI, THETA, P, Q, R
 from ..linalg3 import add, mtv, scale, sub
-from ..plant import f2_rows
+from ..plant import N_WP, N_WQ, N_WR, f2_rows
 from ..reference import command_rhs, x1r_derivatives
 
 
@@ -52,14 +52,14 @@ def f2_times(x, w, kn):
     """``f2(x) w`` for any parameter vector ``w`` (17,) laid out as (w_p, w_r, w_q) (Eq. 2)."""
     F_p, F_r, F_q = f2_rows(x, kn)
     a = 0.0
-    for j in range(7):
+    for j in range(N_WP):
         a += F_p[j] * w[j]
     b = 0.0
-    for j in range(6):
-        b += F_r[j] * w[7 + j]
+    for j in range(N_WR):
+        b += F_r[j] * w[N_WP + j]
     c = 0.0
-    for j in range(4):
-        c += F_q[j] * w[13 + j]
+    for j in range(N_WQ):
+        c += F_q[j] * w[N_WP + N_WR + j]
     return (a, b, c)
 
 
