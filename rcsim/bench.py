@@ -39,7 +39,7 @@ from scipy.integrate import solve_ivp
 
 from .case import Case, build_case
 from .closedloop import rhs
-from .config import load_config
+from .config import load_config, packaged_configs_dir
 from .errors import RcsimError
 from .executors import LocalExecutor, available_cores
 from .simulate import simulate
@@ -62,7 +62,7 @@ TARGETS = {
 class BenchSettings:
     """What to run: config directory, sweep sizes, repetitions, plain-loop sample, workers."""
 
-    configs: Path = Path("configs")
+    configs: Path = field(default_factory=packaged_configs_dir)
     sizes: tuple[int, ...] = (100, 1000)
     repeats: int = 7
     plain_runs: int = 3

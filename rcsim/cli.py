@@ -126,7 +126,7 @@ def reproduce(
     expected: Annotated[Path | None, typer.Option(
         help="expected-values JSON (default: rcsim/data/expected.json)")] = None,
     configs: Annotated[Path | None, typer.Option(
-        help="directory of the paper configs (default ./configs)")] = None,
+        help="directory of the paper configs (default: the configs packaged with rcsim)")] = None,
     force: Annotated[bool, typer.Option(
         "--force", help="overwrite an earlier reproduction in --out")] = False,
 ) -> None:

@@ -9,6 +9,7 @@ values are errors. :func:`load_config` turns any failure into a one-line
 from __future__ import annotations
 
 import math
+from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -326,6 +327,11 @@ def load_config(path: str | Path) -> Config:
     return cfg.model_copy(update=updates) if updates else cfg
 
 
+def packaged_configs_dir() -> Path:
+    """The directory of the configs shipped with rcsim (the paper's cases, baselines, demos)."""
+    return Path(str(resources.files("rcsim").joinpath("data", "configs")))
+
+
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's, ~6x faster when present
 
 
@@ -334,4 +340,4 @@ def config_to_yaml(cfg: Config) -> str:
     return yaml.dump(cfg.model_dump(mode="json"), Dumper=_DUMPER, sort_keys=False)
 
 
-__all__ = ["BUILTIN", "Config", "load_config", "validate_config", "config_to_yaml"]
+__all__ = ["BUILTIN", "Config", "config_to_yaml", "load_config", "packaged_configs_dir", "validate_config"]

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .api import load_case
-from .config import load_config
+from .config import load_config, packaged_configs_dir
 from .errors import InputError
 from .metrics import metrics
 from .plots import ESTIMATES, RESPONSE, figure, save
@@ -254,11 +254,9 @@ Far below any scientific change, far above rounding differences between machines
 
 
 def default_configs_dir() -> Path:
-    """``./configs`` if it has the paper's configs, else the source tree's."""
-    here = Path("configs")
-    if (here / "fc1_avsc.yaml").exists():
-        return here
-    return Path(__file__).resolve().parents[1] / "configs"
+    """The paper's configs as packaged with rcsim (``rcsim/data/configs``; the repository's
+    ``configs/`` is a link to it), so ``rcsim reproduce`` runs from any directory."""
+    return packaged_configs_dir()
 
 
 def expected_path() -> Path:

@@ -24,6 +24,7 @@ from rich.progress import (
 from rich.table import Table
 
 from ._console import console, err_console, fail
+from .config import packaged_configs_dir
 from .errors import OutputExistsError, RcsimError
 from .result import Status
 from .sweep import (
@@ -163,8 +164,9 @@ def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> Swe
 
 
 def bench_command(
-    configs: Annotated[Path, typer.Option(
-        "--configs", help="directory holding fc1_avsc.yaml and fc1_adaptive.yaml")] = Path("configs"),
+    configs: Annotated[Path | None, typer.Option(
+        "--configs", help="directory holding fc1_avsc.yaml and fc1_adaptive.yaml "
+        "(default: the configs packaged with rcsim)")] = None,
     sizes: Annotated[str, typer.Option("--sizes", help="sweep sizes, comma-separated")] = "100,1000",
     repeats: Annotated[int, typer.Option("--repeats", help="single runs timed per case")] = 7,
     plain_runs: Annotated[int, typer.Option(
@@ -185,8 +187,9 @@ def bench_command(
     if quick:
         size_list, repeats, plain_runs = [100], 3, 1
     try:
-        settings = BenchSettings(configs=configs, sizes=tuple(size_list), repeats=repeats,
-                                 plain_runs=plain_runs, workers=workers, overrides=parse_overrides(set_))
+        settings = BenchSettings(configs=configs or packaged_configs_dir(), sizes=tuple(size_list),
+                                 repeats=repeats, plain_runs=plain_runs, workers=workers,
+                                 overrides=parse_overrides(set_))
         report = run_benchmark(settings, log=lambda msg: err_console.print(msg, highlight=False))
     except RcsimError as exc:
         fail(exc)

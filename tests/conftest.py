@@ -13,7 +13,8 @@ import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
-SHARED = ROOT.parent / "shared"
+DATA = Path(__file__).resolve().parent / "data"
+"""Test fixtures: small files with an independent provenance (each says where it comes from)."""
 
 
 @pytest.fixture(autouse=True)

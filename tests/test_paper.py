@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import yaml
-from conftest import CONFIGS, SHARED
+from conftest import CONFIGS
 
 import rcsim
+from rcsim.report import load_paper
 
-PAPER = yaml.safe_load((SHARED / "reference" / "paper_figures.yaml").read_text())
+PAPER = load_paper()
 
 
 @pytest.fixture(scope="module")

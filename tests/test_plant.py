@@ -14,11 +14,11 @@ C = FC1.coefficients
 NEGLECTED = dict(z_de=0.0, y_da=0.0, y_dr=0.0, l_alphada=0.0, n_alphada=0.0)
 
 
-def test_fc1_data_match_the_shared_reference_file():
+def test_fc1_data_match_the_published_coefficients():
     import yaml
-    from conftest import SHARED
+    from conftest import DATA
 
-    ref = yaml.safe_load((SHARED / "reference" / "fc1_parameters.yaml").read_text())
+    ref = yaml.safe_load((DATA / "fc1_parameters_published.yaml").read_text())
     for key, value in ref.items():
         got = C.V if key == "V_ftps" else getattr(C, key)
         assert got == value, key

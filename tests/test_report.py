@@ -6,8 +6,6 @@ import json
 import shutil
 
 import pytest
-import yaml
-from conftest import SHARED
 from typer.testing import CliRunner
 
 from rcsim import reproduce as rp
@@ -23,11 +21,6 @@ from rcsim.report import (
 )
 
 runner = CliRunner()
-
-
-def test_packaged_paper_numbers_are_the_shared_reference():
-    shared = yaml.safe_load((SHARED / "reference" / "paper_figures.yaml").read_text())
-    assert load_paper() == shared
 
 
 def test_every_reported_quantity_has_a_measurement():
