@@ -1,8 +1,9 @@
 """The reproduction report: the paper's reported numbers next to rcsim's, with verdicts.
 
 Pure logic, no simulation: :func:`build_rows` takes the paper's numbers
-(``rcsim/data/paper_figures.yaml``, a copy of ``shared/reference/paper_figures.yaml``) and
-the measured quantities of each case, and returns one :class:`Row` per reported quantity.
+(``rcsim/data/paper_figures.yaml``: the values the paper reports in its Section IV and
+appendix, transcribed from its text) and the measured quantities of each case, and
+returns one :class:`Row` per reported quantity.
 Each row's verdict follows a stated :class:`Tolerance`:
 
 - ``abs``: ``|rcsim - paper| <= match`` matches, ``<= close`` is close, else differs;
@@ -153,7 +154,7 @@ def paper_leaves(tree: Mapping[str, Any], prefix: str = "") -> list[str]:
 
 
 def load_paper() -> dict:
-    """The paper's reported numbers (packaged copy of shared/reference/paper_figures.yaml)."""
+    """The paper's reported numbers, transcribed from its text (``rcsim/data/paper_figures.yaml``)."""
     return yaml.safe_load(resources.files("rcsim").joinpath("data", "paper_figures.yaml").read_text())
 
 
