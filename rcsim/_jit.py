@@ -38,3 +38,15 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
 
 jit = numba.njit(cache=True)
 """Decorator for compiled, cached, nopython functions."""
+
+jit_fast = numba.njit(cache=True, fastmath=True)
+"""For the linear-algebra inner loops only (no NaN tests there): lets LLVM reassociate sums
+and drop the zero imaginary part of real x complex products."""
+
+jit_inline = numba.njit(inline="always")
+"""Decorator for the generic solver kernels, which take the vector field as an argument.
+
+A compiled function that receives another as a value cannot be cached on disk (numba treats
+the callee's address as a dynamic global). Inlined at numba's IR level into a small cached
+binding that names the vector field as a global (:mod:`rcsim.closedloop` has one per
+method), the call becomes static and the binding, kernel included, is cached."""

@@ -128,10 +128,10 @@ def _fmt_s(s: float) -> str:
 def plain_solve_ivp(case: Case) -> tuple[float, int]:
     """Wall time and evaluation count of one plain ``solve_ivp`` (RK45) run of ``case`` over
     ``closedloop.rhs``."""
-    args = case.args
+    loop, d = case.loop, case.d0()
 
     def fun(t, y):
-        return rhs(t, y, args)
+        return rhs(t, y, d, loop)
 
     start = time.perf_counter()
     sol = solve_ivp(fun, (case.t_out[0], case.t_out[-1]), case.y0, method="RK45", t_eval=case.t_out,

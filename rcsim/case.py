@@ -18,6 +18,7 @@ import numpy as np
 
 from .actuators import INF, MEM_SIZE, Actuator, ideal
 from .aircraft import Aircraft, Known, flight_condition, known_of, load_parameter_file
+from .closedloop import Loop
 from .config import (
     AVSC,
     Actuators,
@@ -79,11 +80,14 @@ class Case:
         return self.layout.names
 
     @property
-    def args(self) -> tuple:
-        """The compiled vector field's ``args = (c, model, kn, lp, la, L, act, mem)``; ``mem``
-        is a fresh sampled-data memory (held command, measurement error) for every call."""
-        return (self.aircraft.coefficients, self.model, self.known, self.law_params, self.law_arrays,
-                self.layout.offsets, self.actuator, np.zeros(MEM_SIZE))
+    def loop(self) -> Loop:
+        """The compiled closed loop's parameter record (:class:`rcsim.closedloop.Loop`)."""
+        return Loop(self.aircraft.coefficients, self.model, self.known, self.law_params, self.law_arrays,
+                    self.layout.offsets, self.actuator, self.theta_max, self.det_G1_min)
+
+    def d0(self) -> np.ndarray:
+        """A fresh sampled-data memory (held command, measurement error) for one run."""
+        return np.zeros(MEM_SIZE)
 
 
 def resolve_aircraft(ref: AircraftRef | Config) -> Aircraft:

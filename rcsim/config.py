@@ -157,13 +157,18 @@ class Targets(_Model):
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 
-class Solver(_Model):
-    """Integrator settings. ``dopri5`` is rcsim's compiled Dormand-Prince 5(4); the others
-    are ``scipy.integrate.solve_ivp`` methods."""
+COMPILED_METHODS = ("auto", "radau5", "dopri5")
 
-    method: Literal["dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "dopri5"
+
+class Solver(_Model):
+    """Integrator settings. ``auto`` (default), ``radau5`` and ``dopri5`` are rcsim's compiled
+    solvers (:mod:`rcsim.solvers`: ``auto`` picks the stiff Radau IIA or the explicit
+    Dormand-Prince method per run and records which and why); the others are
+    ``scipy.integrate.solve_ivp`` methods."""
+
+    method: Literal["auto", "radau5", "dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "auto"
     # rtol 1e-9 keeps every metric of a run within 1e-3 deg of a 1e-11 run across the gamma
-    # range (docs/sweeps.md); the stiff AVSC loop is stability-limited, so it costs ~6 %.
+    # range (docs/sweeps.md).
     rtol: PositiveFloat = 1e-9
     atol: PositiveFloat = 1e-11
     max_step_s: PositiveFloat | None = None
@@ -245,8 +250,10 @@ class Config(_Model):
         if self.solver.output_dt_s > self.duration_s:
             raise ValueError("solver.output_dt_s must not exceed duration_s")
         a = self.actuators
-        if (a.sample_rate_hz is not None or a.noise is not None) and self.solver.method != "dopri5":
-            raise ValueError("actuators.sample_rate_hz and noise need solver.method: dopri5")
+        sampled = a.sample_rate_hz is not None or a.noise is not None
+        if sampled and self.solver.method not in COMPILED_METHODS:
+            raise ValueError("actuators.sample_rate_hz and noise need a compiled solver.method "
+                             f"({', '.join(COMPILED_METHODS)})")
         return self
 
     def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:

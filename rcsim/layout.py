@@ -13,13 +13,17 @@ plant           7    x1 = (phi, alpha, beta), x2 = (p, r, q), x3 = theta  (SPEC 
 reference       6    (phi_r, phi_r', phi_r'', alpha_r, alpha_r', alpha_r'')  (SPEC section 6)
 xs              3    integral of the tracking error x1 - x1r  (Eq. 13)
 lambda_hat      2    estimate of lambda = (z_alpha, y_beta)  (Eq. 19)
-w_a_hat        42    adaptive law: estimate of w_a  (Eq. 37; layout in :mod:`rcsim.regressor`)
 u_s1_hat        1    adaptive law: estimate of u_s1  (Eq. 37)
-w_hat          17    adaptive_inverse: estimate of w = (w_p, w_r, w_q)  (docs/baselines.md)
 B_hat           5    adaptive_inverse: estimate of (l_da, l_dr, n_da, n_dr, mbar_de)
 lambda2_hat     2    adaptive_inverse: Step-2 estimate of lambda
 actuator        3    actuator positions (delta_a, delta_r, delta_e) when a lag is modelled
+w_a_hat        42    adaptive law: estimate of w_a  (Eq. 37; layout in :mod:`rcsim.regressor`)
+w_hat          17    adaptive_inverse: estimate of w = (w_p, w_r, w_q)  (docs/baselines.md)
 =============  ====  ========================================================================
+
+The long estimate blocks come last: their rates do not depend on themselves (``w_a_hat' =
+Gamma_a^-1 psi_a^T z2`` involves no estimate), so the closed loop's Jacobian has a zero
+trailing block, which the stiff solver exploits (:attr:`StateLayout.n_coupled`).
 """
 
 from __future__ import annotations
@@ -45,14 +49,16 @@ BLOCK_SPECS: dict[str, tuple[tuple[str, ...], str]] = {
                   "rad, rad/s, rad/s^2"),
     "xs": (("xs_phi", "xs_alpha", "xs_beta"), "rad s"),
     "lambda_hat": (("z_alpha_hat", "y_beta_hat"), "1/s"),
-    "w_a_hat": (tuple(f"w_a_hat_{i}" for i in range(N_WA)), "mixed"),
     "u_s1_hat": (("u_s1_hat",), "1"),
-    "w_hat": (tuple(f"w_hat_{i}" for i in range(N_W)), "mixed"),
     "B_hat": (tuple(f"{b}_hat" for b in B_ENTRIES), "1/s^2"),
     "lambda2_hat": (("z_alpha_hat2", "y_beta_hat2"), "1/s"),
     "actuator": (("delta_a_act", "delta_r_act", "delta_e_act"), "rad"),
+    "w_a_hat": (tuple(f"w_a_hat_{i}" for i in range(N_WA)), "mixed"),
+    "w_hat": (tuple(f"w_hat_{i}" for i in range(N_W)), "mixed"),
 }
 """Every block a state can hold, in the order they are laid out."""
+SELF_FREE = frozenset({"w_a_hat", "w_hat"})
+"""Blocks whose rates do not depend on the block itself (the trailing zero block of J)."""
 
 
 @dataclass(frozen=True)
@@ -116,6 +122,17 @@ class StateLayout:
             if b.name == name:
                 return b
         raise KeyError(f"block {name!r} is not in this layout ({', '.join(self.names)})")
+
+    @property
+    def n_coupled(self) -> int:
+        """Where the trailing blocks of :data:`SELF_FREE` start (``n`` if there are none):
+        ``J[m:, m:] = 0`` for ``m = n_coupled``."""
+        m = self.n
+        for b in reversed(self.blocks):
+            if b.name not in SELF_FREE:
+                break
+            m = b.start
+        return m
 
     @property
     def offsets(self) -> Offsets:

@@ -1,64 +1,89 @@
 """``simulate(case) -> Result``: where the model, the law and the integrator meet.
 
-Two integrators, one vector field (:func:`rcsim.closedloop.rhs`): rcsim's compiled
-Dormand-Prince 5(4) (``solver.method: dopri5``, the default) and ``scipy.integrate.solve_ivp``
-(``RK45``, ``DOP853``, ``Radau``, ``BDF``, ``LSODA``). Both stop when the state leaves the
-model's region (SPEC 2) and report why and when.
+One vector field (:func:`rcsim.closedloop.rhs`), two families of integrators chosen by
+``solver.method`` through :data:`METHODS`: rcsim's compiled solvers (:mod:`rcsim.solvers`:
+``auto``, the default, ``radau5`` and ``dopri5``) and ``scipy.integrate.solve_ivp`` (``RK45``,
+``DOP853``, ``Radau``, ``BDF``, ``LSODA``). All stop when the state leaves the model's region
+(SPEC 2) and say why and when.
 """
 
 from __future__ import annotations
 
-import math
-import time
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import integrate
-from .actuators import MEM_SIZE, NOISE
+from . import closedloop as cl
+from .actuators import NOISE
 from .case import Case
-from .closedloop import outputs, region_margin, rhs
 from .config import config_to_yaml
 from .layout import N_PLANT, PLANT_ENTRIES
 from .regressor import W_A_NAMES
 from .result import Result, Status
+from .solvers import RESULTS, Binding, Settings, Solution, solve
+from .solvers import results as codes
+from .solvers.driver import compile_once
 
-_CODES = {
-    integrate.COMPLETED: (Status.COMPLETED, "ran to t = {t:.4g} s"),
-    integrate.LEFT_THETA: (
-        Status.LEFT_REGION, "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
-    integrate.LEFT_DET: (
-        Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
-    integrate.NONFINITE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
-    integrate.MAX_STEPS: (Status.FAILED, "solver.max_steps reached at t = {t:.4g} s"),
-    integrate.STEP_UNDERFLOW: (Status.FAILED, "step size underflow at t = {t:.4g} s (the state diverges)"),
-    integrate.LAW_SINGULAR: (
-        Status.FAILED, "the law's estimate of B became singular (|det B_hat| below "
-        "controller.det_B_rel_min of its initial value) at t = {t:.4g} s"),
+CLOSED_LOOP = Binding(dopri5=cl.advance_dopri5, radau5=cl.advance_radau5, stiffness=cl.stiffness)
+"""The compiled solvers bound to the closed loop."""
+
+_EXITS = {
+    cl.LEFT_THETA: (Status.LEFT_REGION,
+                    "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
+    cl.LEFT_DET: (Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
+    cl.LAW_SINGULAR: (Status.FAILED, "the law's estimate of B became singular (|det B_hat| below "
+                      "controller.det_B_rel_min of its initial value) at t = {t:.4g} s"),
+    cl.NONFINITE_STATE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
 }
+"""How a run that crossed its region's boundary (solver code ``EVENT``) is reported."""
 
 
-def _run_dopri5(case: Case):
+def _describe(code: int, kind: int, t: float, case: Case) -> tuple[Status, str]:
+    """Status and one-line detail of a run that ended with solver ``code`` at ``t``."""
+    fmt = {"t": t, "thmax": case.config.region.theta_max_deg, "dmin": case.det_G1_min}
+    if code == codes.SUCCESSFUL:
+        return Status.COMPLETED, f"ran to t = {t:.4g} s"
+    if code == codes.EVENT:
+        status, template = _EXITS[kind]
+        return status, template.format(**fmt)
+    outcome = RESULTS[code]
+    detail = f"{outcome.message} at t = {t:.4g} s"
+    return Status.FAILED, detail + (f" ({outcome.advice})" if outcome.advice else "")
+
+
+def integrate(case: Case, notice: Callable[[str], None] | None = None) -> Solution:
+    """The closed loop of ``case`` through rcsim's compiled solvers (``solver.method`` one of
+    ``auto``, ``radau5``, ``dopri5``): the raw :class:`rcsim.solvers.Solution`."""
     s = case.solver
-    max_step = s.max_step_s if s.max_step_s is not None else math.inf
-    args = case.args
-    code, Y, M, n_out, t_stop, y_stop, nfev, nacc, nrej = integrate.dopri5(
-        case.t_out, case.y0, args, s.rtol, s.atol, max_step, s.max_steps,
-        case.theta_max, case.det_G1_min,
+    a = case.actuator
+    settings = Settings(
+        method=s.method, rtol=s.rtol, atol=s.atol,
+        max_step=s.max_step_s if s.max_step_s is not None else np.inf, max_steps=s.max_steps,
+        sample_dt=a.dt if a.zoh else 0.0, n_coupled=case.layout.n_coupled,
     )
-    return code, case.t_out[:n_out], Y[:n_out], t_stop, y_stop, (M[:n_out], args[-1].copy()), {
-        "nfev": nfev, "naccept": nacc, "nreject": nrej}
+    return solve(CLOSED_LOOP, case.loop, case.t_out, case.y0, case.d0(), settings, notice=notice)
 
 
-def _run_scipy(case: Case):
+def _run_compiled(case: Case, notice: Callable[[str], None] | None) -> tuple:
+    sol = integrate(case, notice)
+    kind = cl.exit_kind(sol.y_stop, case.loop) if sol.code == codes.EVENT else -1
+    stats = {"method": sol.method, "method_reason": sol.reason, **sol.stats}
+    return sol.code, kind, sol.t, sol.Y, sol.D, sol.t_stop, sol.y_stop, sol.d_stop, stats
+
+
+def _run_scipy(case: Case, notice: Callable[[str], None] | None) -> tuple:
     s = case.solver
-    args = case.args
+    loop = case.loop
+    d = case.d0()
+    compile_s = compile_once(cl.rhs, (0.0, case.y0, d, loop), notice)
+    compile_s += compile_once(cl.margin, (case.y0, loop), notice)
 
     def fun(t, y):
-        return rhs(t, y, args)
+        return cl.rhs(t, y, d, loop)
 
-    def region_event(t, y):  # the compiled integrator's margin; finite for solve_ivp's root finder
-        return min(region_margin(y, args, case.theta_max, case.det_G1_min), 1e300)
+    def region_event(t, y):  # the compiled solvers' margin; finite for solve_ivp's root finder
+        return min(cl.margin(y, loop), 1e300)
 
     region_event.terminal = True
     sol = solve_ivp(
@@ -66,44 +91,53 @@ def _run_scipy(case: Case):
         events=[region_event], rtol=s.rtol, atol=s.atol,
         max_step=s.max_step_s if s.max_step_s is not None else np.inf,
     )
-    Y = sol.y.T
-    t = sol.t
-    stats = {"nfev": int(sol.nfev), "naccept": int(sol.t.size), "nreject": 0}
+    Y, t = sol.y.T, sol.t
+    stats = {"method": s.method, "method_reason": "requested (scipy.integrate.solve_ivp)",
+             "nfev": int(sol.nfev),
+             "njev": int(sol.njev), "nlu": int(sol.nlu), "naccept": int(sol.t.size), "nreject": 0,
+             "compile_s": compile_s}
+    kind = -1
     if sol.status == 1:
-        t_stop, y_stop = float(sol.t_events[0][0]), sol.y_events[0][0]
-        code = integrate.exit_code(y_stop, args, case.theta_max, case.det_G1_min)
+        code, t_stop, y_stop = codes.EVENT, float(sol.t_events[0][0]), sol.y_events[0][0]
+        kind = cl.exit_kind(y_stop, loop)
     elif sol.status == 0 and np.all(np.isfinite(Y)):
-        code, t_stop, y_stop = integrate.COMPLETED, float(t[-1]), Y[-1]
+        code, t_stop, y_stop = codes.SUCCESSFUL, float(t[-1]), Y[-1]
     else:
         good = np.all(np.isfinite(Y), axis=1)
         n = int(np.argmin(good)) if not good.all() else len(t)
         t, Y = t[:n], Y[:n]
-        code = integrate.NONFINITE if not good.all() else integrate.STEP_UNDERFLOW
+        code = codes.NONFINITE if not good.all() else codes.STEP_UNDERFLOW
         t_stop = float(t[-1]) if n else 0.0
         y_stop = Y[-1] if n else case.y0
-    return code, t, Y, t_stop, y_stop, (np.zeros((len(t), MEM_SIZE)), np.zeros(MEM_SIZE)), stats
+    D = np.zeros((len(t), d.size))
+    return code, kind, t, Y, D, t_stop, y_stop, d, stats
 
 
-def simulate(case: Case) -> Result:
-    """Integrate the closed loop of ``case`` and package the time histories."""
-    start = time.perf_counter()
-    runner = _run_dopri5 if case.solver.method == "dopri5" else _run_scipy
-    code, t, Y, t_stop, y_stop, (M, m_last), stats = runner(case)
-    if code != integrate.COMPLETED and t_stop > (t[-1] if len(t) else -1.0):
+METHODS: dict[str, Callable] = {
+    "auto": _run_compiled, "dopri5": _run_compiled, "radau5": _run_compiled,
+    "RK45": _run_scipy, "DOP853": _run_scipy, "Radau": _run_scipy, "BDF": _run_scipy, "LSODA": _run_scipy,
+}
+"""``solver.method`` -> how it runs."""
+
+
+def simulate(case: Case, notice: Callable[[str], None] | None = None) -> Result:
+    """Integrate the closed loop of ``case`` and package the time histories.
+
+    ``notice`` receives a one-line message if numba has to compile first (a fresh install).
+    """
+    code, kind, t, Y, M, t_stop, y_stop, m_last, stats = METHODS[case.solver.method](case, notice)
+    if code != codes.SUCCESSFUL and t_stop > (t[-1] if len(t) else -1.0):
         # Keep the last state reached, so that a region exit shows where it happened.
         t = np.append(t, t_stop)
         Y = np.vstack([Y, y_stop[None, :]])
         M = np.vstack([M, m_last[None, :]])
-    if code != integrate.COMPLETED and not np.all(np.isfinite(y_stop)):
-        code = integrate.NONFINITE
-    wall = time.perf_counter() - start
-    status, template = _CODES[code]
-    detail = template.format(t=t_stop, thmax=case.config.region.theta_max_deg, dmin=case.det_G1_min)
-    signals = _signals(case, t, Y, M)
-    stats = {**stats, "wall_s": wall}
+    if code == codes.EVENT and not np.all(np.isfinite(y_stop)):
+        kind = cl.NONFINITE_STATE
+    status, detail = _describe(code, kind, t_stop, case)
+    signals = _signals(case, t, Y, M, notice)
     return Result(
         name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
-        config_yaml=config_to_yaml(case.config), attrs=_attrs(case), stats=stats,
+        config_yaml=config_to_yaml(case.config), attrs=_attrs(case, stats), stats=stats,
     )
 
 
@@ -111,8 +145,12 @@ _BLOCK_SIGNALS = ("xs", "lambda_hat", "w_a_hat", "w_hat", "B_hat", "lambda2_hat"
 """Law-state blocks stored as signals of the same name (N, size)."""
 
 
-def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[str, np.ndarray]:
-    D, Dc, Z1, Z2, X2D = outputs(t, np.ascontiguousarray(Y), np.ascontiguousarray(M), case.args)
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray,
+             notice: Callable[[str], None] | None) -> dict[str, np.ndarray]:
+    Y, M = np.ascontiguousarray(Y), np.ascontiguousarray(M)
+    loop = case.loop
+    compile_once(cl.outputs, (t, Y, M, loop), notice)
+    D, Dc, Z1, Z2, X2D = cl.outputs(t, Y, M, loop)
     lay = case.layout
     sig: dict[str, np.ndarray] = {"t": t}
     for i, name in enumerate(PLANT_ENTRIES):
@@ -137,7 +175,7 @@ def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[st
     return sig
 
 
-def _attrs(case: Case) -> dict:
+def _attrs(case: Case, stats: dict) -> dict:
     ac = case.aircraft
     attrs = {
         "law": case.law,
@@ -146,7 +184,8 @@ def _attrs(case: Case) -> dict:
         "flight_condition_label": ac.label,
         "approximate": bool(ac.approximate),
         "provenance": ac.provenance,
-        "solver_method": case.solver.method,
+        "solver_method": stats["method"],
+        "solver_method_requested": case.solver.method,
         "phi_star_deg": case.config.targets.phi_star_deg,
         "alpha_star_deg": case.config.targets.alpha_star_deg,
     }

@@ -30,7 +30,7 @@ def psi_at(y, case):
 def along_field(fun, y, case, h):
     """Derivative of ``fun(y)`` along the closed-loop vector field, by central differences with
     one Richardson extrapolation (error O(h^4))."""
-    F = rhs(0.0, y, case.args)
+    F = rhs(0.0, y, case.d0(), case.loop)
 
     def central(step):
         return (fun(y + step * F) - fun(y - step * F)) / (2.0 * step)

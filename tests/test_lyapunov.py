@@ -74,7 +74,7 @@ def test_dV_dt_identity_at_random_states(rng):
     worst = 0.0
     lam_, wa, us1 = (case.layout[b].slice for b in ("lambda_hat", "w_a_hat", "u_s1_hat"))
     for y in random_closed_loop_states(case, rng, 200):
-        F = rhs(0.0, y, case.args)
+        F = rhs(0.0, y, case.d0(), case.loop)
         lt, wt, ut = lam_true - y[lam_], a.w_a - y[wa], a.u_s1 - y[us1][0]
         dV = (along_field(V_z, y, case, h=1e-5)
               - lt @ (F[lam_] / np.array(lp.Gamma1_inv))
@@ -87,12 +87,11 @@ def test_dV_dt_identity_at_random_states(rng):
 def test_V_is_the_same_from_signals_and_from_states(design_run):
     """The HDF5-level V (signals) equals V evaluated from the integrator's states."""
     case, res = design_run
-    from rcsim import integrate
+    from rcsim.simulate import integrate
 
-    s = case.solver
-    _, Y, _, n, *_ = integrate.dopri5(case.t_out[:50], case.y0, case.args, s.rtol, s.atol, np.inf,
-                                         s.max_steps, case.theta_max, case.det_G1_min)
-    V_states = np.array([lyapunov_V(y, case) for y in Y[:n]])
+    sol = integrate(case)
+    n = 50
+    V_states = np.array([lyapunov_V(y, case) for y in sol.Y[:n]])
     np.testing.assert_allclose(V_from_signals(res, case)[:n], V_states, rtol=1e-12)
 
 
@@ -101,7 +100,7 @@ def _chain_rule_check(case, rng, V_z, param_terms, expected_extra=lambda y: 0.0,
     z-part of V differentiated along the vector field and the parameter parts exactly."""
     worst = 0.0
     for y in random_closed_loop_states(case, rng, n):
-        F = rhs(0.0, y, case.args)
+        F = rhs(0.0, y, case.d0(), case.loop)
         dV = along_field(V_z, y, case, h=1e-5) + sum(term(y, F) for term in param_terms)
         D = dissipation(y, case)
         worst = max(worst, abs(dV + D - expected_extra(y)) / D)
