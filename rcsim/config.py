@@ -248,11 +248,18 @@ class Config(_Model):
         if (self.flight_condition is None) == (self.parameter_file is None):
             raise ValueError("give exactly one of flight_condition or parameter_file")
         if self.solver.output_dt_s > self.duration_s:
-            raise ValueError("solver.output_dt_s must not exceed duration_s")
+            raise ValueError("solver.output_dt_s: must not exceed duration_s")
         a = self.actuators
+        if (getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None
+                and self.solver.method in ("auto", "radau5")):
+            raise ValueError(
+                "controller.switching: sgn without actuators.sample_rate_hz makes the right-hand side "
+                "discontinuous on the sliding surface (ideal sliding mode); no adaptive integrator can "
+                "follow it: use switching: sat (the paper's boundary layer), add actuators.sample_rate_hz, "
+                "or set solver.method: dopri5 to watch it chatter until solver.max_steps")
         sampled = a.sample_rate_hz is not None or a.noise is not None
         if sampled and self.solver.method not in COMPILED_METHODS:
-            raise ValueError("actuators.sample_rate_hz and noise need a compiled solver.method "
+            raise ValueError("solver.method: actuators.sample_rate_hz and noise need a compiled method "
                              f"({', '.join(COMPILED_METHODS)})")
         return self
 
@@ -293,6 +300,11 @@ def _format_error(exc: ValidationError) -> tuple[str, str]:
         msg = "required key is missing"
     elif msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
+        # A cross-field check names the key it blames: "solver.output_dt_s: must not ...".
+        head, sep, rest = msg.partition(": ")
+        if sep and "." in head and " " not in head:
+            key = ".".join(loc + [head]) if loc else head
+            msg = rest
     if err["type"] == "union_tag_invalid":
         msg = f"unknown law {err.get('input')!r} (known: {', '.join(LAWS)})"
     return key, msg

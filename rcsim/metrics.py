@@ -7,11 +7,9 @@ a :class:`~rcsim.result.Result`'s stored signals only. Tracking metrics need a c
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.integrate import trapezoid
 
+from ._jit import jit
 from .result import Result
 
 TARGET_BAND_DEG = 1.0
@@ -51,51 +49,69 @@ def _targets(result: Result) -> tuple[float, float]:
     return float(t.get("phi_star_deg", 360.0)), float(t.get("alpha_star_deg", 10.0))
 
 
-def _sign_changes(v: np.ndarray) -> int:
-    """Sign changes of the nonzero increments of ``v``: how often a surface reverses."""
-    d = np.diff(v)
-    d = d[d != 0.0]
-    return int(np.sum(np.sign(d[1:]) != np.sign(d[:-1])))
+@jit
+def _values(t, x, D, ref, has_ref, phi_star, alpha_star, band):
+    """Every metric, in :data:`METRICS` order, from ``t`` (m,), ``x`` (m, 6) = phi, alpha,
+    beta, p, q, r (rad, rad/s), ``D`` (m, 3) deflections and ``ref`` (m, 2) phi_ref and
+    alpha_ref (rad). One compiled pass: a sweep computes this for every run."""
+    m = t.size
+    k = 180.0 / np.pi
+    out = np.full(len(_ORDER), np.nan)
+    for j in range(4):  # |beta|, |p|, |q|, |r| peaks
+        out[j] = k * np.max(np.abs(x[:, 2 + j]))
+    for i in range(3):
+        out[4 + i] = k * np.max(np.abs(D[:, i]))
+    span = t[m - 1] - t[0]
+    if has_ref:
+        targets = (phi_star, alpha_star)
+        for j in range(2):  # phi, alpha
+            e = k * (x[:, j] - ref[:, j])
+            out[7 + j] = abs(e[m - 1])
+            sq = 0.0
+            for i in range(m - 1):
+                sq += 0.5 * (e[i] ** 2 + e[i + 1] ** 2) * (t[i + 1] - t[i])
+            out[9 + j] = np.sqrt(sq / span) if span > 0 else 0.0
+            out[11 + j] = np.max(np.abs(e))
+            for i in range(m):
+                if abs(k * x[i, j] - targets[j]) <= band:
+                    out[13 + j] = t[i]
+                    break
+    effort, tv, worst = 0.0, 0.0, 0
+    for i in range(m - 1):
+        a = (D[i, 0] ** 2 + D[i, 1] ** 2 + D[i, 2] ** 2) * k * k
+        b = (D[i + 1, 0] ** 2 + D[i + 1, 1] ** 2 + D[i + 1, 2] ** 2) * k * k
+        effort += 0.5 * (a + b) * (t[i + 1] - t[i])
+        for c in range(3):
+            tv += k * abs(D[i + 1, c] - D[i, c])
+    for c in range(3):  # sign changes of the nonzero increments: how often a surface reverses
+        changes, last = 0, 0.0
+        for i in range(m - 1):
+            inc = D[i + 1, c] - D[i, c]
+            if inc != 0.0:
+                if last != 0.0 and np.sign(inc) != np.sign(last):
+                    changes += 1
+                last = inc
+        worst = max(worst, changes)
+    out[15], out[16] = effort, tv
+    out[17] = worst / span if span > 0 else 0.0
+    return out
 
 
-def _first_time(t: np.ndarray, mask: np.ndarray) -> float:
-    idx = np.flatnonzero(mask)
-    return float(t[idx[0]]) if idx.size else math.nan
+_ORDER = tuple(METRICS)
 
 
 def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: float | None = None) -> dict:
     """The :data:`METRICS` of ``result``. Targets default to the ones in its config."""
     s = result.signals
-    t = s["t"]
-    deg = np.degrees
-    out: dict[str, float] = {
-        "beta_peak_abs_deg": float(np.max(np.abs(deg(s["beta"])))),
-        "p_peak_abs_degps": float(np.max(np.abs(deg(s["p"])))),
-        "q_peak_abs_degps": float(np.max(np.abs(deg(s["q"])))),
-        "r_peak_abs_degps": float(np.max(np.abs(deg(s["r"])))),
-    }
-    D = deg(np.stack([s["delta_a"], s["delta_r"], s["delta_e"]], axis=1))
-    for i, k in enumerate(("a", "r", "e")):
-        out[f"delta_{k}_peak_abs_deg"] = float(np.max(np.abs(D[:, i])))
-    if "phi_ref" in s:
-        for k in ("phi", "alpha"):
-            e = deg(s[k] - s[f"{k}_ref"])
-            out[f"{k}_err_final_deg"] = float(abs(e[-1]))
-            span = t[-1] - t[0]
-            out[f"{k}_err_rms_deg"] = float(np.sqrt(trapezoid(e**2, t) / span)) if span > 0 else 0.0
-            out[f"{k}_err_peak_deg"] = float(np.max(np.abs(e)))
-        if phi_star_deg is None or alpha_star_deg is None:
-            targets = _targets(result)
-            phi_star_deg = targets[0] if phi_star_deg is None else phi_star_deg
-            alpha_star_deg = targets[1] if alpha_star_deg is None else alpha_star_deg
-        out["t_reach_phi_s"] = _first_time(t, np.abs(deg(s["phi"]) - phi_star_deg) <= TARGET_BAND_DEG)
-        out["t_reach_alpha_s"] = _first_time(t, np.abs(deg(s["alpha"]) - alpha_star_deg) <= TARGET_BAND_DEG)
-    else:
-        for k in ("phi_err_final_deg", "alpha_err_final_deg", "phi_err_rms_deg", "alpha_err_rms_deg",
-                  "phi_err_peak_deg", "alpha_err_peak_deg", "t_reach_phi_s", "t_reach_alpha_s"):
-            out[k] = math.nan
-    out["effort_deg2s"] = float(trapezoid(np.sum(D**2, axis=1), t))
-    out["tv_delta_deg"] = float(np.sum(np.abs(np.diff(D, axis=0))))
-    span = t[-1] - t[0]
-    out["switch_rate_hz"] = max(_sign_changes(D[:, i]) for i in range(3)) / span if span > 0 else 0.0
-    return {k: out[k] for k in METRICS}
+    has_ref = "phi_ref" in s
+    if has_ref and (phi_star_deg is None or alpha_star_deg is None):
+        targets = _targets(result)
+        phi_star_deg = targets[0] if phi_star_deg is None else phi_star_deg
+        alpha_star_deg = targets[1] if alpha_star_deg is None else alpha_star_deg
+    t = np.ascontiguousarray(s["t"], dtype=float)
+    x = np.column_stack([s[k] for k in ("phi", "alpha", "beta", "p", "q", "r")])
+    D = np.column_stack([s["delta_a"], s["delta_r"], s["delta_e"]])
+    ref = np.column_stack([s["phi_ref"], s["alpha_ref"]]) if has_ref else np.zeros((t.size, 2))
+    values = _values(t, x, D, ref, has_ref, float(phi_star_deg or 0.0), float(alpha_star_deg or 0.0),
+                     TARGET_BAND_DEG)
+    return {k: float(v) for k, v in zip(_ORDER, values, strict=True)}

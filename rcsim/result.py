@@ -9,12 +9,15 @@ rad, rates in rad/s. Results do not plot and do not write themselves: see
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
 import numpy as np
+
+from .config import config_to_yaml
 
 
 class Status(Enum):
@@ -71,9 +74,20 @@ class Result:
     status_detail: str
     t_stop: float
     signals: Mapping[str, np.ndarray]
-    config_yaml: str
+    config_text: str | None = None
+    """The resolved config as YAML, when it came from a file (:func:`rcsim.store.read_result`)."""
+    config: Any = None
+    """The resolved :class:`rcsim.config.Config`, for a result simulated in this process."""
     attrs: Mapping[str, Any] = field(default_factory=dict)
     stats: Mapping[str, float] = field(default_factory=dict)
+
+    @functools.cached_property
+    def config_yaml(self) -> str:
+        """The resolved config (every default filled in) as YAML; rendered on first use, so
+        that sweep runs, which never store it, do not pay for it."""
+        if self.config_text is not None:
+            return self.config_text
+        return config_to_yaml(self.config) if self.config is not None else ""
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.signals[name]

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .errors import DecompositionError
 
@@ -38,8 +37,9 @@ class SDU:
 
     @property
     def S_inv(self) -> np.ndarray:
-        """``S^-1`` (n, n), via the Cholesky factor of the SPD ``S``."""
-        return scipy.linalg.cho_solve(scipy.linalg.cho_factor(self.S), np.eye(len(self.S)))
+        """``S^-1`` (n, n), symmetrised (``S`` is symmetric positive definite)."""
+        inv = np.linalg.inv(self.S)
+        return 0.5 * (inv + inv.T)
 
     @property
     def ds(self) -> np.ndarray:
@@ -76,6 +76,17 @@ def ldu(B: np.ndarray, pivot_rtol: float = PIVOT_RTOL) -> tuple[np.ndarray, np.n
     return L, dstar, U
 
 
+def unit_lower_inverse(L: np.ndarray) -> np.ndarray:
+    """``L^-1`` of a unit lower triangular ``L`` (n, n) by forward substitution: row ``i`` of
+    the inverse is ``e_i - L[i, :i] L^-1[:i, :]``; its diagonal is exactly 1. (For the
+    3 x 3 aircraft B this is ~100x faster than a LAPACK call through scipy.)"""
+    n = L.shape[0]
+    inv = np.eye(n)
+    for i in range(1, n):
+        inv[i, :i] = -L[i, :i] @ inv[:i, :i]
+    return inv
+
+
 def sdu(B: np.ndarray, gamma, pivot_rtol: float = PIVOT_RTOL) -> SDU:
     """Eqs. (9)-(11): ``B = S Ds Us`` with design parameters ``gamma`` (n,), all > 0."""
     B = np.array(B, dtype=float)
@@ -88,7 +99,7 @@ def sdu(B: np.ndarray, gamma, pivot_rtol: float = PIVOT_RTOL) -> SDU:
     ds = np.sign(dstar) * gamma
     S = L @ np.diag(dstar / ds) @ L.T
     S = 0.5 * (S + S.T)  # exactly symmetric (it is symmetric in exact arithmetic)
-    Linv_T = scipy.linalg.solve_triangular(L, np.eye(len(L)), lower=True, unit_diagonal=True).T
+    Linv_T = unit_lower_inverse(L).T
     # Us = (Ds^-1 L^-T Ds) U with (Ds^-1 L^-T Ds)_ik = (L^-T)_ik ds_k / ds_i: both factors
     # are unit upper triangular with an exactly-1 diagonal, so Us's diagonal is exactly 1.
     Us = (Linv_T * (ds[None, :] / ds[:, None])) @ U

@@ -9,6 +9,7 @@ One vector field (:func:`rcsim.closedloop.rhs`), two families of integrators cho
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -17,7 +18,6 @@ from scipy.integrate import solve_ivp
 from . import closedloop as cl
 from .actuators import NOISE
 from .case import Case
-from .config import config_to_yaml
 from .layout import N_PLANT, PLANT_ENTRIES
 from .regressor import W_A_NAMES
 from .result import Result, Status
@@ -134,10 +134,14 @@ def simulate(case: Case, notice: Callable[[str], None] | None = None) -> Result:
     if code == codes.EVENT and not np.all(np.isfinite(y_stop)):
         kind = cl.NONFINITE_STATE
     status, detail = _describe(code, kind, t_stop, case)
-    signals = _signals(case, t, Y, M, notice)
+    Y, M = np.ascontiguousarray(Y), np.ascontiguousarray(M)
+    stats["compile_s"] = stats.get("compile_s", 0.0) + compile_once(cl.outputs, (t, Y, M, case.loop), notice)
+    start = time.perf_counter()
+    signals = _signals(case, t, Y, M)
+    stats["outputs_s"] = time.perf_counter() - start  # the law re-evaluated at the output times
     return Result(
         name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
-        config_yaml=config_to_yaml(case.config), attrs=_attrs(case, stats), stats=stats,
+        config=case.config, attrs=_attrs(case, stats), stats=stats,
     )
 
 
@@ -145,12 +149,8 @@ _BLOCK_SIGNALS = ("xs", "lambda_hat", "w_a_hat", "w_hat", "B_hat", "lambda2_hat"
 """Law-state blocks stored as signals of the same name (N, size)."""
 
 
-def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray,
-             notice: Callable[[str], None] | None) -> dict[str, np.ndarray]:
-    Y, M = np.ascontiguousarray(Y), np.ascontiguousarray(M)
-    loop = case.loop
-    compile_once(cl.outputs, (t, Y, M, loop), notice)
-    D, Dc, Z1, Z2, X2D = cl.outputs(t, Y, M, loop)
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[str, np.ndarray]:
+    D, Dc, Z1, Z2, X2D = cl.outputs(t, Y, M, case.loop)
     lay = case.layout
     sig: dict[str, np.ndarray] = {"t": t}
     for i, name in enumerate(PLANT_ENTRIES):

@@ -180,7 +180,7 @@ def read_result(path: Path | str) -> Result:
             status_detail=attr_value(f.attrs.get("status_detail", "")),
             t_stop=float(f.attrs.get("t_stop", signals["t"][-1])),
             signals=signals,
-            config_yaml=attr_value(f.attrs.get("config", "")),
+            config_text=attr_value(f.attrs.get("config", "")),
             attrs=attrs,
             stats=stats,
         )

@@ -27,6 +27,7 @@ from ._console import console, err_console, fail
 from .config import packaged_configs_dir
 from .errors import OutputExistsError, RcsimError
 from .result import Status
+from .store import check_writable
 from .sweep import (
     Plan,
     SweepOutcome,
@@ -165,43 +166,61 @@ def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> Swe
 
 def bench_command(
     configs: Annotated[Path | None, typer.Option(
-        "--configs", help="directory holding fc1_avsc.yaml and fc1_adaptive.yaml "
-        "(default: the configs packaged with rcsim)")] = None,
-    sizes: Annotated[str, typer.Option("--sizes", help="sweep sizes, comma-separated")] = "100,1000",
-    repeats: Annotated[int, typer.Option("--repeats", help="single runs timed per case")] = 7,
-    plain_runs: Annotated[int, typer.Option(
-        "--plain-runs", help="solve_ivp runs timed per case and sweep (then extrapolated)")] = 3,
+        "--configs", help="directory holding the paper configs (default: the configs packaged with "
+        "rcsim)")] = None,
+    sizes: Annotated[str, typer.Option("--sizes", help="gamma sweep sizes, comma-separated")] = "100,1000",
+    repeats: Annotated[int, typer.Option("--repeats", help="timed repetitions of each run")] = 5,
     workers: Annotated[int | None, typer.Option("--workers", "-j", help="sweep workers")] = None,
-    quick: Annotated[bool, typer.Option("--quick", help="CI size: --sizes 100 --repeats 3 --plain-runs 1")]
-        = False,
+    quick: Annotated[bool, typer.Option(
+        "--quick", help="a short run: FC1 AVSC and FC1 adaptive, rtol 1e-5..1e-9, --sizes 100, --repeats 3, "
+        "no cold start")] = False,
+    work_precision: Annotated[Path | None, typer.Option(
+        "--work-precision", help="also draw the work-precision diagram of FC1 AVSC and FC1 adaptive into "
+        "this PNG")] = None,
+    no_sweeps: Annotated[bool, typer.Option("--no-sweeps", help="single runs only")] = False,
+    no_cold_start: Annotated[bool, typer.Option("--no-cold-start", help="skip the empty-cache runs")] = False,
     set_: Annotated[list[str] | None, typer.Option(
-        "--set", help="KEY=VALUE applied to both cases, e.g. solver.rtol=1e-9 (repeatable)")] = None,
+        "--set", help="KEY=VALUE applied to every case, e.g. solver.rtol=1e-9 (repeatable)")] = None,
 ) -> None:
-    """Time single runs and gamma sweeps against a plain loop of scipy solve_ivp (not a test)."""
-    from .bench import BenchSettings, run_benchmark
+    """Time rcsim against the best plain scipy loop at equal accuracy; sweeps, campaign,
+    reproduce, per-run overhead, cold start (a benchmark, not a test)."""
+    from .bench import LADDER, BenchSettings, run_benchmark
 
     try:
         size_list = [int(s) for s in sizes.split(",") if s.strip()]
     except ValueError:
         fail(RcsimError(f"--sizes: expected integers such as 100,1000, got {sizes!r}"))
+    if work_precision is not None:
+        check_writable(work_precision)
+    kwargs: dict = {}
     if quick:
-        size_list, repeats, plain_runs = [100], 3, 1
+        size_list, repeats = [100], 3
+        kwargs = {"cases": ("FC1 AVSC (Fig. 2)", "FC1 adaptive (Figs. 4-5)"), "ladder": LADDER[1:-1]}
     try:
         settings = BenchSettings(configs=configs or packaged_configs_dir(), sizes=tuple(size_list),
-                                 repeats=repeats, plain_runs=plain_runs, workers=workers,
-                                 overrides=parse_overrides(set_))
+                                 repeats=repeats, workers=workers, sweeps=not no_sweeps,
+                                 cold_start=not (no_cold_start or quick),
+                                 work_precision=work_precision is not None,
+                                 overrides=parse_overrides(set_), **kwargs)
         report = run_benchmark(settings, log=lambda msg: err_console.print(msg, highlight=False))
     except RcsimError as exc:
         fail(exc)
-    table = Table(title=report.title, header_style="bold")
-    for col in report.columns:
-        table.add_column(col, justify="left" if col in ("case", "mode") else "right")
-    for row in report.rows:
-        table.add_row(*row)
     out = console if console.is_terminal else Console(width=TABLE_WIDTH, emoji=False)
+    table = Table(title="single runs: rcsim as shipped vs the fastest plain loop at no worse accuracy",
+                  header_style="bold")
+    for col in report.single_columns:
+        table.add_column(col, justify="left" if col in ("case", "best plain loop") else "right")
+    for row in report.single_rows:
+        table.add_row(*row)
     out.print(table)
     for note in report.notes:
         console.print(note, highlight=False)
+    if work_precision is not None:
+        from .bench import WORK_PRECISION_CASES
+        from .plots_bench import save_work_precision
+
+        cases = [c for c in WORK_PRECISION_CASES if c in settings.cases]
+        console.print(f"wrote {save_work_precision(report.curves, cases, work_precision)}", highlight=False)
 
 
 __all__ = ["bench_command", "sweep_command"]

@@ -70,8 +70,8 @@ def assert_close_to_tight(sweep_metrics: dict, cfg, dt: float) -> None:
             assert abs(a - b) <= ABS_TOL_DEG, (k, a, b)
 
 
-def h5_content(path: Path, skip=("wall_s", "created")) -> dict:
-    """Every dataset and attribute of an HDF5 file but wall times and creation stamps."""
+def h5_content(path: Path, skip=("wall_s", "outputs_s", "compile_s", "created")) -> dict:
+    """Every dataset and attribute of an HDF5 file but timings and creation stamps."""
     out: dict = {}
 
     def attrs(name, obj):

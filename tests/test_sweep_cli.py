@@ -121,12 +121,16 @@ def test_failures_are_listed_in_the_summary(short_base, tmp_path):
 
 
 def test_bench_runs_small(tmp_path):
-    for name in ("fc1_avsc.yaml", "fc1_adaptive.yaml"):
+    from rcsim.bench import CASES
+
+    for name in set(CASES.values()):
         text = (CONFIGS / name).read_text().replace("duration_s: 10.0", "duration_s: 0.05")
         write_yaml(tmp_path / name, text)
-    r = _run("bench", "--configs", tmp_path, "--sizes", "2", "--repeats", "1", "--plain-runs", "1", "-j", "1")
+    wp = tmp_path / "wp.png"
+    r = _run("bench", "--configs", tmp_path, "--quick", "--no-sweeps", "--repeats", "1", "--work-precision", wp)
     assert r.exit_code == 0, r.output
-    assert "gamma sweep 2x1x1" in r.output and "speed-up" in r.output and "(est.)" in r.output
+    assert "fastest plain loop" in r.output and "FC1 AVSC (Fig. 2)" in r.output
+    assert "target single run FC1 AVSC" in r.output and wp.stat().st_size > 10_000
     bad = _run("bench", "--configs", tmp_path, "--sizes", "x")
     assert bad.exit_code == 2
 

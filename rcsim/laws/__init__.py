@@ -99,7 +99,8 @@ def neutral_params(law: int, **fields) -> tuple[LawParams, LawArrays]:
     arrays = {k: np.zeros(n) for k, n in _ARRAYS.items()}
     for key in _ARRAYS:
         if key in fields:
-            arrays[key] = np.ascontiguousarray(np.broadcast_to(fields.pop(key), (_ARRAYS[key],)), dtype=float)
+            # A writable copy: a read-only broadcast view would be another type to compile for.
+            arrays[key] = np.array(np.broadcast_to(fields.pop(key), (_ARRAYS[key],)), dtype=float)
     base.update(fields)
     for key in _TUPLE3 + _TUPLE2:
         base[key] = tuple(float(v) for v in base[key])

@@ -35,8 +35,8 @@ METHODS = ("auto", "dopri5", "radau5")
 """The compiled methods (``solver.method``)."""
 DOPRI5_STABILITY = 3.3
 """Where dopri5's stability region crosses the negative real axis, ``h lambda ~ -3.3``."""
-AUTO_RATIO = 4.0
-AUTO_MIN_STEPS = 500
+AUTO_RATIO = 2.0
+AUTO_MIN_STEPS = 600
 """``auto`` runs radau5 when dopri5's stability bound ``|lambda| T / 3.3`` exceeds
 ``AUTO_RATIO * max(AUTO_MIN_STEPS, T / sample_dt)`` steps (calibrated in docs/solvers.md)."""
 STIFFNESS_ITERATIONS = 30
@@ -67,7 +67,7 @@ class Settings:
     max_steps: int = 5_000_000
     sample_dt: float = 0.0
     n_coupled: int = 0
-    jac_theta: float = 0.1
+    jac_theta: float = 0.03
 
 
 @dataclass(frozen=True)

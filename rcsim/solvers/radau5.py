@@ -53,6 +53,10 @@ MAX_FACTOR = 10.0
 KEEP_STEP = 1.2
 """A predicted step growth below this keeps the step (and the LU factors) unchanged."""
 ERROR_ORDER = 3
+LU_REUSE = 1e-3
+"""The LU factors of step ``h0`` serve a step ``h`` with ``|h - h0| <= LU_REUSE h0`` (a step cut
+to a sample instant or to the end): simplified Newton converges to the same solution with a
+slightly different iteration matrix."""
 
 
 @jit
@@ -220,7 +224,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
         if t + h >= t_next - 1e-12 * max(1.0, abs(t_next)):
             h = t_next - t
             at_sample, to_end = True, False
-        if not lu_valid or h != lu_h:
+        if not lu_valid or abs(h - lu_h) > LU_REUSE * lu_h:
             lu_valid = _factor(h, J, JJ, mc, LUr, pivr, LUc, pivc)
             lu_h = h
             nlu += 2

@@ -40,7 +40,8 @@ RESULTS: dict[int, Outcome] = {
     NONFINITE: Outcome("nonfinite", "the state became non-finite",
                        "the closed loop diverges; check the gains and the region bounds"),
     MAX_STEPS: Outcome("max_steps", "solver.max_steps reached",
-                       "raise solver.max_steps, or use solver.method: auto or radau5 (stiff loops)"),
+                       "raise solver.max_steps, or use solver.method: auto or radau5 (stiff loops); a "
+                       "discontinuous law (switching: sgn) needs actuators.sample_rate_hz"),
     STEP_UNDERFLOW: Outcome("step_underflow", "step size underflow",
                             "the state diverges, or the right-hand side is discontinuous "
                             "(switching: sgn needs actuators.sample_rate_hz)"),
