@@ -5,6 +5,16 @@ The data flow is one line: config (validated) -> case -> simulate -> result -> H
 """
 
 from .aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
+from .analysis import (  # steady rolls (issue 12, docs/rolls.md)
+    SteadyRolls,
+    linearise,
+    read_rolls,
+    roll_diagrams,
+    steady_rolls,
+    steady_states,
+    trim,
+    write_rolls,
+)
 from .api import default_output, load_case, run
 from .case import Analysis, Case, build_case, true_analysis
 from .config import Config, load_config, validate_config
@@ -28,4 +38,6 @@ __all__ = [
     "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
     "sdu", "simulate", "true_analysis", "validate_config", "write_result",
+    "SteadyRolls", "linearise", "read_rolls", "roll_diagrams", "steady_rolls", "steady_states", "trim",
+    "write_rolls",
 ]

@@ -16,6 +16,7 @@ from ._console import console, err_console, fail
 from .api import default_output, load_case
 from .errors import InputError, OutputExistsError, RcsimError
 from .result import Result
+from .rolls_cli import rolls_command
 from .simulate import simulate
 from .store import check_writable, write_result
 from .sweep_cli import bench_command, sweep_command
@@ -29,6 +30,7 @@ app = typer.Typer(
 )
 app.command("sweep")(sweep_command)
 app.command("bench")(bench_command)
+app.command("rolls")(rolls_command)
 
 
 def print_summary(result: Result, out: Path | None = None) -> None:
@@ -90,7 +92,8 @@ def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config
 
 @app.command()
 def plot(
-    files: Annotated[list[Path], typer.Argument(help="rcsim HDF5 results (overlaid) or one sweep file")],
+    files: Annotated[list[Path], typer.Argument(
+        help="rcsim HDF5 results (overlaid), one sweep file or rolls files (side by side)")],
     panels: Annotated[str | None, typer.Option(
         "--panels", help="comma list: a,b,c,d (rates, angles, attitude, deflections), w_a10, w_a13, u_s1, "
                          "w_norm, or the groups response, estimates")] = None,
@@ -98,13 +101,18 @@ def plot(
     fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg")] = "png",
 ) -> None:
     """Draw the paper's figure panels from stored results (never re-simulates); for a sweep
-    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more)."""
+    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more); for rolls files, the
+    bifurcation diagrams (several side by side)."""
+    from .analysis.rolls_store import is_rolls_file
     from .plots import plot_results
+    from .plots_rolls import plot_rolls
     from .plots_sweep import is_sweep_file, plot_sweep
     from .store import read_result
 
     try:
-        if len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
+        if files and all(f.exists() and is_rolls_file(f) for f in files):
+            written = plot_rolls(files, out, fmt=fmt)
+        elif len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
             metrics = [m.strip() for m in panels.split(",")] if panels else None
             written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics)
         else:

@@ -1,0 +1,301 @@
+"""Steady states and linearisation of the airframe (Eq. 1, SPEC 2).
+
+The **rate model** is Eq. (1)'s five rate equations (alpha, beta, p, r, q) with the phi- and
+theta-dependent gravity terms dropped: it is :func:`rcsim.plant.full_model` evaluated at
+``phi = 0``, ``theta = theta0``, where ``(g0/V)(cos theta cos phi - cos theta0)`` and
+``(g0/V) cos theta sin phi`` vanish exactly. A steady roll (p, q, r, alpha, beta constant) is
+not an equilibrium of the full model, whose phi keeps turning and carries the gravity terms
+around; Schy & Hannah (1977), Mehra, Kessel & Carroll (1977) and Melhem & Rheinboldt (1982)
+drop them for that reason, and so does this module. The equations are the plant's own: the
+residual is computed by ``full_model`` itself, so a check of these steady states against the
+published ones is a check of the plant.
+
+Layouts: rate state ``y = (alpha, beta, p, r, q)`` (5,) = the plant's ``x[1:6]``; full state
+``x = (phi, alpha, beta, p, r, q, theta)`` (7,); controls ``delta = (delta_a, delta_r,
+delta_e)`` (3,). Angles in rad, rates in rad/s. ``c`` is a :class:`rcsim.aircraft.Coefficients`.
+Pure functions: no I/O, no printing, no state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import RcsimError
+from ..plant import full_model
+
+FULL_STATES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
+RATE_STATES = ("alpha", "beta", "p", "r", "q")
+CONTROLS = ("delta_a", "delta_r", "delta_e")
+RATE_SLICE = slice(1, 6)
+"""Where the rate state sits in the full state."""
+
+
+class SteadyStateError(RcsimError, ArithmeticError):
+    """Newton did not converge to a steady state (the message says from where and how far)."""
+
+
+class OptionalDependencyError(RcsimError, ImportError):
+    """An optional extra that a requested feature needs is not installed."""
+
+
+def coefficients_of(aircraft_or_c):
+    """The :class:`~rcsim.aircraft.Coefficients` of an Aircraft, or the argument itself."""
+    return getattr(aircraft_or_c, "coefficients", aircraft_or_c)
+
+
+def embed(y: np.ndarray, c) -> np.ndarray:
+    """The full state (7,) of rate state ``y`` (5,) with ``phi = 0``, ``theta = theta0``."""
+    x = np.zeros(7)
+    x[RATE_SLICE] = y
+    x[6] = c.theta0
+    return x
+
+
+def rate_model(y: np.ndarray, delta: np.ndarray, c) -> np.ndarray:
+    """The rate model: Eq. (1) rows alpha', beta', p', r', q' without the gravity terms.
+    ``y`` (5,), ``delta`` (3,) -> (5,)."""
+    return full_model(embed(np.asarray(y, float), c), np.asarray(delta, float), c)[RATE_SLICE]
+
+
+def full_jacobians(x: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (1) linearised: ``A = d xdot / dx`` (7, 7) and ``B = d xdot / d delta`` (7, 3) at
+    any ``x`` (7,) and ``delta`` (3,), analytically (rows and columns in plant order)."""
+    phi, alpha, beta, p, r, q, theta = (float(v) for v in x)
+    da, dr, _ = (float(v) for v in delta)
+    dal = alpha - c.alpha0
+    cth, sth, cph, sph = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    tth = sth / cth
+    g_phi, g_th = -c.gV * cth * sph, -c.gV * sth * cph  # d/dphi, d/dtheta of the alpha/q gravity term
+    A = np.zeros((7, 7))
+    B = np.zeros((7, 3))
+    PHI, AL, BE, P, R, Q, TH = range(7)
+    # phi' = p + q tan th sin phi + r tan th cos phi
+    A[PHI, [PHI, P, R, Q, TH]] = (q * tth * cph - r * tth * sph, 1.0, tth * cph, tth * sph,
+                                  (q * sph + r * cph) / cth**2)
+    # alpha' = q - p beta + z_alpha dalpha + grav + z_de de
+    A[AL, [PHI, AL, BE, P, Q, TH]] = (g_phi, c.z_alpha, -p, -beta, 1.0, g_th)
+    B[AL, 2] = c.z_de
+    # beta' = y_beta beta + p (sin a0 + dalpha) - r cos a0 + (g0/V) cos th sin phi + y_da da + y_dr dr
+    A[BE, [PHI, AL, BE, P, R, TH]] = (c.gV * cth * cph, p, c.y_beta, np.sin(c.alpha0) + dal,
+                                      -np.cos(c.alpha0), -c.gV * sth * sph)
+    B[BE, :2] = (c.y_da, c.y_dr)
+    # p' (the l terms)
+    A[P, [AL, BE, P, R, Q]] = (c.l_betaalpha * beta + c.l_ralpha * r + c.l_alphada * da,
+                               c.l_beta + c.l_betaalpha * dal, c.l_p,
+                               c.l_r + c.l_ralpha * dal - c.i1 * q, c.l_q - c.i1 * r)
+    B[P, :2] = (c.l_da + c.l_alphada * dal, c.l_dr)
+    # r' (the n terms)
+    A[R, [AL, BE, P, R, Q]] = (c.n_palpha * p + c.n_alphada * da, c.n_beta,
+                               c.n_p + c.n_palpha * dal - c.i3 * q, c.n_r, c.n_q - c.i3 * p)
+    B[R, :2] = (c.n_da + c.n_alphada * dal, c.n_dr)
+    # q' (the m terms, with m_alphadot times the gravity term)
+    A[Q, [PHI, AL, BE, P, R, Q, TH]] = (c.m_alphadot * g_phi, c.mbar_alpha, -c.m_alphadot * p,
+                                        c.i2 * r - c.m_alphadot * beta, c.i2 * p, c.mbar_q,
+                                        c.m_alphadot * g_th)
+    B[Q, 2] = c.mbar_de
+    # theta' = q cos phi - r sin phi
+    A[TH, [PHI, R, Q]] = (-q * sph - r * cph, -sph, cph)
+    return A, B
+
+
+def rate_jacobians(y: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:
+    """The rate model linearised: ``A`` (5, 5), ``B`` (5, 3) (the rate block of
+    :func:`full_jacobians` at ``phi = 0``, ``theta = theta0``)."""
+    A, B = full_jacobians(embed(np.asarray(y, float), c), delta, c)
+    return A[RATE_SLICE, RATE_SLICE], B[RATE_SLICE]
+
+
+def is_stable(eigenvalues: np.ndarray) -> bool:
+    """Asymptotically stable: every eigenvalue strictly in the left half-plane."""
+    return bool(np.all(np.real(eigenvalues) < 0.0))
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """``x' = A x + B delta`` about one state and control; eigenvalues of ``A``.
+
+    For the full model about a steady roll (not an equilibrium of Eq. 1: phi turns) this is the
+    frozen linearisation at that instant; for the rate model about a steady state it decides
+    the steady state's stability.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    eigenvalues: np.ndarray
+    states: tuple[str, ...]
+    controls: tuple[str, ...] = CONTROLS
+
+    @property
+    def stable(self) -> bool:
+        return is_stable(self.eigenvalues)
+
+    def statespace(self):
+        """A python-control ``StateSpace`` (C = I, D = 0; named states, inputs and outputs).
+        Needs the optional extra: ``pip install 'rcsim[control]'``."""
+        try:
+            import control
+        except ImportError:
+            raise OptionalDependencyError(
+                "python-control is not installed; pip install 'rcsim[control]' (or control>=0.10)"
+            ) from None
+        n, m = self.B.shape
+        return control.ss(self.A, self.B, np.eye(n), np.zeros((n, m)), states=list(self.states),
+                          inputs=list(self.controls), outputs=list(self.states))
+
+
+def linearise(x: np.ndarray, delta: np.ndarray, c, model: str = "full") -> Linearisation:
+    """A and B of the ``"full"`` 7-state model (``x`` (7,)) or of the ``"rate"`` model
+    (``x`` (5,), gravity dropped) about ``x`` and ``delta``; ``c`` an Aircraft or its
+    Coefficients."""
+    c = coefficients_of(c)
+    if model == "full":
+        A, B = full_jacobians(np.asarray(x, float), np.asarray(delta, float), c)
+        states = FULL_STATES
+    elif model == "rate":
+        A, B = rate_jacobians(np.asarray(x, float), np.asarray(delta, float), c)
+        states = RATE_STATES
+    else:
+        raise ValueError(f"model must be 'full' or 'rate', got {model!r}")
+    return Linearisation(A=A, B=B, eigenvalues=np.linalg.eigvals(A), states=states)
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """A steady state of the rate model: ``y`` (5,) at ``delta`` (3,), its residual norm,
+    Newton iterations, eigenvalues (5,) and stability."""
+
+    y: np.ndarray
+    delta: np.ndarray
+    residual: float
+    iterations: int
+    eigenvalues: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        return is_stable(self.eigenvalues)
+
+    alpha = property(lambda self: float(self.y[0]))
+    beta = property(lambda self: float(self.y[1]))
+    p = property(lambda self: float(self.y[2]))
+    r = property(lambda self: float(self.y[3]))
+    q = property(lambda self: float(self.y[4]))
+
+
+TRIM_TOL = 1e-11
+"""Residual norm (rad/s, rad/s^2) at which Newton declares a steady state."""
+
+
+def trim(c, delta, y0=None, tol: float = TRIM_TOL, max_iter: int = 50) -> SteadyState:
+    """The steady state of the rate model at controls ``delta`` (3,) nearest ``y0`` (5,;
+    default the untrimmed start alpha = alpha0, everything else 0): damped Newton with the
+    analytic Jacobian. ``c``: an Aircraft or its Coefficients. Raises
+    :class:`SteadyStateError` if it does not converge."""
+    c = coefficients_of(c)
+    delta = np.asarray(delta, float)
+    y = np.array([c.alpha0, 0.0, 0.0, 0.0, 0.0]) if y0 is None else np.array(y0, float)
+    f = rate_model(y, delta, c)
+    norm = float(np.linalg.norm(f))
+    for it in range(max_iter + 1):
+        if not np.isfinite(norm):
+            break
+        if norm <= tol:
+            A, _ = rate_jacobians(y, delta, c)
+            return SteadyState(y=y, delta=delta, residual=norm, iterations=it,
+                               eigenvalues=np.linalg.eigvals(A))
+        A, _ = rate_jacobians(y, delta, c)
+        try:
+            step = np.linalg.solve(A, -f)
+        except np.linalg.LinAlgError:
+            raise SteadyStateError(f"trim at delta = {np.round(delta, 6).tolist()} rad: singular "
+                                   f"Jacobian at y = {np.round(y, 6).tolist()}") from None
+        lam = 1.0
+        while lam > 1e-4:  # backtracking on |F|
+            y_try = y + lam * step
+            f_try = rate_model(y_try, delta, c)
+            n_try = float(np.linalg.norm(f_try))
+            if n_try < norm or n_try <= tol:
+                break
+            lam *= 0.5
+        y, f, norm = y_try, f_try, n_try
+    raise SteadyStateError(
+        f"trim at delta = {np.round(delta, 6).tolist()} rad did not converge in {max_iter} Newton "
+        f"iterations (|F| = {norm:.3g} at y = {np.round(y, 6).tolist()}); give a starting state y0 "
+        "nearer the steady state")
+
+
+# --- every steady state at fixed controls --------------------------------------------------
+
+_LIN_ROWS = [0, 1, 3, 4]  # alpha', beta', r', q' rows of the rate model
+_LIN_COLS = [0, 1, 3, 4]  # alpha, beta, r, q columns
+P_INDEX = 2
+
+
+def _affine_in_u(c, delta):
+    """For fixed p the alpha', beta', r', q' equations are affine in u = (alpha, beta, r, q):
+    ``rows(p, u) = f0 + p f1 + (M0 + p M1) u``. Their coefficients, read off the model."""
+    def rows(p, u):
+        y = np.zeros(5)
+        y[P_INDEX] = p
+        y[_LIN_COLS] = u
+        return rate_model(y, delta, c)[_LIN_ROWS]
+
+    f0, fp = rows(0.0, np.zeros(4)), rows(1.0, np.zeros(4))
+    M0 = np.column_stack([rows(0.0, e) - f0 for e in np.eye(4)])
+    M1 = np.column_stack([rows(1.0, e) - fp for e in np.eye(4)]) - M0
+    return f0, fp - f0, M0, M1
+
+
+def steady_states(c, delta, p_max: float = 12.0, n_grid: int = 1201,
+                  tol: float = TRIM_TOL) -> tuple[SteadyState, ...]:
+    """Every steady state of the rate model at controls ``delta`` (3,) with ``|p| <= p_max``.
+
+    Schy & Hannah's reduction: for fixed p the alpha', beta', r', q' equations are linear in
+    (alpha, beta, r, q), so the steady states are the roots of the scalar function
+    ``g(p) = p'(p, u(p))``; roots are bracketed on a grid of ``n_grid`` values of p, refined by
+    Brent's method and polished by :func:`trim` (poles of g, where the 4 x 4 system is singular,
+    are discarded by that polish). Sorted by p; near-duplicates merged. ``c``: an Aircraft or
+    its Coefficients.
+    """
+    c = coefficients_of(c)
+    delta = np.asarray(delta, float)
+    f0, f1, M0, M1 = _affine_in_u(c, delta)
+
+    def u_of(p):
+        return np.linalg.solve(M0 + p * M1, -(f0 + p * f1))
+
+    def g(p):
+        y = np.zeros(5)
+        y[P_INDEX] = p
+        y[_LIN_COLS] = u_of(p)
+        return rate_model(y, delta, c)[P_INDEX]
+
+    grid = np.linspace(-p_max, p_max, n_grid)
+    u_grid = np.full((n_grid, 4), np.nan)
+    for i, p in enumerate(grid):
+        try:
+            u_grid[i] = u_of(p)
+        except np.linalg.LinAlgError:
+            continue  # exactly singular: g has a pole here
+    y_grid = np.zeros((n_grid, 5))
+    y_grid[:, P_INDEX] = grid
+    y_grid[:, _LIN_COLS] = u_grid
+    gv = np.array([rate_model(y, delta, c)[P_INDEX] for y in y_grid])
+    found: list[SteadyState] = []
+    for i in np.flatnonzero(np.sign(gv[:-1]) * np.sign(gv[1:]) <= 0):
+        a, b = grid[i], grid[i + 1]
+        p = a if gv[i] == 0 else b if gv[i + 1] == 0 else brentq(g, a, b, xtol=1e-14)
+        y0 = np.zeros(5)
+        y0[P_INDEX] = p
+        y0[_LIN_COLS] = u_of(p)
+        try:
+            s = trim(c, delta, y0, tol=tol, max_iter=20)
+        except SteadyStateError:
+            continue  # a pole of g, not a root
+        if abs(s.y[P_INDEX] - p) > 1e-6 * max(1.0, abs(p)):
+            continue  # Newton wandered off to another root: not this bracket's
+        if not any(np.linalg.norm(s.y - o.y) < 1e-8 for o in found):
+            found.append(s)
+    return tuple(sorted(found, key=lambda s: s.y[P_INDEX]))
