@@ -3,10 +3,10 @@ open-loop trajectory drawn over it.
 
 The diagram has three panels, p, alpha and beta against the continued parameter (degrees and
 deg/s for controls and alpha0). Stable parts are solid, unstable parts dashed (a segment is
-solid when both its ends are stable; located stability changes count as stable, so the style
-switches exactly there); folds are circles, Hopf points diamonds; one colour per elevator
-setting. Figures use matplotlib's object API on the Agg canvas (no pyplot, no global state)
-and the journal sizes of :mod:`rcsim.plots`.
+solid when both its ends are stable; a located stability change that bounds a stable part counts
+as stable, so the style switches exactly there); folds are circles, Hopf points diamonds; one
+colour per elevator setting. Figures use matplotlib's object API on the Agg canvas (no pyplot,
+no global state) and the journal sizes of :mod:`rcsim.plots`.
 """
 
 from __future__ import annotations
@@ -84,14 +84,18 @@ def draw_diagram(axes: Sequence, rolls: SteadyRolls, states=STATES) -> None:
     axes[-1].set_xlabel(_xlabel(rolls))
 
 
-def _legend(ax, rolls: SteadyRolls) -> None:
+def _handles(rolls: SteadyRolls) -> list[Line2D]:
     colour = _colours(rolls)
-    handles = [Line2D([], [], color=c, label=f"delta_e = {np.degrees(de):g} deg") for de, c in colour.items()]
-    handles += [Line2D([], [], color="0.2", label="stable"),
-                Line2D([], [], color="0.2", linestyle="--", linewidth=0.8, label="unstable"),
-                Line2D([], [], color="0.2", label="fold", **FOLD_STYLE),
-                Line2D([], [], color="0.2", label="Hopf", **HOPF_STYLE)]
-    ax.legend(handles=handles, loc="best", frameon=False, fontsize=6)
+    handles = [Line2D([], [], color=c, label=f"delta_e = {np.degrees(de):.3g} deg")
+               for de, c in colour.items()]
+    return handles + [Line2D([], [], color="0.2", label="stable"),
+                      Line2D([], [], color="0.2", linestyle="--", linewidth=0.8, label="unstable"),
+                      Line2D([], [], color="0.2", label="fold", **FOLD_STYLE),
+                      Line2D([], [], color="0.2", label="Hopf", **HOPF_STYLE)]
+
+
+def _legend(ax, rolls: SteadyRolls) -> None:
+    ax.legend(handles=_handles(rolls), loc="best", frameon=False, fontsize=6)
 
 
 def _title(rolls: SteadyRolls) -> str:
@@ -183,9 +187,10 @@ def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | N
             if j:
                 for ax in axes[:, j]:
                     ax.set_ylabel("")
-        _legend(axes[0][0], diagrams[0])
+        handles = _handles(diagrams[0])
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=6)
         fig.suptitle("Steady rolls (rate model, gravity terms dropped)", fontsize=7)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from .analysis.fig1 import reproduce_addendum as fig1_rolls_note
 from .api import load_case
 from .config import load_config, packaged_configs_dir
 from .errors import InputError
@@ -377,7 +378,7 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
         meta={"rcsim_version": rcsim_version(), "git_commit": git_commit() or "unknown",
               "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
               "cases": ", ".join(f"{k} ({v.status.value})" for k, v in results.items())},
-        notes=notes(measured, results),
+        notes=[*notes(measured, results), fig1_rolls_note(results["fig1"], out_dir)],  # + fig1_rolls.png
     )
     make_figures(results, out_dir)
     atomic_write(out_dir / "report.md", lambda p: p.write_text(report.to_markdown()), force=True)

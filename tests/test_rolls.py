@@ -648,3 +648,14 @@ def test_quasi_static_path_stops_at_the_fold(fig1_diagram):
     assert qs is None and at == pytest.approx(fold)
     qs, at = quasi_static(fig1_diagram, c, np.array([fold - 0.01, 0.0, math.radians(-3.1)]))
     assert at is None and qs.residual < 1e-11
+
+
+def test_stable_flags_mark_exactly_the_stable_set(fig1_diagram):
+    """Regular points: stable iff no eigenvalue in Re >= 0; a located change is flagged stable
+    only where it bounds a stable part (not at a fold between two unstable parts)."""
+    for b in fig1_diagram.branches:
+        regular = b.point_type == cont.REGULAR
+        np.testing.assert_array_equal(b.stable[regular], np.all(np.real(b.eigenvalues[regular]) < 0, axis=1))
+        for i in np.flatnonzero(~regular & (b.point_type != cont.END)):
+            neighbours = [j for j in (i - 1, i + 1) if 0 <= j < len(b) and b.point_type[j] == cont.REGULAR]
+            assert b.stable[i] == any(b.stable[j] for j in neighbours), (b.mu[i], b.point_type[i])

@@ -59,12 +59,14 @@ class Options:
 @dataclass(frozen=True)
 class Special:
     """A located point: ``kind`` ``"fold"``, ``"real"`` or ``"hopf"``, its index in the
-    curve's arrays and, for a fold, the null vector ``v`` of ``F_y`` (n,)."""
+    curve's arrays, for a fold the null vector ``v`` of ``F_y`` (n,), for a stability change
+    the numbers of unstable eigenvalues before and after it (in curve order)."""
 
     kind: str
     index: int
     located: bool = True
     v: np.ndarray | None = None
+    unstable: tuple[int, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -152,6 +154,14 @@ class _Problem:
 
     def eig(self, z):
         return np.linalg.eigvals(self.j(z)[:, :-1])
+
+
+def solve_at(F: Residual, J: Jacobian, y: np.ndarray, mu: float, opts: Options = Options()
+             ) -> tuple[np.ndarray, bool]:
+    """Newton on ``F(., mu) = 0`` from ``y`` at fixed ``mu``: the solution and whether it converged."""
+    pb = _Problem(F, J, len(y))
+    z, ok, _ = pb.correct_fixed_mu(np.r_[y, mu], opts)
+    return z[:-1], ok
 
 
 def _walk(pb: _Problem, z0, t0, opts: Options) -> tuple[list, list, str]:
@@ -292,7 +302,7 @@ def trace(F: Residual, J: Jacobian, y0: np.ndarray, mu0: float, opts: Options = 
     zs = [*bz[:0:-1], *fz]
     ts = [*(-t for t in bt[:0:-1]), *ft]
     eigs = [pb.eig(z) for z in zs]
-    inserts: list[tuple[float, int, np.ndarray, str, np.ndarray | None, bool]] = []
+    inserts: list[tuple[float, int, np.ndarray, str, object, bool]] = []
     for i in range(len(zs) - 1):
         za, zb = zs[i], zs[i + 1]
         if ts[i][-1] * ts[i + 1][-1] < 0:
@@ -301,7 +311,7 @@ def trace(F: Residual, J: Jacobian, y0: np.ndarray, mu0: float, opts: Options = 
         ua, ub = _unstable(eigs[i]), _unstable(eigs[i + 1])
         if ua != ub:
             zc, kind, located = locate_crossing(pb, za, zb, ua, ub, opts)
-            inserts.append((i + _fraction(za, zb, zc), CROSSING, zc, kind, None, located))
+            inserts.append((i + _fraction(za, zb, zc), CROSSING, zc, kind, (ua, ub), located))
     inserts.sort(key=lambda x: x[0])
     z_out, t_out, e_out, type_out = [], [], [], []
     folds, changes = [], []
@@ -314,7 +324,7 @@ def trace(F: Residual, J: Jacobian, y0: np.ndarray, mu0: float, opts: Options = 
         e_out.append(eigs[i])
         type_out.append(END if i in (0, len(zs) - 1) and _is_bound(zs[i], opts) else REGULAR)
         while j < len(inserts) and inserts[j][0] < i + 1:
-            _, ptype, z, kind, v, located = inserts[j]
+            _, ptype, z, kind, extra, located = inserts[j]
             same = [k for k in range(max(0, len(z_out) - 3), len(z_out))
                     if np.linalg.norm(z_out[k] - z) < 1e-7]
             if same:
@@ -326,14 +336,18 @@ def trace(F: Residual, J: Jacobian, y0: np.ndarray, mu0: float, opts: Options = 
                 e_out.append(pb.eig(z))
                 type_out.append(ptype)
                 idx = len(z_out) - 1
-            (folds if kind == "fold" else changes).append(Special(kind, idx, located, v))
+            if kind == "fold":
+                folds.append(Special(kind, idx, located, v=extra))
+            else:
+                changes.append(Special(kind, idx, located, unstable=extra))
             j += 1
     z_arr = np.array(z_out)
     e_arr = np.array(e_out)
     stable = np.array([_unstable(e) == 0 for e in e_arr])
     ptype = np.array(type_out, dtype=np.int8)
-    for sp in changes:  # the boundary of the stable set: see the drawing rule in plots_rolls
-        stable[sp.index] = True
+    for sp in changes:  # on the boundary of the stable set: see the drawing rule in plots_rolls
+        if 0 in sp.unstable:
+            stable[sp.index] = True
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(z_arr, axis=0), axis=1))]
     return Curve(z=z_arr, t=np.array(t_out), s=s, eigenvalues=e_arr, stable=stable, point_type=ptype,
                  folds=tuple(folds), changes=tuple(changes), stops=(bstop, fstop), start=start,

@@ -13,6 +13,7 @@ import numpy as np
 import yaml
 
 from ..result import Result
+from . import continuation as cont
 from .jump import JumpAnalysis, analyse_jump, describe
 from .rolls import SteadyRolls, steady_rolls
 
@@ -83,7 +84,7 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
     side = np.sign(f.analysis.delta[0]) or 1.0
     folds = [p for p in f.diagram.folds if p.branch == 0 and np.sign(p.mu) == side]
     b = f.diagram.branches[0]
-    stable_side = b.stable & (np.sign(b.mu) == side)
+    stable_side = b.stable & (b.point_type != cont.FOLD) & (np.sign(b.mu) == side)
     if folds and stable_side.any():
         fold = min(folds, key=lambda p: abs(p.mu))
         text += (f" On its stable part the trim branch's sideslip stays within "

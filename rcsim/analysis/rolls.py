@@ -35,8 +35,8 @@ class Branch:
     """One branch: ``m`` steady states ``y`` (m, 5) = (alpha, beta, p, r, q) at controls
     ``delta`` (m, 3), the parameter's values ``mu`` (m,), arclength ``s`` (m,), eigenvalues of
     the rate model's A (m, 5), ``stable`` (m,) and ``point_type`` (m,) (see
-    :data:`POINT_TYPES`; located stability changes count as stable: they bound the stable
-    set), why each end stopped, and the index of the point it was started from."""
+    :data:`POINT_TYPES`; a located stability change next to a stable part counts as stable: it
+    bounds the stable set), why each end stopped, and the index of the point it was started from."""
 
     y: np.ndarray
     delta: np.ndarray
@@ -229,11 +229,10 @@ def steady_rolls(
 
 def _refined(curve: cont.Curve, mu: float, F, J, opts) -> Iterable[np.ndarray]:
     """The curve's points at parameter value ``mu``, corrected at fixed mu."""
-    pb = cont._Problem(F, J, curve.z.shape[1] - 1)
     for y in _crossings(curve, mu):
-        z, ok, _ = pb.correct_fixed_mu(np.r_[y, mu], opts)
+        y, ok = cont.solve_at(F, J, y, mu, opts)
         if ok:
-            yield z[:-1]
+            yield y
 
 
 def merge(diagrams: Sequence[SteadyRolls]) -> SteadyRolls:
