@@ -159,7 +159,7 @@ def reproduce(
     counts = {v: sum(r.verdict == v for r in report.rows) for v in ("matches", "close", "differs")}
     console.print(f"{len(report.rows)} reported quantities: {counts['matches']} match, {counts['close']} "
                   f"close, {counts['differs']} differ; wrote {out / 'report.md'}, {out / 'report.json'}, "
-                  f"fig1-fig7.png and results/", highlight=False)
+                  f"fig1-fig7.png, fig1_rolls.png and results/", highlight=False)
     if update_expected:
         path = rp.write_expected(measured, exp_path)
         console.print(f"updated expected values: {path}", highlight=False)

@@ -102,8 +102,7 @@ def _title(rolls: SteadyRolls) -> str:
     dr = ({float(v) for b in rolls.branches for v in np.unique(b["delta_r"])}
           if rolls.parameter != "delta_r" else set())
     fixed = f", delta_r = {', '.join(f'{np.degrees(v):g}' for v in sorted(dr))} deg" if dr else ""
-    return (f"Steady rolls of {rolls.label} (rate model, gravity terms dropped): alpha0 = "
-            f"{np.degrees(rolls.alpha0):g} deg{fixed}")
+    return f"Steady rolls of {rolls.who} (rate model, gravity terms dropped){fixed}"
 
 
 def diagram_figure(rolls: SteadyRolls, title: str | None = None) -> Figure:
@@ -166,11 +165,11 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
     return fig
 
 
-def save_figure(fig: Figure, path: Path | str, force: bool = True) -> Path:
+def save_figure(fig: Figure, path: Path | str, force: bool = True, dpi: int = DPI) -> Path:
     """Write ``fig`` atomically (the format follows the suffix)."""
     path = Path(path)
     fmt = path.suffix.lstrip(".")
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI), force=force)
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), force=force)
 
 
 def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | None = None) -> Figure:
@@ -182,8 +181,7 @@ def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | N
         axes = fig.subplots(3, n, sharex=True, sharey="row", squeeze=False)
         for j, rolls in enumerate(diagrams):
             draw_diagram(axes[:, j], rolls)
-            axes[0][j].set_title(titles[j] if titles else f"{rolls.label}, alpha0 = "
-                                 f"{np.degrees(rolls.alpha0):g} deg", fontsize=7)
+            axes[0][j].set_title(titles[j] if titles else rolls.who, fontsize=7)
             if j:
                 for ax in axes[:, j]:
                     ax.set_ylabel("")

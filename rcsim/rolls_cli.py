@@ -53,8 +53,7 @@ def parse_list_deg(text: str, option: str) -> list[float]:
 
 
 def _summary(rolls, out: Path) -> None:
-    title = (f"steady rolls of {rolls.label}, alpha0 = {math.degrees(rolls.alpha0):g} deg "
-             f"({rolls.stats['points']} points, {rolls.stats['wall_s']:.2f} s)")
+    title = f"steady rolls of {rolls.who} ({rolls.stats['points']} points, {rolls.stats['wall_s']:.2f} s)"
     table = Table(title=title, header_style="bold")
     for col in ("delta_e (deg)", "branches", "fold delta_a (deg)", "p at fold (deg/s)", "Hopf delta_a (deg)"):
         table.add_column(col, justify="right")

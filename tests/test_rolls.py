@@ -259,8 +259,9 @@ def published_folds(published):
     ac = published[0]
     out = {}
     for de in (-0.05, -0.008, 0.0, 0.05, 0.1):
-        rng_ = (-5.0, 5.0) if de == 0.05 else (-0.75, 0.75)  # test_con's second fold at +-4.5 rad
-        out[de] = steady_rolls(ac, delta_e=de, parameter_range=rng_, seek_values=0).folds
+        wide = de == 0.05  # test_con's second fold at +-4.5 rad: longer steps (folds are located anyway)
+        out[de] = steady_rolls(ac, delta_e=de, parameter_range=(-4.6, 4.6) if wide else (-0.75, 0.75),
+                               seek_values=0, options=cont.Options(h_max=0.25 if wide else 0.05)).folds
     return out
 
 
@@ -659,3 +660,14 @@ def test_stable_flags_mark_exactly_the_stable_set(fig1_diagram):
         for i in np.flatnonzero(~regular & (b.point_type != cont.END)):
             neighbours = [j for j in (i - 1, i + 1) if 0 <= j < len(b) and b.point_type[j] == cont.REGULAR]
             assert b.stable[i] == any(b.stable[j] for j in neighbours), (b.mu[i], b.point_type[i])
+
+
+def test_more_aileron_makes_the_same_open_loop_jump(fig1_diagram):
+    """At 24 deg (past rcsim's threshold near 21 deg, short of the fold at 35.7 deg, so a
+    quasi-static roll exists) the run ends about a roll of an isolated high-rate branch."""
+    ac = rcsim.flight_condition("fc1")
+    cfg = rcsim.load_config(rcsim.config.packaged_configs_dir() / "fc1_open_loop.yaml")
+    a = analyse_jump(rcsim.run(cfg.with_updates({"controller.delta_a_deg": 24.0})), ac, fig1_diagram)
+    assert a.quasi_static is not None and a.jump
+    assert abs(a.captured.p) > math.radians(290) > abs(a.quasi_static.p)
+    assert "is a jump" in describe(a, fig1_diagram)

@@ -98,6 +98,13 @@ class SteadyRolls:
     stats: dict = field(default_factory=dict)
 
     @property
+    def who(self) -> str:
+        """The aircraft's label with its alpha0, once."""
+        if "alpha0" in self.label:
+            return self.label
+        return f"{self.label}, alpha0 = {np.degrees(self.alpha0):g} deg"
+
+    @property
     def delta_e_values(self) -> np.ndarray:
         """The distinct elevator settings of the branches (rad)."""
         if not self.branches:

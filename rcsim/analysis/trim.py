@@ -18,6 +18,7 @@ Pure functions: no I/O, no printing, no state.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,40 +65,41 @@ def full_jacobians(x: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.
     """Eq. (1) linearised: ``A = d xdot / dx`` (7, 7) and ``B = d xdot / d delta`` (7, 3) at
     any ``x`` (7,) and ``delta`` (3,), analytically (rows and columns in plant order)."""
     phi, alpha, beta, p, r, q, theta = (float(v) for v in x)
-    da, dr, _ = (float(v) for v in delta)
+    da = float(delta[0])
     dal = alpha - c.alpha0
-    cth, sth, cph, sph = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    cth, sth, cph, sph = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
     tth = sth / cth
     g_phi, g_th = -c.gV * cth * sph, -c.gV * sth * cph  # d/dphi, d/dtheta of the alpha/q gravity term
-    A = np.zeros((7, 7))
-    B = np.zeros((7, 3))
-    PHI, AL, BE, P, R, Q, TH = range(7)
-    # phi' = p + q tan th sin phi + r tan th cos phi
-    A[PHI, [PHI, P, R, Q, TH]] = (q * tth * cph - r * tth * sph, 1.0, tth * cph, tth * sph,
-                                  (q * sph + r * cph) / cth**2)
-    # alpha' = q - p beta + z_alpha dalpha + grav + z_de de
-    A[AL, [PHI, AL, BE, P, Q, TH]] = (g_phi, c.z_alpha, -p, -beta, 1.0, g_th)
-    B[AL, 2] = c.z_de
-    # beta' = y_beta beta + p (sin a0 + dalpha) - r cos a0 + (g0/V) cos th sin phi + y_da da + y_dr dr
-    A[BE, [PHI, AL, BE, P, R, TH]] = (c.gV * cth * cph, p, c.y_beta, np.sin(c.alpha0) + dal,
-                                      -np.cos(c.alpha0), -c.gV * sth * sph)
-    B[BE, :2] = (c.y_da, c.y_dr)
-    # p' (the l terms)
-    A[P, [AL, BE, P, R, Q]] = (c.l_betaalpha * beta + c.l_ralpha * r + c.l_alphada * da,
-                               c.l_beta + c.l_betaalpha * dal, c.l_p,
-                               c.l_r + c.l_ralpha * dal - c.i1 * q, c.l_q - c.i1 * r)
-    B[P, :2] = (c.l_da + c.l_alphada * dal, c.l_dr)
-    # r' (the n terms)
-    A[R, [AL, BE, P, R, Q]] = (c.n_palpha * p + c.n_alphada * da, c.n_beta,
-                               c.n_p + c.n_palpha * dal - c.i3 * q, c.n_r, c.n_q - c.i3 * p)
-    B[R, :2] = (c.n_da + c.n_alphada * dal, c.n_dr)
-    # q' (the m terms, with m_alphadot times the gravity term)
-    A[Q, [PHI, AL, BE, P, R, Q, TH]] = (c.m_alphadot * g_phi, c.mbar_alpha, -c.m_alphadot * p,
-                                        c.i2 * r - c.m_alphadot * beta, c.i2 * p, c.mbar_q,
-                                        c.m_alphadot * g_th)
-    B[Q, 2] = c.mbar_de
-    # theta' = q cos phi - r sin phi
-    A[TH, [PHI, R, Q]] = (-q * sph - r * cph, -sph, cph)
+    mad = c.m_alphadot
+    A = np.array([
+        # columns: phi, alpha, beta, p, r, q, theta
+        # phi' = p + q tan th sin phi + r tan th cos phi
+        [q * tth * cph - r * tth * sph, 0.0, 0.0, 1.0, tth * cph, tth * sph, (q * sph + r * cph) / cth**2],
+        # alpha' = q - p beta + z_alpha dalpha + grav + z_de de
+        [g_phi, c.z_alpha, -p, -beta, 0.0, 1.0, g_th],
+        # beta' = y_beta beta + p (sin a0 + dalpha) - r cos a0 + (g0/V) cos th sin phi + y_da da + y_dr dr
+        [c.gV * cth * cph, p, c.y_beta, math.sin(c.alpha0) + dal, -math.cos(c.alpha0), 0.0,
+         -c.gV * sth * sph],
+        # p' (the l terms)
+        [0.0, c.l_betaalpha * beta + c.l_ralpha * r + c.l_alphada * da, c.l_beta + c.l_betaalpha * dal,
+         c.l_p, c.l_r + c.l_ralpha * dal - c.i1 * q, c.l_q - c.i1 * r, 0.0],
+        # r' (the n terms)
+        [0.0, c.n_palpha * p + c.n_alphada * da, c.n_beta, c.n_p + c.n_palpha * dal - c.i3 * q, c.n_r,
+         c.n_q - c.i3 * p, 0.0],
+        # q' (the m terms, with m_alphadot times the gravity term)
+        [mad * g_phi, c.mbar_alpha, -mad * p, c.i2 * r - mad * beta, c.i2 * p, c.mbar_q, mad * g_th],
+        # theta' = q cos phi - r sin phi
+        [-q * sph - r * cph, 0.0, 0.0, 0.0, -sph, cph, 0.0],
+    ])
+    B = np.array([  # columns: delta_a, delta_r, delta_e
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, c.z_de],
+        [c.y_da, c.y_dr, 0.0],
+        [c.l_da + c.l_alphada * dal, c.l_dr, 0.0],
+        [c.n_da + c.n_alphada * dal, c.n_dr, 0.0],
+        [0.0, 0.0, c.mbar_de],
+        [0.0, 0.0, 0.0],
+    ])
     return A, B
 
 
