@@ -66,6 +66,9 @@ def _summary(rolls, out: Path) -> None:
                       ", ".join(f"{math.degrees(f['p']):.1f}" for f in folds) or "-",
                       ", ".join(f"{math.degrees(h):.2f}" for h in hopf) or "-")
     console.print(table)
+    if rolls.stats.get("not_located"):
+        console.print(f"note: {rolls.stats['not_located']} folds or stability changes could not be located "
+                      "exactly (interpolated; see 'located' in the file)", highlight=False)
     console.print(f"wrote {out}", highlight=False)
 
 

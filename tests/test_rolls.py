@@ -546,6 +546,7 @@ def test_rolls_file_round_trip(fig1_diagram, tmp_path):
         assert a.start == b.start and a.stops == b.stops
     assert [(p.kind, p.branch, p.mu) for p in back.changes] == [(p.kind, p.branch, p.mu)
                                                                  for p in fig1_diagram.changes]
+    assert all(p.located for p in (*back.folds, *back.changes)) and fig1_diagram.stats["not_located"] == 0
     with pytest.raises(rcsim.OutputExistsError):
         write_rolls(fig1_diagram, path)
 

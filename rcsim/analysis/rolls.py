@@ -63,7 +63,8 @@ class Branch:
 @dataclass(frozen=True)
 class Point:
     """A located fold or stability change: ``kind`` ("fold", "real" or "hopf"), the branch it
-    is on, its state ``y`` (5,), controls ``delta`` (3,), parameter value and eigenvalues (5,)."""
+    is on, its state ``y`` (5,), controls ``delta`` (3,), parameter value and eigenvalues (5,);
+    ``located`` is False if the location failed and the point is only interpolated."""
 
     kind: str
     branch: int
@@ -71,6 +72,7 @@ class Point:
     delta: np.ndarray
     mu: float
     eigenvalues: np.ndarray
+    located: bool = True
 
     def __getitem__(self, name: str) -> float:
         if name in RATE_STATES:
@@ -222,11 +224,12 @@ def steady_rolls(
                                start=cv.start))
         for sp in cv.folds:
             folds.append(Point("fold", k, cv.z[sp.index, :-1], deltas[sp.index], float(mu[sp.index]),
-                               cv.eigenvalues[sp.index]))
+                               cv.eigenvalues[sp.index], sp.located))
         for sp in cv.changes:
             changes.append(Point(sp.kind, k, cv.z[sp.index, :-1], deltas[sp.index], float(mu[sp.index]),
-                                 cv.eigenvalues[sp.index]))
+                                 cv.eigenvalues[sp.index], sp.located))
     stats = {"wall_s": time.perf_counter() - t_start, "points": int(sum(len(b) for b in branches)),
+             "not_located": sum(not p.located for p in (*folds, *changes)),
              "residual_evaluations": sum(cv.stats["residual_evaluations"] for cv in curves),
              "jacobian_evaluations": sum(cv.stats["jacobian_evaluations"] for cv in curves)}
     return SteadyRolls(aircraft=aircraft.name, label=aircraft.label, provenance=aircraft.provenance,

@@ -17,7 +17,7 @@ Layout::
         point_type            (m,) int8         0 regular, 1 fold, 2 stability change, 3 range end
                               attrs: stops (backward, forward), start (index of the trim point)
     /folds/                   one entry per fold: the same eight datasets, parameter,
-                              eigenvalues (n, 5), branch (n,)
+                              eigenvalues (n, 5), branch (n,), located (n,) bool
     /stability_changes/       the same, plus kind (n,) "real" or "hopf"
 
 Every dataset carries a ``units`` attribute.
@@ -41,7 +41,8 @@ KIND = "rolls"
 UNITS = {"p": "rad/s", "q": "rad/s", "r": "rad/s", "alpha": "rad", "beta": "rad",
          "delta_a": "rad", "delta_e": "rad", "delta_r": "rad", "stable": "1", "eigenvalues": "1/s",
          "point_type": "0 regular, 1 fold, 2 stability change, 3 range end", "branch": "index",
-         "kind": "real or hopf", "arclength": "mixed (rad, rad/s)"}
+         "kind": "real or hopf", "arclength": "mixed (rad, rad/s)",
+         "located": "1 (False: only interpolated, the location failed)"}
 COLUMNS = ("p", "q", "r", "alpha", "beta", "delta_a", "delta_e", "delta_r")
 
 
@@ -69,6 +70,7 @@ def _points(g: h5py.Group, points, param_units: str, with_kind: bool) -> None:
     eig = np.array([p.eigenvalues for p in points], complex).reshape(-1, 5)
     _put(g, "eigenvalues", eig, UNITS["eigenvalues"])
     _put(g, "branch", np.array([p.branch for p in points], int), UNITS["branch"])
+    _put(g, "located", np.array([p.located for p in points], bool), UNITS["located"])
     if with_kind:
         _put(g, "kind", np.array([p.kind for p in points], dtype=h5py.string_dtype()), UNITS["kind"])
 
@@ -121,8 +123,9 @@ def _read_points(g: h5py.Group, kinds: list[str] | None) -> tuple[Point, ...]:
     y = np.column_stack([g[k][()] for k in RATE_STATES]) if len(g["p"]) else np.zeros((0, 5))
     delta = np.column_stack([g[k][()] for k in CONTROLS]) if len(g["p"]) else np.zeros((0, 3))
     mu, eig, br = g["parameter"][()], g["eigenvalues"][()], g["branch"][()]
-    return tuple(Point(kinds[i] if kinds else "fold", int(br[i]), y[i], delta[i], float(mu[i]), eig[i])
-                 for i in range(len(mu)))
+    located = g["located"][()] if "located" in g else np.ones(len(mu), bool)
+    return tuple(Point(kinds[i] if kinds else "fold", int(br[i]), y[i], delta[i], float(mu[i]), eig[i],
+                       bool(located[i])) for i in range(len(mu)))
 
 
 def read_rolls(path: Path | str) -> SteadyRolls:
