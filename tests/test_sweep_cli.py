@@ -127,7 +127,8 @@ def test_bench_runs_small(tmp_path):
         text = (CONFIGS / name).read_text().replace("duration_s: 10.0", "duration_s: 0.05")
         write_yaml(tmp_path / name, text)
     wp = tmp_path / "wp.png"
-    r = _run("bench", "--configs", tmp_path, "--quick", "--no-sweeps", "--repeats", "1", "--work-precision", wp)
+    r = _run("bench", "--configs", tmp_path, "--quick", "--no-sweeps", "--repeats", "1",
+             "--work-precision", wp)
     assert r.exit_code == 0, r.output
     assert "fastest plain loop" in r.output and "FC1 AVSC (Fig. 2)" in r.output
     assert "target single run FC1 AVSC" in r.output and wp.stat().st_size > 10_000
