@@ -405,17 +405,11 @@ def test_chunked_dopri5_identical_without_rejections(monkeypatch, case):
     assert_identical(whole, chunked)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "solver bug: dopri5.advance starts every call with `rejected = False` (dopri5.py line 82) "
-    "and State does not carry the flag, so when a chunk's step budget runs out right after a "
-    "rejected step, the next chunk's first accepted step may grow, which the one-shot run "
-    "forbids (no increase right after a rejection, lines 170-171): the results depend on CHUNK_STEPS"))
 def test_chunked_dopri5_identical_with_rejections(monkeypatch):
-    """As above on Van der Pol (eps = 0.1), whose run rejects 65 of 447 steps at rtol 1e-6.
-    Observed: the 7-step-chunked run's outputs differ from t = 1.4 on, by up to 8e-6 (0.92
-    in tolerance units). A copy of the kernel carrying the flag in State (e.g. in its unused
-    err_old field) is bit-identical here and on hires (where the flag changes 1662 rejections
-    into 664)."""
+    """As above on Van der Pol (eps = 0.1), whose run rejects 65 of 447 steps at rtol 1e-6:
+    State carries the rejected flag, so a chunk that ends right after a rejection does not let
+    the next chunk's first step grow (before State carried it, the 7-step-chunked run's outputs
+    differed from t = 1.4 on, by up to 8e-6)."""
     settings = Settings(method="dopri5", rtol=1e-6, atol=1e-6)
     whole, chunked = one_shot_and_chunked(monkeypatch, VDP_CASE, settings)
     assert whole.stats["nreject"] > 0

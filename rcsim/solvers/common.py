@@ -56,7 +56,8 @@ class Options(NamedTuple):
 
 class State(NamedTuple):
     """Where a run stands between calls: time, next step size, outputs filled, next sample
-    index, step controller memory, stiffness test counters and cumulative counts."""
+    index, step controller memory (whether the last attempt was rejected: the next step may
+    then not grow), stiffness test counters and cumulative counts."""
 
     t: float
     h: float
@@ -64,6 +65,7 @@ class State(NamedTuple):
     k_sample: int
     h_old: float
     err_old: float
+    rejected: bool
     n_stiff: int
     n_nonstiff: int
     nfev: int
@@ -75,7 +77,7 @@ class State(NamedTuple):
 
 def start_state(t0: float) -> State:
     """A state at ``t0`` before the first step (the kernel picks the initial step)."""
-    return State(t0, 0.0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, 0, 0)
+    return State(t0, 0.0, 0, 0, 0.0, 0.0, False, 0, 0, 0, 0, 0, 0, 0)
 
 
 @jit

@@ -67,8 +67,8 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     t_end = opts.t_end
     n_out, k_sample, inside = begin(sample, margin, p, Y, D, y, d, st, opts)
     if not inside:
-        return EVENT, State(t, h, n_out, k_sample, 0.0, 0.0, n_stiff, n_nonstiff, nfev, st.njev, st.nlu,
-                            naccept, nreject)
+        return EVENT, State(t, h, n_out, k_sample, st.h_old, st.err_old, st.rejected, st.n_stiff,
+                            st.n_nonstiff, nfev, st.njev, st.nlu, st.naccept, st.nreject)
     t_next = next_sample_time(opts, k_sample)
     f = fun(t, y, d, p)
     nfev += 1
@@ -79,7 +79,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     y_stage, y_new, e_vec, y_out = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     code = SUCCESSFUL
     steps = 0
-    rejected = False
+    rejected = st.rejected
     while t < t_end:
         if naccept + nreject >= opts.max_steps:
             code = MAX_STEPS
@@ -191,8 +191,8 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
         while n_out < m and t_out[n_out] <= t * (1.0 + 1e-12) + 1e-12:
             Y[n_out], D[n_out] = y, d
             n_out += 1
-    return code, State(t, h, n_out, k_sample, 0.0, 0.0, n_stiff, n_nonstiff, nfev, st.njev, st.nlu,
-                       naccept, nreject)
+    return code, State(t, h, n_out, k_sample, 0.0, 0.0, rejected, n_stiff, n_nonstiff, nfev, st.njev,
+                       st.nlu, naccept, nreject)
 
 
 __all__ = ["advance", "dense"]
