@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 import rcsim
-from rcsim.config import packaged_configs_dir
-from rcsim.metrics import METRICS, metrics
+from rcsim.io.config import packaged_configs_dir
+from rcsim.sim.metrics import METRICS, metrics
 
 RTOLS = (1e-7, 1e-8, 1e-9)
 GRID = np.logspace(-1, 2, 4)

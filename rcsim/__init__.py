@@ -4,7 +4,6 @@ maneuvers with an SDU-decomposed high-frequency gain matrix (Lee, Nambisan & Sin
 The data flow is one line: config (validated) -> case -> simulate -> result -> HDF5 -> plots.
 """
 
-from .aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
 from .analysis import (  # steady rolls (issue 12, docs/rolls.md)
     SteadyRolls,
     linearise,
@@ -16,9 +15,7 @@ from .analysis import (  # steady rolls (issue 12, docs/rolls.md)
     write_rolls,
 )
 from .api import default_output, load_case, run
-from .case import Analysis, Case, build_case, true_analysis
-from .config import Config, load_config, validate_config
-from .errors import (
+from .base.errors import (
     ConfigError,
     DecompositionError,
     InputError,
@@ -27,10 +24,13 @@ from .errors import (
     RcsimError,
     ResultFileError,
 )
-from .result import Result, Status
-from .sdu import SDU, sdu
-from .simulate import simulate
-from .store import read_result, write_result
+from .io.config import Config, load_config, validate_config
+from .io.result import Result, Status
+from .io.store import read_result, write_result
+from .model.aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
+from .model.sdu import SDU, sdu
+from .sim.case import Analysis, Case, build_case, true_analysis
+from .sim.simulate import simulate
 
 __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",

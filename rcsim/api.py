@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .case import Case, build_case
-from .config import Config, load_config
-from .result import Result
-from .simulate import simulate
-from .store import check_writable, write_result
+from .io.config import Config, load_config
+from .io.result import Result
+from .io.store import check_writable, write_result
+from .sim.case import Case, build_case
+from .sim.simulate import simulate
 
 
 def load_case(config: str | Path | Config, source: str | None = None) -> Case:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from rcsim.backstep import x2d_dot_split
-from rcsim.closedloop import rhs
+from rcsim.laws.backstep import x2d_dot_split
 from rcsim.laws.common import backstep_front
-from rcsim.layout import N_PLANT
-from rcsim.plant import lam
-from rcsim.regressor import psi_a
+from rcsim.model.layout import N_PLANT
+from rcsim.model.plant import lam
+from rcsim.model.regressor import psi_a
+from rcsim.sim.closedloop import rhs
 
 
 def step1_at(y, case):

@@ -2,10 +2,10 @@
 
 Each kernel binding costs 5-30 s of numba compilation, so every test problem is one branch
 of a single vector field selected by ``Problem.kind`` and the three kernels are bound to it
-once (as :mod:`rcsim.closedloop` binds the closed loop): ``BINDING`` serves every test.
+once (as :mod:`rcsim.sim.closedloop` binds the closed loop): ``BINDING`` serves every test.
 
 The bindings are cached on disk only in rcsim's own numba cache directory, which is keyed by a
-hash of rcsim's sources (:mod:`rcsim._jit`), so an edit of the kernels starts a fresh cache;
+hash of rcsim's sources (:mod:`rcsim.base.jit`), so an edit of the kernels starts a fresh cache;
 numba itself would only check this file's time stamp. With an explicit ``NUMBA_CACHE_DIR``
 (not keyed so) they are compiled afresh in every process.
 

@@ -7,7 +7,7 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim.metrics import metrics
+from rcsim.sim.metrics import metrics
 
 DEG = np.degrees
 

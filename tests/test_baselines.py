@@ -8,7 +8,7 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim.plant import B_matrix
+from rcsim.model.plant import B_matrix
 
 DEG = np.degrees
 TIGHT = {"solver.rtol": 1e-10, "solver.atol": 1e-12}

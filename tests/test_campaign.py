@@ -10,11 +10,11 @@ from conftest import CONFIGS, write_yaml
 from typer.testing import CliRunner
 
 import rcsim
-from rcsim.campaign import CampaignSpec, Success, _minor_signs, draw, load_campaign, summarize
 from rcsim.cli import app
-from rcsim.metrics import METRICS
-from rcsim.result import Status
-from rcsim.sweep import RunRecord
+from rcsim.experiments.campaign import CampaignSpec, Success, _minor_signs, draw, load_campaign, summarize
+from rcsim.experiments.sweep import RunRecord
+from rcsim.io.result import Status
+from rcsim.sim.metrics import METRICS
 
 FC1 = rcsim.flight_condition("fc1")
 runner = CliRunner()

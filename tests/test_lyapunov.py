@@ -10,8 +10,8 @@ from scipy.integrate import cumulative_trapezoid
 from test_regressor import random_closed_loop_states
 
 import rcsim
-from rcsim.closedloop import rhs
-from rcsim.plant import lam
+from rcsim.model.plant import lam
+from rcsim.sim.closedloop import rhs
 
 RTOL = 1e-10
 
@@ -87,7 +87,7 @@ def test_dV_dt_identity_at_random_states(rng):
 def test_V_is_the_same_from_signals_and_from_states(design_run):
     """The HDF5-level V (signals) equals V evaluated from the integrator's states."""
     case, res = design_run
-    from rcsim.simulate import integrate
+    from rcsim.sim.simulate import integrate
 
     sol = integrate(case)
     n = 50
@@ -145,7 +145,7 @@ def test_adaptive_inverse_has_the_lyapunov_derivative_of_docs_baselines(rng):
     case = rcsim.build_case(cfg)
     lp, la, lay = case.law_params, case.law_arrays, case.layout
     c = case.aircraft.coefficients
-    from rcsim.plant import w_vectors
+    from rcsim.model.plant import w_vectors
 
     w_true = np.concatenate([np.array(v) for v in w_vectors(c)])
     b_true = np.array([c.l_da, c.l_dr, c.n_da, c.n_dr, c.mbar_de])

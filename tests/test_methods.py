@@ -9,8 +9,8 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim import reproduce as rp
-from rcsim.config import load_config
+from rcsim.experiments import reproduce as rp
+from rcsim.io.config import load_config
 
 TIGHT = {"solver.rtol": 1e-11, "solver.atol": 1e-13}
 COMPARED = ("phi", "alpha", "beta", "p", "q", "r", "theta", "delta_a", "delta_r", "delta_e")
@@ -88,7 +88,7 @@ def test_a_fresh_process_loads_the_bound_solvers_from_numba_cache():
     rcsim.run(CONFIGS / "fc1_avsc.yaml")  # compiled (and cached) here if no earlier test did
     rcsim.run(CONFIGS / "fc1_open_loop.yaml")
     code = (
-        "import rcsim; from rcsim import closedloop as cl\n"
+        "import rcsim; from rcsim.sim import closedloop as cl\n"
         f"rcsim.run({str(CONFIGS / 'fc1_avsc.yaml')!r}); rcsim.run({str(CONFIGS / 'fc1_open_loop.yaml')!r})\n"
         "for f in (cl.advance_radau5, cl.advance_dopri5, cl.stiffness, cl.outputs):\n"
         "    print(f.__name__, sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))\n"

@@ -8,7 +8,7 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim.result import UNITS, Status
+from rcsim.io.result import UNITS, Status
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_write_refuses_to_overwrite(fig1, tmp_path):
 
 
 def test_a_crash_while_writing_leaves_no_file(fig1, tmp_path, monkeypatch):
-    import rcsim.store as store
+    import rcsim.io.store as store
 
     def boom(*a, **k):
         raise RuntimeError("disk full")

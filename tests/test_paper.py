@@ -11,7 +11,7 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim.report import load_paper
+from rcsim.experiments.report import load_paper
 
 PAPER = load_paper()
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import random_plant_states
 
-from rcsim import plant
-from rcsim.aircraft import derive_by_dynamic_pressure, flight_condition
+from rcsim.model import plant
+from rcsim.model.aircraft import derive_by_dynamic_pressure, flight_condition
 
 FC1 = flight_condition("fc1")
 C = FC1.coefficients

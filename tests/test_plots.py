@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 import rcsim
 from rcsim.cli import app
-from rcsim.plots import DPI, FIG_WIDTH_IN, ROW_HEIGHT_IN, parse_panels
+from rcsim.plotting.runs import DPI, FIG_WIDTH_IN, ROW_HEIGHT_IN, parse_panels
 
 runner = CliRunner()
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rcsim.reference import command_analytic, command_rhs
+from rcsim.model.reference import command_analytic, command_rhs
 
 
 @pytest.mark.parametrize("y0,y_star", [(0.0, 2 * np.pi), (np.radians(1.5), np.radians(10.0)), (1.0, -3.0)])

@@ -13,9 +13,9 @@ from conftest import CONFIGS, random_plant_states
 from laws_helpers import along_field, psi_at, step1_at
 
 import rcsim
-from rcsim.layout import N_PLANT
-from rcsim.plant import f2w
-from rcsim.regressor import S11_Z_ALPHA, S12_Y_BETA, W_A_NAMES
+from rcsim.model.layout import N_PLANT
+from rcsim.model.plant import f2w
+from rcsim.model.regressor import S11_Z_ALPHA, S12_Y_BETA, W_A_NAMES
 
 
 def random_closed_loop_states(case, rng, n):

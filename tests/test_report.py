@@ -8,9 +8,9 @@ import shutil
 import pytest
 from typer.testing import CliRunner
 
-from rcsim import reproduce as rp
 from rcsim.cli import app
-from rcsim.report import (
+from rcsim.experiments import reproduce as rp
+from rcsim.experiments.report import (
     Spec,
     Tolerance,
     build_row,

@@ -11,8 +11,8 @@ import pytest
 from conftest import ROOT
 
 import rcsim
-from rcsim import reproduce as rp
-from rcsim.config import load_config, packaged_configs_dir
+from rcsim.experiments import reproduce as rp
+from rcsim.io.config import load_config, packaged_configs_dir
 
 # A path into a sibling ``shared`` directory, written any of the ways Python or prose would.
 _OUTSIDE = re.compile(r"\.\./shared|parent\s*/\s*[\"']shared[\"']|parents\[\d\]\s*/\s*[\"']shared[\"']")

@@ -58,7 +58,7 @@ from rcsim.analysis.trim import (
     trim,
 )
 from rcsim.cli import app
-from rcsim.plant import B_matrix, full_model
+from rcsim.model.plant import B_matrix, full_model
 
 runner = CliRunner()
 PUB = ("p", "q", "r", "alpha", "beta", "delta_e", "delta_a")
@@ -632,7 +632,7 @@ def test_plot_draws_several_rolls_files_side_by_side(tmp_path, fig1_diagram):
 
 def test_fig1_is_captured_by_the_stable_steady_roll_of_the_trim_branch(fig1_diagram):
     ac = rcsim.flight_condition("fc1")
-    res = rcsim.run(rcsim.load_config(rcsim.config.packaged_configs_dir() / "fc1_open_loop.yaml"))
+    res = rcsim.run(rcsim.load_config(rcsim.io.config.packaged_configs_dir() / "fc1_open_loop.yaml"))
     a = analyse_jump(res, ac, fig1_diagram)
     assert not a.jump and a.captured.stable
     np.testing.assert_allclose(a.captured.y, a.quasi_static.y, atol=1e-10)
@@ -667,7 +667,7 @@ def test_more_aileron_makes_the_same_open_loop_jump(fig1_diagram):
     """At 24 deg (past rcsim's threshold near 21 deg, short of the fold at 35.7 deg, so a
     quasi-static roll exists) the run ends about a roll of an isolated high-rate branch."""
     ac = rcsim.flight_condition("fc1")
-    cfg = rcsim.load_config(rcsim.config.packaged_configs_dir() / "fc1_open_loop.yaml")
+    cfg = rcsim.load_config(rcsim.io.config.packaged_configs_dir() / "fc1_open_loop.yaml")
     a = analyse_jump(rcsim.run(cfg.with_updates({"controller.delta_a_deg": 24.0})), ac, fig1_diagram)
     assert a.quasi_static is not None and a.jump
     assert abs(a.captured.p) > math.radians(290) > abs(a.quasi_static.p)

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from rcsim import DecompositionError, flight_condition, sdu
-from rcsim.plant import B_matrix
-from rcsim.sdu import ldu, u_s1_closed_form
+from rcsim.model.plant import B_matrix
+from rcsim.model.sdu import ldu, u_s1_closed_form
 
 AIRCRAFT_B = {name: np.array(B_matrix(flight_condition(name).coefficients)) for name in ("fc1", "fc2")}
 

@@ -13,16 +13,9 @@ from conftest import CONFIGS, write_yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rcsim.case import build_case
-from rcsim.config import load_config, validate_config
-from rcsim.errors import ResultFileError
-from rcsim.executors import ExecutorError, LocalExecutor, limit_blas_threads, make_executor
-from rcsim.metrics import METRICS, metrics
-from rcsim.plots_sweep import is_sweep_file, plot_sweep
-from rcsim.result import Status
-from rcsim.simulate import simulate
-from rcsim.store import write_result
-from rcsim.sweep import (
+from rcsim.base.errors import ResultFileError
+from rcsim.experiments.executors import ExecutorError, LocalExecutor, limit_blas_threads, make_executor
+from rcsim.experiments.sweep import (
     FORMAT,
     SweepError,
     axis_label,
@@ -34,6 +27,13 @@ from rcsim.sweep import (
     run_point,
     run_sweep,
 )
+from rcsim.io.config import load_config, validate_config
+from rcsim.io.result import Status
+from rcsim.io.store import write_result
+from rcsim.plotting.sweeps import is_sweep_file, plot_sweep
+from rcsim.sim.case import build_case
+from rcsim.sim.metrics import METRICS, metrics
+from rcsim.sim.simulate import simulate
 
 AVSC = CONFIGS / "fc1_avsc.yaml"
 ADAPTIVE = CONFIGS / "fc1_adaptive.yaml"
@@ -194,7 +194,7 @@ BAD_SPECS = {
 def test_bad_specs_fail_before_any_run_naming_file_and_key(tmp_path, case, monkeypatch):
     body, key, reason = BAD_SPECS[case]
     path = spec(tmp_path, body)
-    monkeypatch.setattr("rcsim.sweep.simulate", lambda case: pytest.fail("a run started"))
+    monkeypatch.setattr("rcsim.experiments.sweep.simulate", lambda case: pytest.fail("a run started"))
     with pytest.raises(SweepError) as exc:
         load_spec(path)
     assert str(exc.value).startswith(f"{path}: {key}: ") and reason in str(exc.value)
@@ -263,7 +263,7 @@ def test_failing_and_region_leaving_runs_are_recorded_and_the_sweep_goes_on(tmp_
 
 
 def test_an_exception_in_one_run_is_recorded_as_failed(tmp_path, monkeypatch):
-    import rcsim.sweep as sweep_mod
+    import rcsim.experiments.sweep as sweep_mod
 
     plan = load_spec(spec(tmp_path, "fixed:\n  duration_s: 1.0\nvary:\n  controller.gamma[0]: [1, 2, 3]\n"))
     real = sweep_mod.simulate
@@ -356,7 +356,7 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path):
 
 def test_dask_executor_matches_the_local_one(tmp_path):
     distributed = pytest.importorskip("distributed")
-    from rcsim.executors import DaskExecutor
+    from rcsim.experiments.executors import DaskExecutor
 
     plan = load_spec(spec(tmp_path, FAST, base=ADAPTIVE))
     local = run_sweep(plan, tmp_path / "local.h5", executor=LocalExecutor(2)).path

@@ -10,7 +10,7 @@ from conftest import CONFIGS, write_yaml
 from typer.testing import CliRunner
 
 from rcsim.cli import app
-from rcsim.sweep import load_spec, partial_dir, read_sweep, run_sweep
+from rcsim.experiments.sweep import load_spec, partial_dir, read_sweep, run_sweep
 
 runner = CliRunner()
 
@@ -121,7 +121,7 @@ def test_failures_are_listed_in_the_summary(short_base, tmp_path):
 
 
 def test_bench_runs_small(tmp_path):
-    from rcsim.bench import CASES
+    from rcsim.experiments.bench import CASES
 
     for name in set(CASES.values()):
         text = (CONFIGS / name).read_text().replace("duration_s: 10.0", "duration_s: 0.05")

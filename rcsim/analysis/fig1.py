@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..result import Result
+from ..io.result import Result
 from . import continuation as cont
 from .jump import JumpAnalysis, analyse_jump, describe
 from .rolls import SteadyRolls, steady_rolls
@@ -29,7 +29,7 @@ class Fig1Rolls:
 
 
 def _config(result: Result):
-    from ..config import validate_config
+    from ..io.config import validate_config
 
     return validate_config(yaml.safe_load(result.config_yaml), f"{result.name} (stored config)")
 
@@ -105,7 +105,7 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
 def reproduce_addendum(fig1: Result, out_dir: Path) -> str:
     """For ``rcsim reproduce``: write ``fig1_rolls.png`` (the run over its steady rolls) into
     ``out_dir`` and return the report's note."""
-    from ..plots_rolls import jump_figure, save_figure
+    from ..plotting.rolls import jump_figure, save_figure
 
     f = fig1_rolls(fig1)
     save_figure(jump_figure(f.diagram, fig1, f.analysis), Path(out_dir) / "fig1_rolls.png")

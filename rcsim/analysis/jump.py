@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..aircraft import Aircraft
-from ..result import Result
+from ..io.result import Result
+from ..model.aircraft import Aircraft
 from . import continuation as cont
 from .rolls import SteadyRolls, steady_rolls
 from .trim import RATE_STATES, SteadyState, steady_states, trim

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..aircraft import COEFFICIENT_NAMES, Aircraft
-from ..errors import InputError
+from ..base.errors import InputError
+from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from . import continuation as cont
 from .trim import CONTROLS, RATE_STATES, rate_jacobians, rate_model, steady_states, trim
 
@@ -273,7 +273,7 @@ def _diagram_task(task: tuple) -> SteadyRolls:
 def roll_diagrams(aircraft: Aircraft, delta_e_values: Sequence[float], executor=None,
                   **kwargs) -> SteadyRolls:
     """:func:`steady_rolls` at every elevator setting of ``delta_e_values`` (rad), merged in
-    that order. ``executor``: an :mod:`rcsim.executors` executor (local processes or dask) to
+    that order. ``executor``: an :mod:`rcsim.experiments.executors` executor (local processes or dask) to
     compute the diagrams in parallel; default inline."""
     tasks = [(aircraft, {**kwargs, "delta_e": float(de)}) for de in delta_e_values]
     if executor is None:

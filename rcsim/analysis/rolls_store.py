@@ -31,8 +31,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..errors import ResultFileError
-from ..store import atomic_write, attr_value, git_commit, open_rcsim_file, rcsim_version
+from ..base.errors import ResultFileError
+from ..io.store import atomic_write, attr_value, git_commit, open_rcsim_file, rcsim_version
 from .rolls import Branch, Point, SteadyRolls
 from .trim import CONTROLS, RATE_STATES
 
@@ -130,7 +130,7 @@ def _read_points(g: h5py.Group, kinds: list[str] | None) -> tuple[Point, ...]:
 
 def read_rolls(path: Path | str) -> SteadyRolls:
     """Read a file written by :func:`write_rolls`; a missing or foreign file is a
-    :class:`~rcsim.errors.ResultFileError`."""
+    :class:`~rcsim.base.errors.ResultFileError`."""
     path = Path(path)
     with open_rcsim_file(path, FORMAT, "rolls") as f:
         try:

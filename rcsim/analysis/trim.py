@@ -1,7 +1,7 @@
 """Steady states and linearisation of the airframe (Eq. 1, SPEC 2).
 
 The **rate model** is Eq. (1)'s five rate equations (alpha, beta, p, r, q) with the phi- and
-theta-dependent gravity terms dropped: it is :func:`rcsim.plant.full_model` evaluated at
+theta-dependent gravity terms dropped: it is :func:`rcsim.model.plant.full_model` evaluated at
 ``phi = 0``, ``theta = theta0``, where ``(g0/V)(cos theta cos phi - cos theta0)`` and
 ``(g0/V) cos theta sin phi`` vanish exactly. A steady roll (p, q, r, alpha, beta constant) is
 not an equilibrium of the full model, whose phi keeps turning and carries the gravity terms
@@ -12,7 +12,7 @@ published ones is a check of the plant.
 
 Layouts: rate state ``y = (alpha, beta, p, r, q)`` (5,) = the plant's ``x[1:6]``; full state
 ``x = (phi, alpha, beta, p, r, q, theta)`` (7,); controls ``delta = (delta_a, delta_r,
-delta_e)`` (3,). Angles in rad, rates in rad/s. ``c`` is a :class:`rcsim.aircraft.Coefficients`.
+delta_e)`` (3,). Angles in rad, rates in rad/s. ``c`` is a :class:`rcsim.model.aircraft.Coefficients`.
 Pure functions: no I/O, no printing, no state.
 """
 
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import RcsimError
-from ..plant import full_model
+from ..base.errors import RcsimError
+from ..model.plant import full_model
 
 FULL_STATES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
 RATE_STATES = ("alpha", "beta", "p", "r", "q")
@@ -43,7 +43,7 @@ class OptionalDependencyError(RcsimError, ImportError):
 
 
 def coefficients_of(aircraft_or_c):
-    """The :class:`~rcsim.aircraft.Coefficients` of an Aircraft, or the argument itself."""
+    """The :class:`~rcsim.model.aircraft.Coefficients` of an Aircraft, or the argument itself."""
     return getattr(aircraft_or_c, "coefficients", aircraft_or_c)
 
 

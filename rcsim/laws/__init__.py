@@ -1,11 +1,11 @@
 """The control laws. Each module exposes a compiled ``control(t, y, kn, lp, la, L, out)`` that
 returns ``(delta, z1, z2, x2d)`` (3-tuples: the commanded deflections and the Step-1 signals)
 and writes the derivative of the law's own states into ``out`` at the offsets ``L``
-(:class:`rcsim.layout.Offsets`).
+(:class:`rcsim.model.layout.Offsets`).
 
-``kn`` is :class:`rcsim.aircraft.Known` (no aircraft coefficient: the paper's laws cannot see
+``kn`` is :class:`rcsim.model.aircraft.Known` (no aircraft coefficient: the paper's laws cannot see
 them); ``lp`` and ``la`` the :class:`LawParams` and :class:`LawArrays` built by
-:mod:`rcsim.case` from the config, the minors' signs and, for the baselines that need one, a
+:mod:`rcsim.sim.case` from the config, the minors' signs and, for the baselines that need one, a
 model of the aircraft.
 """
 
@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 OPEN_LOOP, AVSC, ADAPTIVE, BACKSTEPPING_KNOWN, VSC_NOMINAL, ADAPTIVE_INVERSE = range(6)
-"""Law codes of the compiled dispatcher (:func:`rcsim.closedloop.control`)."""
+"""Law codes of the compiled dispatcher (:func:`rcsim.sim.closedloop.control`)."""
 LAW_CODES = {"open_loop": OPEN_LOOP, "avsc": AVSC, "adaptive": ADAPTIVE,
              "backstepping_known": BACKSTEPPING_KNOWN, "vsc_nominal": VSC_NOMINAL,
              "adaptive_inverse": ADAPTIVE_INVERSE}

@@ -17,10 +17,10 @@ failure mode the SDU laws avoid. The run stops when ``|det B_hat|`` falls below
 
 from __future__ import annotations
 
-from .._jit import jit
-from ..layout import N_W
-from ..linalg3 import det3, inv3, mv
-from ..plant import N_WP, N_WQ, N_WR, f2_rows
+from ..base.jit import jit
+from ..model.layout import N_W
+from ..model.linalg3 import det3, inv3, mv
+from ..model.plant import N_WP, N_WQ, N_WR, f2_rows
 from .common import cancel_model
 
 

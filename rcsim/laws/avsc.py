@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import jit
-from ..backstep import x2d_dot_split
-from ..layout import N_PLANT
-from ..linalg3 import mtv, mul, scale, sub
-from ..regressor import psi_a
+from ..base.jit import jit
+from ..model.layout import N_PLANT
+from ..model.linalg3 import mtv, mul, scale, sub
+from ..model.regressor import psi_a
 from . import SGN
+from .backstep import x2d_dot_split
 from .common import backstep_front, solve_triangular_law
 
 

@@ -3,12 +3,12 @@ and run Step 1 (Eqs. 13-19). One definition, shared by every law built on Step 1
 
 from __future__ import annotations
 
-from .._jit import jit
-from ..backstep import lambda_hat_dot, step1, x2d_dot_split
-from ..layout import ALPHA, BETA, PHI, THETA, P, Q, R
-from ..linalg3 import add, mtv, scale, sub
-from ..plant import N_WP, N_WQ, N_WR, f2_rows
-from ..reference import command_rhs, x1r_derivatives
+from ..base.jit import jit
+from ..model.layout import ALPHA, BETA, PHI, THETA, P, Q, R
+from ..model.linalg3 import add, mtv, scale, sub
+from ..model.plant import N_WP, N_WQ, N_WR, f2_rows
+from ..model.reference import command_rhs, x1r_derivatives
+from .backstep import lambda_hat_dot, step1, x2d_dot_split
 
 
 @jit

@@ -14,8 +14,8 @@ and with a nominal ``B* = B_m``, ``w* = w_m`` and the Step-1 estimate ``lambda_h
 
 from __future__ import annotations
 
-from .._jit import jit
-from ..linalg3 import mul, mv, sub
+from ..base.jit import jit
+from ..model.linalg3 import mul, mv, sub
 from . import VSC_NOMINAL
 from .avsc import switch
 from .common import cancel_model

@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import jit, jit_inline
+from ..base.jit import jit, jit_inline
 
 EPS = np.finfo(np.float64).eps
 BISECTIONS = 40

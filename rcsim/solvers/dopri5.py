@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import jit, jit_inline
+from ..base.jit import jit, jit_inline
 from .common import BISECTIONS, State, begin, initial_step, next_sample_time, rms_norm
 from .results import BUDGET, EVENT, MAX_STEPS, NONFINITE, STEP_UNDERFLOW, STIFF, SUCCESSFUL
 from .tableau import DOPRI5

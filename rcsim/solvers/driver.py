@@ -1,7 +1,7 @@
 """The Python side of the compiled solvers: choose a method, run its kernel in chunks, count.
 
 ``solve(binding, p, t_out, y0, d0, settings)`` integrates a vector field whose kernels are
-bound in a :class:`Binding` (:mod:`rcsim.closedloop` binds the closed loop; the solver tests
+bound in a :class:`Binding` (:mod:`rcsim.sim.closedloop` binds the closed loop; the solver tests
 bind the stiff test problems the same way). It returns a :class:`Solution`.
 
 ``method: auto`` estimates the stiffness at the start, the largest ``|lambda|`` of the

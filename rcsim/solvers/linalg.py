@@ -15,7 +15,7 @@ so only an m x m matrix is factorised. With ``m = n`` they are plain LU.
 
 from __future__ import annotations
 
-from .._jit import jit, jit_fast
+from ..base.jit import jit, jit_fast
 
 
 @jit

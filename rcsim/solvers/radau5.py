@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import jit, jit_inline
+from ..base.jit import jit, jit_inline
 from .common import BISECTIONS, EPS, State, begin, fd_jacobian, initial_step, next_sample_time, rms_norm
 from .linalg import schur_factor, schur_product, schur_solve
 from .results import BUDGET, EVENT, MAX_STEPS, NONFINITE, STEP_UNDERFLOW, SUCCESSFUL

@@ -3,7 +3,7 @@
 
 The solvers know nothing of aircraft: ``EVENT`` means the vector field's margin function
 changed sign (the state left the region where the model is valid); the closed loop says which
-edge (:func:`rcsim.closedloop.exit_kind`).
+edge (:func:`rcsim.sim.closedloop.exit_kind`).
 """
 
 from __future__ import annotations

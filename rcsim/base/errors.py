@@ -1,0 +1,48 @@
+"""The rcsim exception hierarchy.
+
+Every user-facing error subclasses a builtin it refines (as python-control's
+``ControlArgument(TypeError)`` does) and carries a one-line message that names the file,
+the key and the reason. The CLI maps them to exit codes in one place
+(``rcsim.cli.console.fail``). A run that fails or leaves the model's region is not an
+exception: its :class:`~rcsim.io.result.Status` says so.
+"""
+
+from __future__ import annotations
+
+
+class RcsimError(Exception):
+    """Base of every error rcsim raises on purpose."""
+
+
+class InputError(RcsimError, ValueError):
+    """Bad user input: a config, parameter file, sweep file, HDF5 file or CLI argument.
+
+    ``source`` is the file (or argument) at fault and ``key`` the offending entry, when known.
+    """
+
+    def __init__(self, source: object, key: str | None, reason: str) -> None:
+        self.source = str(source)
+        self.key = key
+        self.reason = reason
+        where = f"{self.source}: {key}: " if key else f"{self.source}: "
+        super().__init__(where + reason)
+
+
+class ConfigError(InputError):
+    """An invalid experiment config (YAML)."""
+
+
+class ParameterFileError(InputError):
+    """An invalid aircraft parameter file."""
+
+
+class ResultFileError(InputError):
+    """A missing, unreadable or non-rcsim HDF5 file."""
+
+
+class OutputExistsError(RcsimError, FileExistsError):
+    """Refusing to overwrite an existing result without ``force``."""
+
+
+class DecompositionError(RcsimError, ValueError):
+    """A matrix without the SDU decomposition (a leading principal minor is zero or tiny)."""

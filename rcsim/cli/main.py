@@ -1,0 +1,220 @@
+"""The ``rcsim`` command line: a thin layer over :mod:`rcsim.api`.
+
+User errors (bad configs, parameter files, HDF5 files, arguments) end in one line on stderr
+and exit code 2, with nothing written; :func:`_fail` is the one place that maps them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from ..api import default_output, load_case
+from ..base.errors import InputError, OutputExistsError, RcsimError
+from ..io.result import Result
+from ..io.store import check_writable, write_result
+from ..sim.simulate import simulate
+from .console import console, err_console, fail
+from .rolls import rolls_command
+from .sweep import bench_command, sweep_command
+
+app = typer.Typer(
+    name="rcsim",
+    help="Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.command("sweep")(sweep_command)
+app.command("bench")(bench_command)
+app.command("rolls")(rolls_command)
+
+
+def print_summary(result: Result, out: Path | None = None) -> None:
+    """The run summary: how it ended, final phi and alpha, peaks (degrees, deg/s)."""
+    s = result.summary()
+    table = Table(title=f"{result.name}: {result.status.value} ({result.status_detail})",
+                  show_header=True, header_style="bold")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [
+        ("final phi", f"{s['phi_final_deg']:.3f} deg"),
+        ("final alpha", f"{s['alpha_final_deg']:.3f} deg"),
+        ("peak |beta|", f"{s['beta_peak_abs_deg']:.4g} deg"),
+        ("peak p, q, r", f"{s['p_peak_degps']:.2f}, {s['q_peak_degps']:.2f}, {s['r_peak_degps']:.2f} deg/s"),
+        ("peak delta_a, delta_r, delta_e",
+         f"{s['delta_a_peak_deg']:.2f}, {s['delta_r_peak_deg']:.2f}, {s['delta_e_peak_deg']:.2f} deg"),
+        ("solver", f"{result.attrs.get('solver_method', '?')}: {int(result.stats.get('nfev', 0))} "
+                   f"evaluations, {result.stats.get('wall_s', 0.0):.3f} s"),
+    ]
+    for k, v in rows:
+        table.add_row(k, v)
+    console.print(table)
+    if not result.success:
+        console.print(f"note: {result.status.advice}", highlight=False)
+    if out is not None:
+        console.print(f"wrote {out}", highlight=False)
+
+
+@app.command()
+def run(
+    config: Annotated[Path, typer.Argument(help="YAML experiment config")],
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="output HDF5 (default results/<stem>.h5)")
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="overwrite an existing output")] = False,
+) -> None:
+    """Run one config and write its time histories to HDF5."""
+    target = out if out is not None else default_output(config)
+    try:
+        case = load_case(config)
+        check_writable(target, force)
+    except (InputError, OutputExistsError, RcsimError) as exc:
+        fail(exc)
+    result = simulate(case)
+    write_result(result, target, force=force)
+    print_summary(result, target)
+
+
+@app.command()
+def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config")]) -> None:
+    """Check a config (and the aircraft data it names) without running it."""
+    try:
+        case = load_case(config)
+    except RcsimError as exc:
+        fail(exc)
+    console.print(f"{config}: ok ({case.law}, {case.aircraft.label}, {case.config.duration_s:g} s, "
+                  f"{case.config.plant} model)", highlight=False)
+
+
+@app.command()
+def plot(
+    files: Annotated[list[Path], typer.Argument(
+        help="rcsim HDF5 results (overlaid), one sweep file or rolls files (side by side)")],
+    panels: Annotated[str | None, typer.Option(
+        "--panels", help="comma list: a,b,c,d (rates, angles, attitude, deflections), w_a10, w_a13, u_s1, "
+                         "w_norm, or the groups response, estimates")] = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/figures"),
+    fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg")] = "png",
+) -> None:
+    """Draw the paper's figure panels from stored results (never re-simulates); for a sweep
+    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more); for rolls files, the
+    bifurcation diagrams (several side by side)."""
+    from ..analysis.rolls_store import is_rolls_file
+    from ..io.store import read_result
+    from ..plotting.rolls import plot_rolls
+    from ..plotting.runs import plot_results
+    from ..plotting.sweeps import is_sweep_file, plot_sweep
+
+    try:
+        if files and all(f.exists() and is_rolls_file(f) for f in files):
+            written = plot_rolls(files, out, fmt=fmt)
+        elif len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
+            metrics = [m.strip() for m in panels.split(",")] if panels else None
+            written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics)
+        else:
+            results = [read_result(f) for f in files]
+            written = plot_results(results, out, panels=panels, fmt=fmt)
+    except RcsimError as exc:
+        fail(exc)
+    for p in written:
+        console.print(f"wrote {p}", highlight=False)
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/reproduce"),
+    check: Annotated[bool, typer.Option(
+        "--check", help="exit 1 if a key figure drifts from the expected values")] = False,
+    update_expected: Annotated[bool, typer.Option(
+        "--update-expected", help="rewrite the expected values from this run (a reviewed act)")] = False,
+    expected: Annotated[Path | None, typer.Option(
+        help="expected-values JSON (default: rcsim/data/expected.json)")] = None,
+    configs: Annotated[Path | None, typer.Option(
+        help="directory of the paper configs (default: the configs packaged with rcsim)")] = None,
+    force: Annotated[bool, typer.Option(
+        "--force", help="overwrite an earlier reproduction in --out")] = False,
+) -> None:
+    """Run every paper case, write results, fig1-fig7.png, report.md and report.json."""
+    from rich.progress import Progress
+
+    from ..experiments import reproduce as rp
+
+    exp_path = expected or rp.expected_path()
+    if check and not exp_path.exists():
+        fail(InputError(exp_path, None, "expected-values file not found"))
+    try:
+        with Progress(console=err_console, transient=True) as bar:
+            task = bar.add_task("reproducing", total=len(rp.CASES))
+
+            def step(name: str) -> None:
+                bar.update(task, advance=1, description=f"case {name}")
+
+            report, _, measured = rp.reproduce(out, configs, progress=step, force=force)
+    except RcsimError as exc:
+        fail(exc)
+    counts = {v: sum(r.verdict == v for r in report.rows) for v in ("matches", "close", "differs")}
+    console.print(f"{len(report.rows)} reported quantities: {counts['matches']} match, {counts['close']} "
+                  f"close, {counts['differs']} differ; wrote {out / 'report.md'}, {out / 'report.json'}, "
+                  f"fig1-fig7.png, fig1_rolls.png and results/", highlight=False)
+    if update_expected:
+        path = rp.write_expected(measured, exp_path)
+        console.print(f"updated expected values: {path}", highlight=False)
+    if check:
+        try:
+            drifts = rp.check_expected(measured, exp_path)
+        except RcsimError as exc:
+            fail(exc)
+        if drifts:
+            for d in drifts:
+                err_console.print(f"drift: {d}", markup=False, highlight=False)
+            err_console.print(f"reproduce --check: {len(drifts)} key figures drifted from {exp_path}",
+                              markup=False, highlight=False)
+            raise typer.Exit(code=1)
+        console.print(f"reproduce --check: every key figure within tolerance of {exp_path}", highlight=False)
+
+
+@app.command()
+def campaign(
+    file: Annotated[Path, typer.Argument(help="campaign file (YAML)")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="output directory (default results/campaign_<name>)")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="continue an interrupted campaign")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite an earlier campaign in --out")] = False,
+    workers: Annotated[int | None, typer.Option("--workers", "-j", help="parallel workers")] = None,
+    executor: Annotated[str, typer.Option("--executor", help="local or dask")] = "local",
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="dask scheduler address")] = None,
+) -> None:
+    """Run controllers on the same perturbed aircraft; report success rates and worst cases."""
+    from ..experiments.campaign import load_campaign, run_campaign
+    from ..experiments.executors import make_executor
+    from .sweep import execute
+
+    try:
+        plan = load_campaign(file)
+        ex = make_executor(executor, workers=workers, scheduler=scheduler)
+    except RcsimError as exc:
+        fail(exc)
+    target = out if out is not None else Path("results") / f"campaign_{plan.name}"
+    try:
+        summary = run_campaign(plan, target, ex, resume=resume, force=force,
+                               execute=lambda p, path, e, r, f: execute(p, path, e, resume=r, force=f))
+    except (RcsimError, OutputExistsError) as exc:
+        fail(exc)
+    table = Table(title=f"campaign {plan.name}: {plan.campaign.draws} parameter sets")
+    for col in ("controller", "success rate", "completed", "left region", "failed"):
+        table.add_column(col, justify="right" if col != "controller" else "left")
+    for label, v in summary.items():
+        st = v["status"]
+        table.add_row(label, f"{100 * v['success_rate']:.1f} %", str(st["completed"]),
+                      str(st["left_region"]), str(st["failed"]))
+    console.print(table)
+    console.print(f"wrote {target / 'report.md'}, report.json, success.png, metrics.png, campaign.h5",
+                  highlight=False)
+
+
+def main() -> None:  # pragma: no cover - console-script entry point
+    app()

@@ -1,0 +1,226 @@
+"""The ``rcsim sweep`` and ``rcsim bench`` commands (registered on :data:`rcsim.cli.app`).
+
+Thin: parse options, plan (every error before any run: one line on stderr, exit 2, nothing
+written), run with a progress bar, print a summary. The work is in :mod:`rcsim.experiments.sweep` and
+:mod:`rcsim.experiments.bench`.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table
+
+from ..base.errors import OutputExistsError, RcsimError
+from ..experiments.sweep import (
+    Plan,
+    SweepOutcome,
+    SweepProgress,
+    default_sweep_output,
+    gamma_plan,
+    load_spec,
+    parse_histories,
+    parse_overrides,
+    partial_dir,
+    run_sweep,
+)
+from ..io.config import packaged_configs_dir
+from ..io.result import Status
+from ..io.store import check_writable
+from .console import console, err_console, fail
+
+EXIT_INTERRUPTED = 130
+"""Ctrl-C (128 + SIGINT), after the finished runs are safe in the journal."""
+MAX_FAILURES_SHOWN = 5
+
+TABLE_WIDTH = 160
+"""Width of the benchmark table when the output is not a terminal (a log file, a pipe, CI)."""
+
+
+class ExecutorName(StrEnum):
+    """Choices of ``--executor``."""
+
+    local = "local"
+    dask = "dask"
+
+
+class _ProgressBar:
+    """A rich bar (runs done, failures, ETA), shown only on a terminal."""
+
+    def __init__(self, title: str) -> None:
+        self._bar = Progress(
+            TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[failures]}"), TimeElapsedColumn(), TextColumn("ETA"),
+            TimeRemainingColumn(), console=console, disable=not console.is_terminal,
+        )
+        self._title = title
+        self._task = None
+
+    def __call__(self, p: SweepProgress) -> None:
+        failures = f"{p.failed} failed, {p.left_region} left region"
+        if self._task is None:
+            self._bar.start()
+            self._task = self._bar.add_task(self._title, total=p.total, completed=p.done, failures=failures)
+        self._bar.update(self._task, completed=p.done, failures=failures)
+
+    def close(self) -> None:
+        self._bar.stop()
+
+
+def _print_outcome(plan: Plan, outcome: SweepOutcome) -> None:
+    if outcome.already_complete:
+        console.print(f"{outcome.path}: already complete ({plan.n_runs} runs); nothing to do",
+                      highlight=False)
+        return
+    counts = ", ".join(f"{outcome.count(s)} {s.value.replace('_', ' ')}" for s in Status)
+    resumed = f"; {outcome.resumed} from the journal" if outcome.resumed else ""
+    console.print(f"wrote {outcome.path}: {plan.n_runs} runs ({counts}{resumed}) in {outcome.wall_s:.1f} s",
+                  highlight=False)
+    bad = [r for r in outcome.records if r.status is not Status.COMPLETED]
+    for r in bad[:MAX_FAILURES_SHOWN]:
+        console.print(f"  run {r.index} ({plan.describe(r.index)}): {r.status.value}: {r.status_detail}",
+                      highlight=False, markup=False)
+    if len(bad) > MAX_FAILURES_SHOWN:
+        console.print(f"  ... and {len(bad) - MAX_FAILURES_SHOWN} more (see runs/status in the file)",
+                      highlight=False)
+
+
+def sweep_command(
+    target: Annotated[str, typer.Argument(
+        help="the word 'gamma' (then BASE_CONFIG) or a sweep spec (YAML)", metavar="gamma|SPEC.yaml")],
+    base_config: Annotated[Path | None, typer.Argument(help="with 'gamma': the base config")] = None,
+    gamma1: Annotated[str | None, typer.Option(
+        "--gamma1", help="gamma1 values: start:stop:lin|log:n, a,b,c, or one value")] = None,
+    gamma2: Annotated[str | None, typer.Option("--gamma2", help="gamma2 values (as --gamma1)")] = None,
+    gamma3: Annotated[str | None, typer.Option("--gamma3", help="gamma3 values (as --gamma1)")] = None,
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="output HDF5 (default results/sweep_<name>.h5)")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="continue an interrupted sweep")] = False,
+    force: Annotated[bool, typer.Option(
+        "--force", help="overwrite the output / discard an interrupted sweep's journal")] = False,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", "-j", help="parallel workers (default: every core)")] = None,
+    executor: Annotated[ExecutorName, typer.Option("--executor", help="where runs execute")] =
+        ExecutorName.local,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", help="dask scheduler address (default: a local dask cluster)")] = None,
+    save_histories: Annotated[str | None, typer.Option(
+        "--save-histories", help="run indices whose time histories to keep (0,3,5) or 'all'")] = None,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="KEY=VALUE applied to every run, e.g. solver.rtol=1e-9 (repeatable)")] = None,
+) -> None:
+    """Run a parameter sweep into one HDF5 file: a gamma sweep or any keys of a sweep spec."""
+    from ..experiments.executors import make_executor
+
+    gammas = {1: gamma1, 2: gamma2, 3: gamma3}
+    try:
+        histories = parse_histories(save_histories)
+        overrides = parse_overrides(set_)
+        if target == "gamma":
+            if base_config is None:
+                raise RcsimError("rcsim sweep gamma: BASE_CONFIG is required")
+            plan = gamma_plan(base_config, gammas, save_histories=histories, overrides=overrides)
+        else:
+            given = [f"--gamma{i}" for i, v in gammas.items() if v is not None]
+            if given:
+                raise RcsimError(f"{given[0]}: only with 'rcsim sweep gamma BASE_CONFIG'")
+            if base_config is not None:
+                raise RcsimError(f"{base_config}: unexpected argument (a sweep spec names its base config)")
+            plan = load_spec(target, save_histories=histories, overrides=overrides)
+        ex = make_executor(executor.value, workers=workers, scheduler=scheduler)
+    except RcsimError as exc:
+        fail(exc)
+    target_path = out if out is not None else default_sweep_output(plan)
+    _print_outcome(plan, execute(plan, target_path, ex, resume=resume, force=force))
+
+
+def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> SweepOutcome:
+    """Run ``plan`` with a progress bar; bad input ends in :func:`fail`, Ctrl-C in exit 130
+    with the finished runs safe in the journal. Shared by ``sweep`` and ``campaign``."""
+    bar = _ProgressBar(plan.name)
+    try:
+        outcome = run_sweep(plan, target_path, executor=ex, resume=resume, force=force, progress=bar)
+    except (RcsimError, OutputExistsError) as exc:
+        bar.close()
+        fail(exc)
+    except KeyboardInterrupt:
+        bar.close()
+        err_console.print(f"interrupted: the finished runs are in {partial_dir(target_path)}; "
+                          "rerun with --resume to continue", highlight=False)
+        raise typer.Exit(code=EXIT_INTERRUPTED) from None
+    bar.close()
+    return outcome
+
+
+def bench_command(
+    configs: Annotated[Path | None, typer.Option(
+        "--configs", help="directory holding the paper configs (default: the configs packaged with "
+        "rcsim)")] = None,
+    sizes: Annotated[str, typer.Option("--sizes", help="gamma sweep sizes, comma-separated")] = "100,1000",
+    repeats: Annotated[int, typer.Option("--repeats", help="timed repetitions of each run")] = 5,
+    workers: Annotated[int | None, typer.Option("--workers", "-j", help="sweep workers")] = None,
+    quick: Annotated[bool, typer.Option(
+        "--quick", help="a short run: FC1 AVSC and FC1 adaptive, rtol 1e-5..1e-9, --sizes 100, --repeats 3, "
+        "no cold start")] = False,
+    work_precision: Annotated[Path | None, typer.Option(
+        "--work-precision", help="also draw the work-precision diagram of FC1 AVSC and FC1 adaptive into "
+        "this PNG")] = None,
+    no_sweeps: Annotated[bool, typer.Option("--no-sweeps", help="single runs only")] = False,
+    no_cold_start: Annotated[bool, typer.Option("--no-cold-start", help="skip the empty-cache runs")] = False,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="KEY=VALUE applied to every case, e.g. solver.rtol=1e-9 (repeatable)")] = None,
+) -> None:
+    """Time rcsim against the best plain scipy loop at equal accuracy; sweeps, campaign,
+    reproduce, per-run overhead, cold start (a benchmark, not a test)."""
+    from ..experiments.bench import LADDER, BenchSettings, run_benchmark
+
+    try:
+        size_list = [int(s) for s in sizes.split(",") if s.strip()]
+    except ValueError:
+        fail(RcsimError(f"--sizes: expected integers such as 100,1000, got {sizes!r}"))
+    if work_precision is not None:
+        check_writable(work_precision)
+    kwargs: dict = {}
+    if quick:
+        size_list, repeats = [100], 3
+        kwargs = {"cases": ("FC1 AVSC (Fig. 2)", "FC1 adaptive (Figs. 4-5)"), "ladder": LADDER[1:-1]}
+    try:
+        settings = BenchSettings(configs=configs or packaged_configs_dir(), sizes=tuple(size_list),
+                                 repeats=repeats, workers=workers, sweeps=not no_sweeps,
+                                 cold_start=not (no_cold_start or quick),
+                                 work_precision=work_precision is not None,
+                                 overrides=parse_overrides(set_), **kwargs)
+        report = run_benchmark(settings, log=lambda msg: err_console.print(msg, highlight=False))
+    except RcsimError as exc:
+        fail(exc)
+    out = console if console.is_terminal else Console(width=TABLE_WIDTH, emoji=False)
+    table = Table(title="single runs: rcsim as shipped vs the fastest plain loop at no worse accuracy",
+                  header_style="bold")
+    for col in report.single_columns:
+        table.add_column(col, justify="left" if col in ("case", "best plain loop") else "right")
+    for row in report.single_rows:
+        table.add_row(*row)
+    out.print(table)
+    for note in report.notes:
+        console.print(note, highlight=False)
+    if work_precision is not None:
+        from ..experiments.bench import WORK_PRECISION_CASES
+        from ..plotting.bench import save_work_precision
+
+        cases = [c for c in WORK_PRECISION_CASES if c in settings.cases]
+        console.print(f"wrote {save_work_precision(report.curves, cases, work_precision)}", highlight=False)
+
+
+__all__ = ["bench_command", "sweep_command"]

@@ -1,0 +1,362 @@
+"""Experiment configs: YAML files validated once, at the boundary, by pydantic.
+
+Every key carries its unit in its name where it has one (``phi_star_deg``, ``duration_s``);
+the controller block is selected by its ``law``. Unknown keys, wrong types and out-of-range
+values are errors. :func:`load_config` turns any failure into a one-line
+:class:`~rcsim.base.errors.ConfigError` naming the file, the key and the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PositiveFloat,
+    PositiveInt,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from ..base.errors import ConfigError
+from ..model.aircraft import BUILTIN, COEFFICIENT_NAMES
+from ..model.layout import N_WA
+
+Vec3Pos = Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)]
+Vec2Pos = Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)]
+Sign = Literal[-1, 1]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class AircraftRef(_Model):
+    """An aircraft: a built-in flight condition or a parameter file (exactly one)."""
+
+    flight_condition: Literal["fc1", "fc2"] | None = None
+    parameter_file: str | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> AircraftRef:
+        if (self.flight_condition is None) == (self.parameter_file is None):
+            raise ValueError("give exactly one of flight_condition or parameter_file")
+        return self
+
+
+class Nominal(AircraftRef):
+    """A nominal airframe the designer believes in: the law's w_a*, u_s1* (AVSC) or initial
+    estimates (adaptive) are ``scale`` times its true values for the law's gamma."""
+
+    scale: float = 1.0
+
+
+class OpenLoop(_Model):
+    """Constant deflections (the paper's Fig. 1)."""
+
+    law: Literal["open_loop"]
+    delta_a_deg: float = 0.0
+    delta_r_deg: float = 0.0
+    delta_e_deg: float = 0.0
+
+
+class _Backstepping(_Model):
+    """Gains of every law built on the backstepping steps: C1, K0 (Eqs. 13-15), C2 (Step 2)."""
+
+    C1: PositiveFloat
+    C2: PositiveFloat
+    K0: Vec3Pos = [1.0, 1.0, 1.0]
+
+
+class _AdaptiveStep1(_Backstepping):
+    """... with the lambda_hat adaptation of Step 1 (Eq. 19)."""
+
+    Gamma1: Vec2Pos = [20.0, 20.0]
+
+
+class _SDULaw(_AdaptiveStep1):
+    """... and the SDU design parameters (Eq. 10) of the paper's laws."""
+
+    gamma: Vec3Pos
+    minor_signs: Annotated[list[Sign], Field(min_length=3, max_length=3)] | None = Field(
+        default=None,
+        description="signs of B's leading minors the designer assumes; default: the true ones",
+    )
+
+
+class AVSC(_SDULaw):
+    """The adaptive variable structure law, Eq. (29)."""
+
+    law: Literal["avsc"]
+    K: Vec3Pos
+    switching: Literal["sat", "sgn"] = "sat"
+    eps_radps: PositiveFloat = 0.9
+    nominal: Nominal | None = None
+
+
+class Adaptive(_SDULaw):
+    """The adaptive law, Eqs. (35) and (37)."""
+
+    law: Literal["adaptive"]
+    Gamma_a: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=N_WA, max_length=N_WA)]
+    Gamma_s: PositiveFloat
+    initial_estimates: Nominal | None = None
+
+
+class BacksteppingKnown(_Backstepping):
+    """Baseline: the same backstepping with the true parameters (docs/baselines.md)."""
+
+    law: Literal["backstepping_known"]
+
+
+class VSCNominal(_AdaptiveStep1):
+    """Baseline: sliding mode on a nominal model, no decomposition (docs/baselines.md)."""
+
+    law: Literal["vsc_nominal"]
+    K: Vec3Pos
+    switching: Literal["sat", "sgn"] = "sat"
+    eps_radps: PositiveFloat = 0.9
+    nominal: Nominal = Field(description="the nominal model: B* = scale * B; w* = w_scale * w")
+    w_scale: float = Field(0.0, description="fraction of the nominal w used as w* (0: 100 % uncertainty)")
+
+
+class AdaptiveInverse(_AdaptiveStep1):
+    """Baseline: certainty-equivalence adaptive feedback linearisation (docs/baselines.md)."""
+
+    law: Literal["adaptive_inverse"]
+    Gamma_w: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=17, max_length=17)] = 2.0
+    Gamma_B: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=5, max_length=5)] = 1.0
+    Gamma_lambda2: PositiveFloat | Vec2Pos = 20.0
+    initial_B: Nominal = Field(description="B_hat(0) = scale * B of this model (must be invertible)")
+    initial_w: Nominal | None = Field(
+        default=None, description="w_hat(0), lambda_hat(0), lambda2_hat(0) from this model (default 0)")
+    det_B_rel_min: PositiveFloat = Field(
+        1e-6, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)|")
+
+
+Controller = Annotated[OpenLoop | AVSC | Adaptive | BacksteppingKnown | VSCNominal | AdaptiveInverse,
+                       Field(discriminator="law")]
+LAWS = ("open_loop", "avsc", "adaptive", "backstepping_known", "vsc_nominal", "adaptive_inverse")
+
+
+class Targets(_Model):
+    """Command generator (SPEC 6): targets and the triple pole ``-lambda_r``."""
+
+    phi_star_deg: float = 360.0
+    alpha_star_deg: float = 10.0
+    lambda_r: PositiveFloat = 1.5
+
+
+SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+
+COMPILED_METHODS = ("auto", "radau5", "dopri5")
+
+
+class Solver(_Model):
+    """Integrator settings. ``auto`` (default), ``radau5`` and ``dopri5`` are rcsim's compiled
+    solvers (:mod:`rcsim.solvers`: ``auto`` picks the stiff Radau IIA or the explicit
+    Dormand-Prince method per run and records which and why); the others are
+    ``scipy.integrate.solve_ivp`` methods."""
+
+    method: Literal["auto", "radau5", "dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "auto"
+    # rtol 1e-9 keeps every metric of a run within 1e-3 deg of a 1e-11 run across the gamma
+    # range (docs/sweeps.md).
+    rtol: PositiveFloat = 1e-9
+    atol: PositiveFloat = 1e-11
+    max_step_s: PositiveFloat | None = None
+    output_dt_s: PositiveFloat = 0.005
+    max_steps: PositiveInt = 5_000_000
+
+
+class Noise(_Model):
+    """Seeded Gaussian measurement error, drawn at each sample instant and held."""
+
+    angles_deg: Annotated[float, Field(ge=0.0)] = 0.0
+    rates_degps: Annotated[float, Field(ge=0.0)] = 0.0
+    seed: Annotated[int, Field(ge=0)] = 0
+
+
+class Actuators(_Model):
+    """Actuator realism and sampled-data control (docs/actuators.md); all off by default."""
+
+    position_limit_deg: Vec3Pos | None = None
+    rate_limit_degps: Vec3Pos | None = None
+    lag_s: Vec3Pos | None = None
+    sample_rate_hz: PositiveFloat | None = None
+    noise: Noise | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Actuators:
+        if self.rate_limit_degps is not None and self.lag_s is None and self.sample_rate_hz is None:
+            raise ValueError("rate_limit_degps needs lag_s (actuator states) or sample_rate_hz (ZOH)")
+        if self.noise is not None and self.sample_rate_hz is None:
+            raise ValueError("noise needs sample_rate_hz (the error is drawn at each sample)")
+        return self
+
+    @property
+    def active(self) -> bool:
+        return any(v is not None for v in (self.position_limit_deg, self.rate_limit_degps, self.lag_s,
+                                           self.sample_rate_hz, self.noise))
+
+
+class Region(_Model):
+    """Where the model is valid (SPEC 2): runs stop when they leave it."""
+
+    theta_max_deg: Annotated[float, Field(gt=0.0, lt=90.0)] = 85.0
+    det_G1_min: PositiveFloat = 0.01
+
+
+class Config(_Model):
+    """One experiment: aircraft, plant, controller, targets, time span and numerics."""
+
+    name: str | None = None
+    description: str = ""
+    flight_condition: Literal["fc1", "fc2"] | None = None
+    parameter_file: str | None = None
+    plant: Literal["full", "design"] = "full"
+    coefficient_overrides: dict[str, float] = Field(
+        default_factory=dict,
+        description="true coefficients replaced in the plant (rad, rad/s, s), e.g. {l_da: -40.0}",
+    )
+    duration_s: PositiveFloat
+    controller: Controller
+    targets: Targets = Targets()
+    solver: Solver = Solver()
+    region: Region = Region()
+    actuators: Actuators = Actuators()
+
+    @field_validator("coefficient_overrides")
+    @classmethod
+    def _known_coefficients(cls, v: dict[str, float]) -> dict[str, float]:
+        for key, value in v.items():
+            if key not in COEFFICIENT_NAMES:
+                raise ValueError(f"unknown coefficient {key!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{key} must be finite")
+        return v
+
+    @model_validator(mode="after")
+    def _one_aircraft(self) -> Config:
+        if (self.flight_condition is None) == (self.parameter_file is None):
+            raise ValueError("give exactly one of flight_condition or parameter_file")
+        if self.solver.output_dt_s > self.duration_s:
+            raise ValueError("solver.output_dt_s: must not exceed duration_s")
+        a = self.actuators
+        if (getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None
+                and self.solver.method in ("auto", "radau5")):
+            raise ValueError(
+                "controller.switching: sgn without actuators.sample_rate_hz makes the right-hand side "
+                "discontinuous on the sliding surface (ideal sliding mode); no adaptive integrator can "
+                "follow it: use switching: sat (the paper's boundary layer), add actuators.sample_rate_hz, "
+                "or set solver.method: dopri5 to watch it chatter until solver.max_steps")
+        sampled = a.sample_rate_hz is not None or a.noise is not None
+        if sampled and self.solver.method not in COMPILED_METHODS:
+            raise ValueError("solver.method: actuators.sample_rate_hz and noise need a compiled method "
+                             f"({', '.join(COMPILED_METHODS)})")
+        return self
+
+    def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:
+        """A validated copy with dotted keys replaced, e.g. ``{"controller.gamma": [1, 1, 1]}``."""
+        data = self.model_dump()
+        for dotted, value in updates.items():
+            node = data
+            *parents, leaf = dotted.split(".")
+            for key in parents:
+                if not isinstance(node, dict) or key not in node or not isinstance(node[key], dict):
+                    raise ConfigError(source, dotted, "unknown key")
+                node = node[key]
+            if leaf not in node and leaf not in _fields_of(self, parents):
+                raise ConfigError(source, dotted, "unknown key")
+            node[leaf] = value
+        return validate_config(data, source)
+
+
+def _fields_of(cfg: Config, parents: list[str]) -> set[str]:
+    obj: Any = cfg
+    for key in parents:
+        obj = getattr(obj, key)
+    return set(type(obj).model_fields) if isinstance(obj, BaseModel) else set()
+
+
+def _format_error(exc: ValidationError) -> tuple[str, str]:
+    """The first pydantic error as ``(dotted key, reason)``, without union tags."""
+    err = exc.errors()[0]
+    loc = [str(p) for p in err["loc"]]
+    if len(loc) >= 2 and loc[0] == "controller" and loc[1] in LAWS:
+        loc.pop(1)
+    key = ".".join(loc) if loc else "(top level)"
+    msg = err["msg"]
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+        # A cross-field check names the key it blames: "solver.output_dt_s: must not ...".
+        head, sep, rest = msg.partition(": ")
+        if sep and "." in head and " " not in head:
+            key = ".".join(loc + [head]) if loc else head
+            msg = rest
+    if err["type"] == "union_tag_invalid":
+        msg = f"unknown law {err.get('input')!r} (known: {', '.join(LAWS)})"
+    return key, msg
+
+
+def validate_config(data: object, source: str | Path = "<config>") -> Config:
+    """Validate a parsed mapping; raise :class:`ConfigError` on the first problem."""
+    if not isinstance(data, dict):
+        raise ConfigError(source, None, "a config must be a YAML mapping")
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        key, msg = _format_error(exc)
+        raise ConfigError(source, key, msg) from None
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and validate a YAML config. The config's name defaults to the file stem."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise ConfigError(p, None, "file not found") from None
+    except OSError as exc:
+        raise ConfigError(p, None, f"cannot read: {exc.strerror or exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(p, None, f"malformed YAML{where}: {problem}") from None
+    cfg = validate_config(data, p)
+    updates: dict[str, Any] = {}
+    if cfg.name is None:
+        updates["name"] = p.stem
+    if cfg.parameter_file is not None and not Path(cfg.parameter_file).is_absolute():
+        updates["parameter_file"] = str((p.parent / cfg.parameter_file).resolve())
+    return cfg.model_copy(update=updates) if updates else cfg
+
+
+def packaged_configs_dir() -> Path:
+    """The directory of the configs shipped with rcsim (the paper's cases, baselines, demos)."""
+    return Path(str(resources.files("rcsim").joinpath("data", "configs")))
+
+
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's, ~6x faster when present
+
+
+def config_to_yaml(cfg: Config) -> str:
+    """The resolved config (every default filled in) as YAML."""
+    return yaml.dump(cfg.model_dump(mode="json"), Dumper=_DUMPER, sort_keys=False)
+
+
+__all__ = ["BUILTIN", "Config", "config_to_yaml", "load_config", "packaged_configs_dir", "validate_config"]

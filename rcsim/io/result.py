@@ -1,0 +1,122 @@
+"""The result of one simulation: a frozen record of named, unit-tagged time histories.
+
+Like python-control's ``TimeResponseData``, it states its array layout: every signal is an
+array whose first axis is time (``N`` samples at ``t``); vectors have a second axis
+(``z1``, ``z2``, ``x2d`` (N, 3); ``lambda_hat`` (N, 2); ``w_a_hat`` (N, 42)). Angles are in
+rad, rates in rad/s. Results do not plot and do not write themselves: see
+:mod:`rcsim.io.store` and :mod:`rcsim.plotting.runs`.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from .config import config_to_yaml
+
+
+class Status(Enum):
+    """How a run ended."""
+
+    COMPLETED = "completed"
+    LEFT_REGION = "left_region"
+    FAILED = "failed"
+
+    @property
+    def advice(self) -> str:
+        """What to try next."""
+        return {
+            Status.COMPLETED: "",
+            Status.LEFT_REGION: (
+                "the state left the model's region (SPEC 2); shorten the run, soften the "
+                "maneuver, or relax region.theta_max_deg / region.det_G1_min"
+            ),
+            Status.FAILED: (
+                "the integrator or the law failed; try a tighter solver.rtol, a stiff method "
+                "(solver.method: Radau) or a larger solver.max_steps; the discontinuous "
+                "switching: sgn needs actuators.sample_rate_hz (or use sat)"
+            ),
+        }[self]
+
+
+UNITS: dict[str, str] = {
+    "t": "s",
+    "phi": "rad", "alpha": "rad", "beta": "rad", "theta": "rad",
+    "p": "rad/s", "q": "rad/s", "r": "rad/s",
+    "delta_a": "rad", "delta_r": "rad", "delta_e": "rad",
+    "phi_ref": "rad", "alpha_ref": "rad", "beta_ref": "rad",
+    "z1": "rad", "z2": "rad/s", "x2d": "rad/s", "xs": "rad s",
+    "lambda_hat": "1/s", "w_a_hat": "mixed (see attribute w_a_names)", "u_s1_hat": "1",
+    "delta_cmd": "rad", "noise": "rad, rad/s (plant-state order)", "w_hat": "mixed (w_p, w_r, w_q)",
+    "B_hat": "1/s^2 (l_da, l_dr, n_da, n_dr, mbar_de)", "lambda2_hat": "1/s",
+}
+"""Unit of every signal rcsim stores."""
+
+
+@dataclass(frozen=True)
+class Result:
+    """One run: signals, how it ended, the resolved config and true analysis values.
+
+    ``signals`` maps names (keys of :data:`UNITS`) to arrays (N,) or (N, k);
+    ``status``/``status_detail`` say how and when the run ended (``t_stop``);
+    ``attrs`` holds run metadata and the true analysis values (``w_a_true``, ``u_s1_true``,
+    ``S``, ``Ds``, ``Us``); ``stats`` solver statistics (``nfev``, ``naccept``, ``nreject``,
+    ``wall_s``).
+    """
+
+    name: str
+    status: Status
+    status_detail: str
+    t_stop: float
+    signals: Mapping[str, np.ndarray]
+    config_text: str | None = None
+    """The resolved config as YAML, when it came from a file (:func:`rcsim.io.store.read_result`)."""
+    config: Any = None
+    """The resolved :class:`rcsim.io.config.Config`, for a result simulated in this process."""
+    attrs: Mapping[str, Any] = field(default_factory=dict)
+    stats: Mapping[str, float] = field(default_factory=dict)
+
+    @functools.cached_property
+    def config_yaml(self) -> str:
+        """The resolved config (every default filled in) as YAML; rendered on first use, so
+        that sweep runs, which never store it, do not pay for it."""
+        if self.config_text is not None:
+            return self.config_text
+        return config_to_yaml(self.config) if self.config is not None else ""
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.signals[name]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.signals["t"]
+
+    @property
+    def success(self) -> bool:
+        return self.status is Status.COMPLETED
+
+    @property
+    def law(self) -> str:
+        return str(self.attrs.get("law", ""))
+
+    def summary(self) -> dict[str, float]:
+        """Key numbers in degrees and deg/s: final phi and alpha, peak |beta|, peak rates and
+        peak deflections (signed: the value of largest magnitude)."""
+        deg = np.degrees
+        s = self.signals
+        out = {
+            "t_stop_s": float(self.t_stop),
+            "phi_final_deg": float(deg(s["phi"][-1])),
+            "alpha_final_deg": float(deg(s["alpha"][-1])),
+            "beta_peak_abs_deg": float(deg(np.max(np.abs(s["beta"])))),
+        }
+        for k in ("p", "q", "r", "delta_a", "delta_r", "delta_e"):
+            v = s[k]
+            unit = "degps" if k in ("p", "q", "r") else "deg"
+            out[f"{k}_peak_{unit}"] = float(deg(v[np.argmax(np.abs(v))]))
+        return out

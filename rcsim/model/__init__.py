@@ -1,0 +1,1 @@
+"""rcsim.model"""

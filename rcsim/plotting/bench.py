@@ -1,0 +1,57 @@
+"""The work-precision diagram of ``rcsim bench --work-precision`` (SciML-benchmark style):
+time against error, log-log, one line per method, one panel per case. Made with matplotlib's
+object API on the Agg canvas (no pyplot, no global state)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..experiments.bench import ACCURACY, Point
+
+STYLE = {"rcsim auto": ("C3", "o", "-"), "rcsim radau5": ("C1", "s", "--"), "rcsim dopri5": ("C5", "^", ":"),
+         "LSODA": ("C0", "v", "-"), "Radau": ("C2", "D", "-"), "BDF": ("C4", "P", "-"),
+         "odeint": ("C7", "X", "-"), "CVODE": ("C9", "*", "-")}
+
+
+def work_precision_figure(curves: Mapping[str, Sequence[Point]], cases: Sequence[str]) -> Figure:
+    """One panel per case: every method's ladder as a line of (error, wall time) points."""
+    fig = Figure(figsize=(6.0 * len(cases), 4.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, len(cases), squeeze=False)[0]
+    for ax, case in zip(axes, cases, strict=True):
+        for key, points in curves.items():
+            label, method = key.split("|", 1)
+            pts = [p for p in points if label == case and p.error > 0 and p.error < float("inf")]
+            if not pts:
+                continue
+            color, marker, ls = STYLE.get(method, ("k", ".", "-"))
+            ax.plot([p.error for p in pts], [p.wall_s * 1e3 for p in pts], color=color, marker=marker,
+                    linestyle=ls, label=method, markersize=5)
+        ax.axvline(ACCURACY, color="0.6", linewidth=0.8, linestyle=":")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("max error of phi, alpha, beta, deflections [rad]")
+        ax.set_ylabel("integration wall time [ms]")
+        ax.set_title(case)
+        ax.grid(True, which="both", linewidth=0.3, alpha=0.5)
+        ax.legend(fontsize=8, loc="upper right")
+    fig.suptitle("Work-precision: rcsim's compiled solvers vs plain loops over rcsim.sim.closedloop.rhs "
+                 "(rtol 1e-4..1e-10, atol = rtol/100)", fontsize=10)
+    return fig
+
+
+def save_work_precision(curves: Mapping[str, Sequence[Point]], cases: Sequence[str],
+                        path: str | Path) -> Path:
+    """Draw :func:`work_precision_figure` and write it (PNG, PDF or SVG by the suffix)."""
+    path = Path(path)
+    fig = work_precision_figure(curves, cases)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+__all__ = ["save_work_precision", "work_precision_figure"]

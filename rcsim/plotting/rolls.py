@@ -1,0 +1,206 @@
+"""Figures of steady rolls (``rcsim plot ROLLS.h5``): the bifurcation diagram, and Fig. 1's
+open-loop trajectory drawn over it.
+
+The diagram has three panels, p, alpha and beta against the continued parameter (degrees and
+deg/s for controls and alpha0). Stable parts are solid, unstable parts dashed (a segment is
+solid when both its ends are stable; a located stability change that bounds a stable part counts
+as stable, so the style switches exactly there); folds are circles, Hopf points diamonds; one
+colour per elevator setting. Figures use matplotlib's object API on the Agg canvas (no pyplot,
+no global state) and the journal sizes of :mod:`rcsim.plotting.runs`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib import rc_context
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from ..analysis.jump import JumpAnalysis
+from ..analysis.rolls import Branch, SteadyRolls
+from ..analysis.rolls_store import read_rolls
+from ..analysis.trim import CONTROLS
+from ..base.errors import InputError
+from ..io.result import Result
+from ..io.store import atomic_write
+from .runs import DPI, FIG_WIDTH_IN, STYLE
+
+STATES = (("p", "p (deg/s)"), ("alpha", "alpha (deg)"), ("beta", "beta (deg)"))
+FOLD_STYLE = {"marker": "o", "markersize": 4.5, "markerfacecolor": "white", "linestyle": "none", "zorder": 4}
+HOPF_STYLE = {"marker": "D", "markersize": 3.5, "linestyle": "none", "zorder": 4}
+
+
+def _in_degrees(parameter: str) -> bool:
+    return parameter in (*CONTROLS, "alpha0")
+
+
+def _x(rolls: SteadyRolls, mu: np.ndarray | float) -> np.ndarray:
+    return np.degrees(mu) if _in_degrees(rolls.parameter) else np.asarray(mu)
+
+
+def _xlabel(rolls: SteadyRolls) -> str:
+    return f"{rolls.parameter} (deg)" if _in_degrees(rolls.parameter) else rolls.parameter
+
+
+def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
+    """(first, last point, stable) of the runs of equally styled segments."""
+    seg = stable[:-1] & stable[1:]
+    out, a = [], 0
+    for i in range(1, len(seg) + 1):
+        if i == len(seg) or seg[i] != seg[a]:
+            out.append((a, i, bool(seg[a])))
+            a = i
+    return out
+
+
+def _draw_branch(ax, rolls: SteadyRolls, b: Branch, state: str, color: str) -> None:
+    x, y = _x(rolls, b.mu), np.degrees(b[state])
+    if len(b) == 1:
+        ax.plot(x, y, ".", color=color)
+    for a, z, st in _runs(b.stable):
+        ax.plot(x[a:z + 1], y[a:z + 1], color=color, linestyle="-" if st else "--",
+                linewidth=1.0 if st else 0.8)
+
+
+def _colours(rolls: SteadyRolls) -> dict[float, str]:
+    return {float(de): f"C{i % 10}" for i, de in enumerate(rolls.delta_e_values)}
+
+
+def draw_diagram(axes: Sequence, rolls: SteadyRolls, states=STATES) -> None:
+    """Draw the branches, folds and Hopf points of ``rolls`` on one axis per state."""
+    colour = _colours(rolls)
+    for ax, (state, label) in zip(axes, states, strict=True):
+        for b in rolls.branches:
+            _draw_branch(ax, rolls, b, state, colour[float(b["delta_e"][0])])
+        hopf = [c for c in rolls.changes if c.kind == "hopf"]
+        for pts, style in ((rolls.folds, FOLD_STYLE), (hopf, HOPF_STYLE)):
+            for pt in pts:
+                ax.plot(_x(rolls, pt.mu), np.degrees(pt[state]), color=colour[float(pt["delta_e"])], **style)
+        ax.set_ylabel(label)
+    axes[-1].set_xlabel(_xlabel(rolls))
+
+
+def _handles(rolls: SteadyRolls) -> list[Line2D]:
+    colour = _colours(rolls)
+    handles = [Line2D([], [], color=c, label=f"delta_e = {np.degrees(de):.3g} deg")
+               for de, c in colour.items()]
+    return handles + [Line2D([], [], color="0.2", label="stable"),
+                      Line2D([], [], color="0.2", linestyle="--", linewidth=0.8, label="unstable"),
+                      Line2D([], [], color="0.2", label="fold", **FOLD_STYLE),
+                      Line2D([], [], color="0.2", label="Hopf", **HOPF_STYLE)]
+
+
+def _legend(ax, rolls: SteadyRolls) -> None:
+    ax.legend(handles=_handles(rolls), loc="best", frameon=False, fontsize=6)
+
+
+def _title(rolls: SteadyRolls) -> str:
+    dr = ({float(v) for b in rolls.branches for v in np.unique(b["delta_r"])}
+          if rolls.parameter != "delta_r" else set())
+    fixed = f", delta_r = {', '.join(f'{np.degrees(v):g}' for v in sorted(dr))} deg" if dr else ""
+    return f"Steady rolls of {rolls.who} (rate model, gravity terms dropped){fixed}"
+
+
+def diagram_figure(rolls: SteadyRolls, title: str | None = None) -> Figure:
+    """p, alpha and beta against the parameter, one column of three panels."""
+    with rc_context(STYLE):
+        fig = Figure(figsize=(FIG_WIDTH_IN / 2 + 0.9, 6.6), dpi=DPI)
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(3, 1, sharex=True)
+        draw_diagram(axes, rolls)
+        _legend(axes[0], rolls)
+        fig.suptitle(title or _title(rolls), fontsize=7)
+        fig.tight_layout()
+    return fig
+
+
+def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
+                paper_beta_deg: float = -20.0) -> Figure:
+    """Fig. 1's open-loop run over the diagram at its elevator: p and beta against delta_a
+    with the trajectory (grey), its late-time mean (star) and the steady rolls at its
+    controls (filled: stable), and beta(t), p(t) against those steady rolls' levels."""
+    s = result.signals
+    with rc_context(STYLE):
+        fig = Figure(figsize=(FIG_WIDTH_IN, 5.0), dpi=DPI)
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(2, 2)
+        diag = [axes[0][0], axes[1][0]]
+        draw_diagram(diag, rolls, states=(STATES[0], STATES[2]))
+        axes[0][0].tick_params(labelbottom=True)
+        axes[0][0].set_xlabel(_xlabel(rolls))
+        for ax, (state, _), k in ((diag[0], STATES[0], 2), (diag[1], STATES[2], 1)):
+            ax.plot(np.degrees(s["delta_a"]), np.degrees(s[state]), color="0.55", linewidth=0.5, zorder=1,
+                    label="Fig. 1 run")
+            for st in analysis.steady:
+                ax.plot(np.degrees(analysis.delta[0]), np.degrees(st.y[k]), "o", markersize=3.5, zorder=5,
+                        color="k", markerfacecolor="k" if st.stable else "white")
+            ax.plot(np.degrees(analysis.delta[0]), np.degrees(analysis.late[k]), "*", color="C3",
+                    markersize=7, zorder=6, label="run, late mean")
+        diag[1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8,
+                        label=f"paper: beta -> {paper_beta_deg:g} deg")
+        diag[1].legend(loc="lower left", frameon=False, fontsize=6)
+        _legend(diag[0], rolls)
+        for ax, (state, label), k in ((axes[0][1], STATES[0], 2), (axes[1][1], STATES[2], 1)):
+            ax.plot(s["t"], np.degrees(s[state]), color="0.3", label="Fig. 1 run")
+            for st in analysis.steady:
+                if abs(np.degrees(st.y[k])) < 1.5 * np.max(np.abs(np.degrees(s[state]))):
+                    ax.axhline(np.degrees(st.y[k]), color="C0" if st.stable else "C1",
+                               linestyle="-" if st.stable else "--", linewidth=0.8)
+            ax.set_ylabel(label)
+            ax.set_xlabel("time (s)")
+        axes[1][1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8)
+        axes[0][1].legend(handles=[Line2D([], [], color="0.3", label="Fig. 1 run (full model)"),
+                                   Line2D([], [], color="C0", label="stable steady roll"),
+                                   Line2D([], [], color="C1", linestyle="--", label="unstable steady roll")],
+                          loc="best", frameon=False, fontsize=6)
+        verdict = "a jump between branches" if analysis.jump else "not a jump: it stays on the trim branch"
+        fig.suptitle(f"Fig. 1 (open loop, delta_a {np.degrees(analysis.delta[0]):g} deg, delta_e "
+                     f"{np.degrees(analysis.delta[2]):.3g} deg) over the steady rolls of {rolls.label}: "
+                     f"{verdict}", fontsize=7)
+        fig.tight_layout()
+    return fig
+
+
+def save_figure(fig: Figure, path: Path | str, force: bool = True, dpi: int = DPI) -> Path:
+    """Write ``fig`` atomically (the format follows the suffix)."""
+    path = Path(path)
+    fmt = path.suffix.lstrip(".")
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), force=force)
+
+
+def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | None = None) -> Figure:
+    """Diagrams side by side (one column each, rows p, alpha, beta, shared axes)."""
+    n = len(diagrams)
+    with rc_context(STYLE):
+        fig = Figure(figsize=(min(FIG_WIDTH_IN, 3.3 * n + 0.6), 6.6), dpi=DPI)
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(3, n, sharex=True, sharey="row", squeeze=False)
+        for j, rolls in enumerate(diagrams):
+            draw_diagram(axes[:, j], rolls)
+            axes[0][j].set_title(titles[j] if titles else rolls.who, fontsize=7)
+            if j:
+                for ax in axes[:, j]:
+                    ax.set_ylabel("")
+        handles = _handles(diagrams[0])
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=6)
+        fig.suptitle("Steady rolls (rate model, gravity terms dropped)", fontsize=7)
+        fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return fig
+
+
+def plot_rolls(paths: Sequence[Path | str], out_dir: Path | str, fmt: str = "png") -> list[Path]:
+    """Read rolls files and write ``<stem>_diagram.<fmt>`` (one file) or
+    ``<stem1>+<stem2>_diagrams.<fmt>`` (several, side by side) into ``out_dir``."""
+    if fmt not in ("png", "pdf", "svg"):
+        raise InputError("--format", None, f"unknown format {fmt!r} (png, pdf or svg)")
+    paths = [Path(p) for p in ([paths] if isinstance(paths, str | Path) else paths)]
+    diagrams = [read_rolls(p) for p in paths]
+    if len(diagrams) == 1:
+        fig, name = diagram_figure(diagrams[0]), f"{paths[0].stem}_diagram.{fmt}"
+    else:
+        fig, name = comparison_figure(diagrams), f"{'+'.join(p.stem for p in paths)}_diagrams.{fmt}"
+    return [save_figure(fig, Path(out_dir) / name)]

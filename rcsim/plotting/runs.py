@@ -1,0 +1,210 @@
+"""Figure panels of the paper, drawn from stored results (never by re-simulating).
+
+Panels (keys of :data:`PANELS`; the paper's letters are aliases):
+
+=============  =====  ================================================================
+key            alias  contents
+=============  =====  ================================================================
+``rates``      a      p, q, r (deg/s)
+``angles``     b      alpha, beta (deg); alpha_ref dashed
+``attitude``   c      phi, theta (deg); phi_ref dashed
+``deflections`` d     delta_a, delta_r, delta_e (deg)
+``w_a10``             estimate of s11*z_alpha (the paper's w_a10), true value dashed
+``w_a13``             estimate of s12*y_beta (the paper's w_a13), true value dashed
+``u_s1``              estimate of u_s1, true value dashed
+``w_norm``            ||w_a_hat||, ||w_a|| dashed
+=============  =====  ================================================================
+
+Several results overlay on the same panels (a colour per result, a line style per signal).
+Figures are sized for a journal page (7.0 in wide, 8-pt text) and use the Agg backend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from ..base.errors import InputError  # noqa: E402
+from ..io.result import Result  # noqa: E402
+from ..io.store import atomic_write  # noqa: E402
+from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA  # noqa: E402
+
+FIG_WIDTH_IN = 7.0
+"""Double-column journal width; each of the two panel columns is about one column wide."""
+ROW_HEIGHT_IN = 2.3
+DPI = 200
+STYLE = {
+    "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 6.5,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "axes.grid": True,
+    "grid.alpha": 0.3,
+}
+SIGNAL_STYLES = ("-", "--", ":")
+REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
+LAW_LABEL = {"open_loop": "open loop", "avsc": "adaptive VSC (Eq. 29)", "adaptive": "adaptive (Eq. 35)",
+             "backstepping_known": "backstepping, known parameters", "vsc_nominal": "nominal VSC, no SDU",
+             "adaptive_inverse": "adaptive inversion of B_hat"}
+
+RESPONSE = ("rates", "angles", "attitude", "deflections")
+ESTIMATES = ("w_a10", "w_a13", "u_s1", "w_norm")
+ALIASES = {"a": "rates", "b": "angles", "c": "attitude", "d": "deflections"}
+
+
+def _deg(x: np.ndarray) -> np.ndarray:
+    return np.degrees(x)
+
+
+def _signal_panel(ax, results, signals, refs, ylabel, title):
+    single = len(results) == 1
+    for i, res in enumerate(results):
+        color0 = f"C{i}"
+        for j, (key, label) in enumerate(signals):
+            if key not in res.signals:
+                continue
+            kw = ({"color": f"C{j}", "linestyle": "-"} if single
+                  else {"color": color0, "linestyle": SIGNAL_STYLES[j % 3]})
+            name = label if single else f"{label} ({res.name})"
+            ax.plot(res.t, _deg(res[key]), label=name, **kw)
+        for key, label in refs:
+            if key in res.signals:
+                ax.plot(res.t, _deg(res[key]), label=f"{label} (ref)" if i == 0 else None, **REF_STYLE)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+
+
+def _estimate_panel(ax, results, extract, ylabel, title):
+    for i, res in enumerate(results):
+        if "w_a_hat" not in res.signals:
+            continue
+        est, true = extract(res)
+        label = "estimate" if len(results) == 1 else f"estimate ({res.name})"
+        ax.plot(res.t, est, color=f"C{i}", label=label)
+        ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8,
+                   label="true" if len(results) == 1 else f"true ({res.name})")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+
+
+def _w(index):
+    return lambda r: (r["w_a_hat"][:, index], float(np.asarray(r.attrs["w_a_true"])[index]))
+
+
+PANELS = {
+    "rates": lambda ax, rs: _signal_panel(ax, rs, [("p", "p"), ("q", "q"), ("r", "r")], [],
+                                          "angular velocity (deg/s)", "a) angular velocities"),
+    "angles": lambda ax, rs: _signal_panel(ax, rs, [("alpha", "alpha"), ("beta", "beta")],
+                                           [("alpha_ref", "alpha")], "angle (deg)", "b) alpha, beta"),
+    "attitude": lambda ax, rs: _signal_panel(ax, rs, [("phi", "phi"), ("theta", "theta")],
+                                             [("phi_ref", "phi")], "angle (deg)", "c) phi, theta"),
+    "deflections": lambda ax, rs: _signal_panel(
+        ax, rs, [("delta_a", "delta_a"), ("delta_r", "delta_r"), ("delta_e", "delta_e")], [],
+        "deflection (deg)", "d) control surface deflections"),
+    "w_a10": lambda ax, rs: _estimate_panel(ax, rs, _w(S11_Z_ALPHA), "w_a10 (1/s)",
+                                            "a) w_a10 = s11*z_alpha"),
+    "w_a13": lambda ax, rs: _estimate_panel(ax, rs, _w(S12_Y_BETA), "w_a13 (1/s)",
+                                            "b) w_a13 = s12*y_beta"),
+    "u_s1": lambda ax, rs: _estimate_panel(
+        ax, rs, lambda r: (r["u_s1_hat"], float(r.attrs["u_s1_true"])), "u_s1 (-)", "c) u_s1"),
+    "w_norm": lambda ax, rs: _estimate_panel(
+        ax, rs, lambda r: (np.linalg.norm(r["w_a_hat"], axis=1),
+                           float(np.linalg.norm(r.attrs["w_a_true"]))),
+        "||w_a|| (mixed units)", "d) norm of w_a_hat"),
+}
+"""Panel key -> function drawing it on an Axes from a list of results."""
+
+
+def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) -> tuple[str, ...]:
+    """Panel keys from a comma list (aliases a-d, groups ``response`` and ``estimates``);
+    by default: the response panels (open loop: ``angles`` only, as the paper's Fig. 1) and,
+    if any result is adaptive, the estimate panels."""
+    if spec is None or spec == "" or spec == []:
+        if all(r.law == "open_loop" for r in results):
+            return ("angles",)
+        keys = RESPONSE
+        if any("w_a_hat" in r.signals for r in results):
+            keys = keys + ESTIMATES
+        return keys
+    items = spec.split(",") if isinstance(spec, str) else list(spec)
+    out: list[str] = []
+    for item in (s.strip() for s in items):
+        group = {"response": RESPONSE, "estimates": ESTIMATES}.get(item)
+        for key in group or (ALIASES.get(item, item),):
+            if key not in PANELS:
+                known = ", ".join([*PANELS, *ALIASES])
+                raise InputError("--panels", item, f"unknown panel (known: {known})")
+            if key in ESTIMATES and not any("w_a_hat" in r.signals for r in results):
+                raise InputError("--panels", item, "estimate panels need an adaptive-law result")
+            if key not in out:
+                out.append(key)
+    return tuple(out)
+
+
+def describe(result: Result) -> str:
+    """``name: law, flight condition`` (FC2 marked approximate)."""
+    fc = result.attrs.get("flight_condition_label", result.attrs.get("flight_condition", "?"))
+    return f"{result.name}: {LAW_LABEL.get(result.law, result.law)}, {fc}"
+
+
+def figure(results: Sequence[Result], panels: Sequence[str], title: str | None = None) -> Figure:
+    """A figure with ``panels`` in a two-column grid, all results overlaid."""
+    n = len(panels)
+    ncols = 1 if n == 1 else 2
+    nrows = (n + ncols - 1) // ncols
+    with plt.rc_context(STYLE):
+        width = FIG_WIDTH_IN if ncols == 2 else FIG_WIDTH_IN / 2 + 0.5
+        fig, axes = plt.subplots(nrows, ncols, figsize=(width, ROW_HEIGHT_IN * nrows + 0.5),
+                                 squeeze=False, sharex=True, dpi=DPI)
+        for ax, key in zip(axes.flat, panels, strict=False):
+            PANELS[key](ax, list(results))
+            ax.legend(loc="best", frameon=False)
+        for ax in axes.flat[n:]:
+            ax.set_visible(False)
+        for ax in axes[-1]:
+            ax.set_xlabel("time (s)")
+        if ncols == 2 and n % 2 == 1:
+            axes[-2][1].set_xlabel("time (s)")
+            axes[-2][1].tick_params(labelbottom=True)
+        fig.suptitle(title or "\n".join(describe(r) for r in results), fontsize=8)
+        fig.tight_layout()
+    return fig
+
+
+def save(fig: Figure, path: Path | str, force: bool = True) -> Path:
+    """Write ``fig`` atomically (the format follows the suffix) and close it."""
+    path = Path(path)
+    fmt = path.suffix.lstrip(".")
+    try:
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI), force=force)
+    finally:
+        plt.close(fig)
+
+
+def plot_results(
+    results: Sequence[Result],
+    out_dir: Path | str,
+    panels: str | Sequence[str] | None = None,
+    fmt: str = "png",
+    stem: str | None = None,
+    force: bool = True,
+) -> list[Path]:
+    """Draw ``results`` (overlaid) and write ``<stem>_response.<fmt>`` (panels a-d and the
+    open-loop panel) and ``<stem>_estimates.<fmt>`` (estimate panels) as needed."""
+    if fmt not in ("png", "pdf", "svg"):
+        raise InputError("--format", None, f"unknown format {fmt!r} (png, pdf or svg)")
+    keys = parse_panels(panels, results)
+    stem = stem or "+".join(r.name for r in results)
+    out_dir = Path(out_dir)
+    written = []
+    for group, members in (("response", [k for k in keys if k not in ESTIMATES]),
+                           ("estimates", [k for k in keys if k in ESTIMATES])):
+        if members:
+            fig = figure(results, members)
+            written.append(save(fig, out_dir / f"{stem}_{group}.{fmt}", force=force))
+    return written
