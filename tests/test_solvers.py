@@ -244,9 +244,9 @@ def jacobian_py(p, y):
 @pytest.mark.parametrize("name", list(TESTSET))
 def test_testset_auto_choice(name):
     """``auto`` applies its documented rule to the Jacobian's spectral radius at t0 (computed
-    here independently with numpy): vdpol (|lambda| ~ 3e6) and rober (|lambda| ~ 0.04 at y0,
-    but 1e11 s long) start with radau5; hires (|lambda| ~ 10 at y0: ~975 dopri5 steps by
-    stability, under AUTO_RATIO x AUTO_MIN_STEPS) starts with dopri5 and hands over when it turns stiff."""
+    here independently with numpy): vdpol (|lambda| ~ 3e6), rober (|lambda| ~ 0.04 at y0,
+    but 1e11 s long) and hires (|lambda| ~ 10 at y0: ~975 dopri5 steps by stability, over
+    AUTO_RATIO x AUTO_MIN_STEPS = 300) start with radau5."""
     p, t_end, y0, _, _ = TESTSET[name]
     rho = np.max(np.abs(np.linalg.eigvals(jacobian_py(p, np.array(y0)))))
     first, _ = driver.choose_method(rho, t_end, 0.0)
@@ -257,14 +257,14 @@ def test_testset_auto_choice(name):
         # rober's estimate (0.32 for 0.04) carries the forward difference's curvature error
         # 3e7 |dy| of the 3e7 y2^2 term; elsewhere curvature x |dy| << rho
         assert sol.stats["stiffness_per_s"] == pytest.approx(rho, rel=0.01)
-    assert (first, name) in {("radau5", "vdpol"), ("radau5", "rober"), ("dopri5", "hires")}
+    assert (first, name) in {("radau5", "vdpol"), ("radau5", "rober"), ("radau5", "hires")}
 
 
 @pytest.mark.parametrize(("name", "method", "cap"), [
     ("vdpol", "radau5", 12_000),  # measured 5895 (519 steps, 41 rejected, 73 Jacobians)
     ("rober", "radau5", 12_000),  # measured 5692 (347 steps, 192 rejected, 166 Jacobians)
     ("hires", "radau5", 3_200),  # measured 1602 (125 steps, 11 rejected, 37 Jacobians)
-    ("hires", "auto", 14_000),  # measured 6853: ~1000 dopri5 steps until the stiffness test fires
+    ("hires", "auto", 3_200),  # as radau5: auto starts with it (6853 when auto began with dopri5)
 ])
 def test_testset_evaluation_caps(name, method, cap):
     """Right-hand-side evaluations at rtol 1e-6 (Jacobians by finite differences included),

@@ -163,7 +163,7 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
                                  squeeze=False, sharex=True, dpi=DPI)
         for ax, key in zip(axes.flat, panels, strict=False):
             PANELS[key](ax, list(results))
-            ax.legend(loc="best", frameon=False)
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)  # beside the axes: never over a trace
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         for ax in axes[-1]:

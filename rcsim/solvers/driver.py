@@ -36,7 +36,7 @@ METHODS = ("auto", "dopri5", "radau5")
 DOPRI5_STABILITY = 3.3
 """Where dopri5's stability region crosses the negative real axis, ``h lambda ~ -3.3``."""
 AUTO_RATIO = 2.0
-AUTO_MIN_STEPS = 600
+AUTO_MIN_STEPS = 150
 """``auto`` runs radau5 when dopri5's stability bound ``|lambda| T / 3.3`` exceeds
 ``AUTO_RATIO * max(AUTO_MIN_STEPS, T / sample_dt)`` steps (calibrated in docs/solvers.md)."""
 STIFFNESS_ITERATIONS = 30
@@ -104,12 +104,6 @@ def choose_method(rho: float, span: float, sample_dt: float) -> tuple[str, str]:
     return "dopri5", what + f" (not more than {AUTO_RATIO:g} x {floor:,.0f})"
 
 
-def _shallow_key(a: Any) -> Any:
-    if isinstance(a, np.ndarray):
-        return (np.ndarray, a.dtype.str, a.ndim, a.flags.c_contiguous)
-    return type(a)
-
-
 _COMPILED: set[tuple] = set()
 
 
@@ -118,11 +112,11 @@ def compile_once(dispatcher: Any, args: tuple, notice: Callable[[str], None] | N
     process has not yet; print ``notice`` if that takes more than a second. Returns the
     seconds it took.
 
-    Remembered by the arguments' Python types (and arrays' dtype and rank): rcsim's records
-    are named tuples whose fields have fixed types, and ``numba.typeof`` of a whole record
-    costs ~1 ms, too much to pay on every run of a sweep.
+    Remembered by the arguments' Python types: rcsim's records are named tuples whose fields
+    have fixed types and its arrays are C-contiguous float64, and ``numba.typeof`` of a whole
+    record costs ~1 ms, too much to pay on every run of a sweep.
     """
-    key = (id(dispatcher), tuple(_shallow_key(a) for a in args))
+    key = (id(dispatcher), tuple(map(type, args)))
     if key in _COMPILED:
         return 0.0
     sig = tuple(numba.typeof(a) for a in args)
