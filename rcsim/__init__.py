@@ -27,6 +27,7 @@ from .base.errors import (
 from .io.config import Config, load_config, validate_config
 from .io.result import Result, Status
 from .io.store import read_result, write_result
+from .laws import Built, Law, get_law, load_law_module, register
 from .model.aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
 from .model.sdu import SDU, sdu
 from .sim.case import Analysis, Case, build_case, true_analysis
@@ -38,6 +39,7 @@ __all__ = [
     "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
     "sdu", "simulate", "true_analysis", "validate_config", "write_result",
+    "Built", "Law", "get_law", "load_law_module", "register",
     "SteadyRolls", "linearise", "read_rolls", "roll_diagrams", "steady_rolls", "steady_states", "trim",
     "write_rolls",
 ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from rcsim.laws.backstep import x2d_dot_split
-from rcsim.laws.common import backstep_front
+from rcsim.laws.step1 import backstep_front
 from rcsim.model.layout import N_PLANT
 from rcsim.model.plant import lam
 from rcsim.model.regressor import psi_a
@@ -14,16 +14,16 @@ from rcsim.sim.closedloop import rhs
 
 def step1_at(y, case):
     """``(z1, x2d, z2)`` as arrays at closed-loop state ``y``."""
-    out = backstep_front(y, case.known, case.law_params, case.layout.offsets, np.empty(y.size))
+    out = backstep_front(y, case.known, case.law_params.s1, case.layout.offsets, np.empty(y.size))
     return np.array(out[4]), np.array(out[5]), np.array(out[6])
 
 
 def psi_at(y, case):
     """The regressor psi_a (3, 42) at ``y``."""
-    kn, lp, L = case.known, case.law_params, case.layout.offsets
+    kn, s1, L = case.known, case.law_params.s1, case.layout.offsets
     x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lh = backstep_front(
-        y, kn, lp, L, np.empty(y.size))
-    h10, ha, hb = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lh, G1_, G1_inv, kn, lp)
+        y, kn, s1, L, np.empty(y.size))
+    h10, ha, hb = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lh, G1_, G1_inv, kn, s1)
     return psi_a(y[:N_PLANT], h10, ha, hb, kn)
 
 
@@ -45,7 +45,7 @@ def lyapunov_V(y, case):
     lt = np.array(lam(case.aircraft.coefficients)) - y[lay["lambda_hat"].slice]
     wt = a.w_a - y[lay["w_a_hat"].slice]
     ut = a.u_s1 - y[lay["u_s1_hat"].start]
-    Gamma1 = 1.0 / np.array(lp.Gamma1_inv)
+    Gamma1 = 1.0 / np.array(lp.s1.Gamma1_inv)
     Gamma_a = 1.0 / case.law_arrays.Gamma_a_inv
     return 0.5 * (z1 @ z1 + lt @ (Gamma1 * lt) + z2 @ a.sdu.S_inv @ z2 + wt @ (Gamma_a * wt)
                   + ut**2 / lp.Gamma_s_inv)
@@ -54,4 +54,4 @@ def lyapunov_V(y, case):
 def dissipation(y, case):
     """``C1 |z1|^2 + C2 |z2|^2``."""
     z1, _, z2 = step1_at(y, case)
-    return case.law_params.C1 * z1 @ z1 + case.law_params.C2 * z2 @ z2
+    return case.law_params.s1.C1 * z1 @ z1 + case.law_params.C2 * z2 @ z2

@@ -33,7 +33,7 @@ def V_from_signals(res, case):
     wt = a["w_a_true"] - s["w_a_hat"]
     ut = a["u_s1_true"] - s["u_s1_hat"]
     lp = case.law_params
-    return 0.5 * (np.sum(s["z1"] ** 2, 1) + np.sum(lt**2 / np.array(lp.Gamma1_inv), 1)
+    return 0.5 * (np.sum(s["z1"] ** 2, 1) + np.sum(lt**2 / np.array(lp.s1.Gamma1_inv), 1)
                   + np.einsum("ni,ij,nj->n", s["z2"], S_inv, s["z2"])
                   + np.sum(wt**2 / case.law_arrays.Gamma_a_inv, 1) + ut**2 / lp.Gamma_s_inv)
 
@@ -43,7 +43,7 @@ def test_V_decreases_at_the_rate_of_the_dissipation_along_the_stored_trajectory(
     assert res.status is rcsim.Status.COMPLETED
     lp = case.law_params
     V = V_from_signals(res, case)
-    D = lp.C1 * np.sum(res["z1"] ** 2, 1) + lp.C2 * np.sum(res["z2"] ** 2, 1)
+    D = lp.s1.C1 * np.sum(res["z1"] ** 2, 1) + lp.C2 * np.sum(res["z2"] ** 2, 1)
     t = res.t
     # Integral form: V(t) - V(0) = -int_0^t D; the error is the solver's (relative to V) plus the
     # trapezoid rule's on a 1 ms grid (D is smooth on that scale).
@@ -77,7 +77,7 @@ def test_dV_dt_identity_at_random_states(rng):
         F = rhs(0.0, y, case.d0(), case.loop)
         lt, wt, ut = lam_true - y[lam_], a.w_a - y[wa], a.u_s1 - y[us1][0]
         dV = (along_field(V_z, y, case, h=1e-5)
-              - lt @ (F[lam_] / np.array(lp.Gamma1_inv))
+              - lt @ (F[lam_] / np.array(lp.s1.Gamma1_inv))
               - wt @ (F[wa] / case.law_arrays.Gamma_a_inv) - ut * F[us1][0] / lp.Gamma_s_inv)
         D = dissipation(y, case)
         worst = max(worst, abs(dV + D) / D)
@@ -112,7 +112,7 @@ def test_avsc_with_the_true_nominal_parameters_has_the_exact_lyapunov_derivative
     design model: V2 = V1 + z2' S^-1 z2 / 2 has V2' = -C1|z1|^2 - C2|z2|^2 - z2' K sat(z2)."""
     from laws_helpers import step1_at
 
-    from rcsim.laws.avsc import switch
+    from rcsim.laws.sliding import switch
 
     cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates({
         "plant": "design", "controller.nominal": {"flight_condition": "fc1"}})
@@ -127,7 +127,7 @@ def test_avsc_with_the_true_nominal_parameters_has_the_exact_lyapunov_derivative
         return 0.5 * (z1 @ z1 + z2 @ S_inv @ z2)
 
     def lam_term(y, F):
-        return -(lam_true - y[lam_]) @ (F[lam_] / np.array(lp.Gamma1_inv))
+        return -(lam_true - y[lam_]) @ (F[lam_] / np.array(lp.s1.Gamma1_inv))
 
     def sliding(y):
         z2 = step1_at(y, case)[2]
@@ -157,7 +157,7 @@ def test_adaptive_inverse_has_the_lyapunov_derivative_of_docs_baselines(rng):
         return 0.5 * (z1 @ z1 + z2 @ z2)
 
     terms = [
-        lambda y, F: -(lam_true - y[s_lam]) @ (F[s_lam] / np.array(lp.Gamma1_inv)),
+        lambda y, F: -(lam_true - y[s_lam]) @ (F[s_lam] / np.array(lp.s1.Gamma1_inv)),
         lambda y, F: -(w_true - y[s_w]) @ (F[s_w] / la.Gamma_w_inv),
         lambda y, F: -(b_true - y[s_b]) @ (F[s_b] / la.Gamma_B_inv),
         lambda y, F: -(lam_true - y[s_l2]) @ (F[s_l2] / np.array(lp.Gamma_lam2_inv)),

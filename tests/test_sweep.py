@@ -221,7 +221,7 @@ def test_gamma_plan_errors_name_the_option():
         gamma_plan(AVSC, {1: "1", 2: "-0.5", 3: None})
     with pytest.raises(SweepError, match="at least one of --gamma1"):
         gamma_plan(AVSC, {1: None, 2: None, 3: None})
-    with pytest.raises(SweepError, match="open loop has no gamma"):
+    with pytest.raises(SweepError, match="law open_loop has no gamma"):
         gamma_plan(CONFIGS / "fc1_open_loop.yaml", {1: "1", 2: None, 3: None})
 
 

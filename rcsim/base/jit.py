@@ -50,3 +50,4 @@ A compiled function that receives another as a value cannot be cached on disk (n
 the callee's address as a dynamic global). Inlined at numba's IR level into a small cached
 binding that names the vector field as a global (:mod:`rcsim.sim.closedloop` has one per
 method), the call becomes static and the binding, kernel included, is cached."""
+

@@ -16,6 +16,7 @@ from ..api import default_output, load_case
 from ..base.errors import InputError, OutputExistsError, RcsimError
 from ..io.result import Result
 from ..io.store import check_writable, write_result
+from ..laws import load_law_module
 from ..sim.simulate import simulate
 from .console import console, err_console, fail
 from .rolls import rolls_command
@@ -28,6 +29,22 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+
+@app.callback()
+def _options(
+    law_module: Annotated[list[Path] | None, typer.Option(
+        "--law-module", help="a Python file that registers control laws (docs/writing-a-law.md); repeatable",
+        show_default=False)] = None,
+) -> None:
+    """Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce."""
+    for path in law_module or ():
+        try:
+            load_law_module(path)
+        except InputError as exc:
+            fail(exc)
+
+
 app.command("sweep")(sweep_command)
 app.command("bench")(bench_command)
 app.command("rolls")(rolls_command)

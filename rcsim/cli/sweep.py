@@ -216,11 +216,12 @@ def bench_command(
     for note in report.notes:
         console.print(note, highlight=False)
     if work_precision is not None:
-        from ..experiments.bench import WORK_PRECISION_CASES
+        from ..experiments.bench import ACCURACY, WORK_PRECISION_CASES
         from ..plotting.bench import save_work_precision
 
         cases = [c for c in WORK_PRECISION_CASES if c in settings.cases]
-        console.print(f"wrote {save_work_precision(report.curves, cases, work_precision)}", highlight=False)
+        path = save_work_precision(report.curves, cases, work_precision, ACCURACY)
+        console.print(f"wrote {path}", highlight=False)
 
 
 __all__ = ["bench_command", "sweep_command"]

@@ -50,7 +50,6 @@ from scipy.integrate import odeint, solve_ivp
 
 from ..base.errors import RcsimError
 from ..io.config import Config, load_config, packaged_configs_dir
-from ..sim import closedloop as cl
 from ..sim.case import Case, build_case
 from ..sim.metrics import metrics
 from ..sim.simulate import integrate, simulate
@@ -201,19 +200,19 @@ def _error(case: Case, t: np.ndarray, Y: np.ndarray, ref: np.ndarray) -> float:
 def _observed(case: Case, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """(m, 6): phi, alpha, beta, delta_a, delta_r, delta_e along a trajectory ``Y``."""
     Y = np.ascontiguousarray(Y)
-    D = cl.outputs(t, Y, np.zeros((len(t), case.d0().size)), case.loop)[0]
+    D = case.functions.outputs(t, Y, np.zeros((len(t), case.d0().size)), case.loop)[0]
     return np.column_stack([Y[:, :3], D])
 
 
 def _plain(method: str, case: Case, rtol: float, atol: float) -> tuple[np.ndarray, np.ndarray, int]:
     """One plain loop over the compiled ``closedloop.rhs``: ``(t, Y, evaluations)``."""
-    loop, d = case.loop, case.d0()
+    loop, d, rhs = case.loop, case.d0(), case.functions.rhs
     span = (case.t_out[0], case.t_out[-1])
     count = [0]
 
     def fun(t, y):
         count[0] += 1
-        return cl.rhs(t, y, d, loop)
+        return rhs(t, y, d, loop)
 
     if method == "odeint":
         Y = odeint(fun, case.y0, case.t_out, rtol=rtol, atol=atol, tfirst=True, mxstep=10**7)
@@ -222,7 +221,7 @@ def _plain(method: str, case: Case, rtol: float, atol: float) -> tuple[np.ndarra
         from sksundae.cvode import CVODE
 
         def rhsfn(t, y, yp):
-            yp[:] = cl.rhs(t, y, d, loop)
+            yp[:] = rhs(t, y, d, loop)
 
         sol = CVODE(rhsfn, rtol=rtol, atol=atol, method="BDF", max_num_steps=10**7).solve(case.t_out, case.y0)
         return np.asarray(sol.t), np.asarray(sol.y), int(getattr(sol, "nfev", 0) or 0)

@@ -54,7 +54,7 @@ from ..base.errors import ConfigError, InputError
 from ..io.config import Config, load_config
 from ..io.result import Status
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
-from ..model.layout import B_ENTRIES
+from ..model.plant import B_ENTRIES
 from ..sim.case import build_case, resolve_aircraft
 from .sweep import Axis, Plan, RunRecord
 

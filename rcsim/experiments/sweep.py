@@ -441,9 +441,10 @@ def gamma_plan(base_config: str | Path, gammas: Mapping[int, str | None], name: 
     vary = {GAMMA_KEYS[i]: text for i, text in sorted(gammas.items()) if text is not None}
     if not vary:
         raise SweepError("rcsim sweep gamma", None, "give at least one of --gamma1, --gamma2, --gamma3")
-    if load_config(base_path).controller.law == "open_loop":
-        raise SweepError(base_path, "controller.law", "open loop has no gamma; vary its deflections "
-                         "with a sweep spec instead")
+    controller = load_config(base_path).controller
+    if "gamma" not in type(controller).model_fields:
+        raise SweepError(base_path, "controller.law", f"law {controller.law} has no gamma; vary its "
+                         "parameters with a sweep spec instead")
     origins = {GAMMA_KEYS[i]: (f"--gamma{i}", GAMMA_KEYS[i]) for i in gammas}
     spec = SweepSpec(base=str(base_path.resolve()), name=name or f"{base_path.stem}_gamma", vary=vary,
                      save_histories=save_histories or [])

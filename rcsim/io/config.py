@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 import yaml
 from pydantic import (
     BaseModel,
-    ConfigDict,
     Field,
     PositiveFloat,
     PositiveInt,
@@ -26,127 +25,25 @@ from pydantic import (
 )
 
 from ..base.errors import ConfigError
+from ..base.schema import Model, Vec3Pos
+from ..laws import laws
+from ..laws.registry import version as registry_version
 from ..model.aircraft import BUILTIN, COEFFICIENT_NAMES
-from ..model.layout import N_WA
-
-Vec3Pos = Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)]
-Vec2Pos = Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)]
-Sign = Literal[-1, 1]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+def _controller_union() -> Any:
+    """The ``controller`` field's type: a union of the registered laws' config models,
+    told apart by their ``law`` key."""
+    models = tuple(law.config for law in laws())
+    return Annotated[Union[models], Field(discriminator="law")]  # noqa: UP007 - built at run time
 
 
-class AircraftRef(_Model):
-    """An aircraft: a built-in flight condition or a parameter file (exactly one)."""
-
-    flight_condition: Literal["fc1", "fc2"] | None = None
-    parameter_file: str | None = None
-
-    @model_validator(mode="after")
-    def _exactly_one(self) -> AircraftRef:
-        if (self.flight_condition is None) == (self.parameter_file is None):
-            raise ValueError("give exactly one of flight_condition or parameter_file")
-        return self
+def law_names() -> tuple[str, ...]:
+    """The registered laws' names (``controller.law``)."""
+    return tuple(law.name for law in laws())
 
 
-class Nominal(AircraftRef):
-    """A nominal airframe the designer believes in: the law's w_a*, u_s1* (AVSC) or initial
-    estimates (adaptive) are ``scale`` times its true values for the law's gamma."""
-
-    scale: float = 1.0
-
-
-class OpenLoop(_Model):
-    """Constant deflections (the paper's Fig. 1)."""
-
-    law: Literal["open_loop"]
-    delta_a_deg: float = 0.0
-    delta_r_deg: float = 0.0
-    delta_e_deg: float = 0.0
-
-
-class _Backstepping(_Model):
-    """Gains of every law built on the backstepping steps: C1, K0 (Eqs. 13-15), C2 (Step 2)."""
-
-    C1: PositiveFloat
-    C2: PositiveFloat
-    K0: Vec3Pos = [1.0, 1.0, 1.0]
-
-
-class _AdaptiveStep1(_Backstepping):
-    """... with the lambda_hat adaptation of Step 1 (Eq. 19)."""
-
-    Gamma1: Vec2Pos = [20.0, 20.0]
-
-
-class _SDULaw(_AdaptiveStep1):
-    """... and the SDU design parameters (Eq. 10) of the paper's laws."""
-
-    gamma: Vec3Pos
-    minor_signs: Annotated[list[Sign], Field(min_length=3, max_length=3)] | None = Field(
-        default=None,
-        description="signs of B's leading minors the designer assumes; default: the true ones",
-    )
-
-
-class AVSC(_SDULaw):
-    """The adaptive variable structure law, Eq. (29)."""
-
-    law: Literal["avsc"]
-    K: Vec3Pos
-    switching: Literal["sat", "sgn"] = "sat"
-    eps_radps: PositiveFloat = 0.9
-    nominal: Nominal | None = None
-
-
-class Adaptive(_SDULaw):
-    """The adaptive law, Eqs. (35) and (37)."""
-
-    law: Literal["adaptive"]
-    Gamma_a: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=N_WA, max_length=N_WA)]
-    Gamma_s: PositiveFloat
-    initial_estimates: Nominal | None = None
-
-
-class BacksteppingKnown(_Backstepping):
-    """Baseline: the same backstepping with the true parameters (docs/baselines.md)."""
-
-    law: Literal["backstepping_known"]
-
-
-class VSCNominal(_AdaptiveStep1):
-    """Baseline: sliding mode on a nominal model, no decomposition (docs/baselines.md)."""
-
-    law: Literal["vsc_nominal"]
-    K: Vec3Pos
-    switching: Literal["sat", "sgn"] = "sat"
-    eps_radps: PositiveFloat = 0.9
-    nominal: Nominal = Field(description="the nominal model: B* = scale * B; w* = w_scale * w")
-    w_scale: float = Field(0.0, description="fraction of the nominal w used as w* (0: 100 % uncertainty)")
-
-
-class AdaptiveInverse(_AdaptiveStep1):
-    """Baseline: certainty-equivalence adaptive feedback linearisation (docs/baselines.md)."""
-
-    law: Literal["adaptive_inverse"]
-    Gamma_w: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=17, max_length=17)] = 2.0
-    Gamma_B: PositiveFloat | Annotated[list[PositiveFloat], Field(min_length=5, max_length=5)] = 1.0
-    Gamma_lambda2: PositiveFloat | Vec2Pos = 20.0
-    initial_B: Nominal = Field(description="B_hat(0) = scale * B of this model (must be invertible)")
-    initial_w: Nominal | None = Field(
-        default=None, description="w_hat(0), lambda_hat(0), lambda2_hat(0) from this model (default 0)")
-    det_B_rel_min: PositiveFloat = Field(
-        1e-6, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)|")
-
-
-Controller = Annotated[OpenLoop | AVSC | Adaptive | BacksteppingKnown | VSCNominal | AdaptiveInverse,
-                       Field(discriminator="law")]
-LAWS = ("open_loop", "avsc", "adaptive", "backstepping_known", "vsc_nominal", "adaptive_inverse")
-
-
-class Targets(_Model):
+class Targets(Model):
     """Command generator (SPEC 6): targets and the triple pole ``-lambda_r``."""
 
     phi_star_deg: float = 360.0
@@ -160,7 +57,7 @@ SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 COMPILED_METHODS = ("auto", "radau5", "dopri5")
 
 
-class Solver(_Model):
+class Solver(Model):
     """Integrator settings. ``auto`` (default), ``radau5`` and ``dopri5`` are rcsim's compiled
     solvers (:mod:`rcsim.solvers`: ``auto`` picks the stiff Radau IIA or the explicit
     Dormand-Prince method per run and records which and why); the others are
@@ -176,7 +73,7 @@ class Solver(_Model):
     max_steps: PositiveInt = 5_000_000
 
 
-class Noise(_Model):
+class Noise(Model):
     """Seeded Gaussian measurement error, drawn at each sample instant and held."""
 
     angles_deg: Annotated[float, Field(ge=0.0)] = 0.0
@@ -184,7 +81,7 @@ class Noise(_Model):
     seed: Annotated[int, Field(ge=0)] = 0
 
 
-class Actuators(_Model):
+class Actuators(Model):
     """Actuator realism and sampled-data control (docs/actuators.md); all off by default."""
 
     position_limit_deg: Vec3Pos | None = None
@@ -207,14 +104,14 @@ class Actuators(_Model):
                                            self.sample_rate_hz, self.noise))
 
 
-class Region(_Model):
+class Region(Model):
     """Where the model is valid (SPEC 2): runs stop when they leave it."""
 
     theta_max_deg: Annotated[float, Field(gt=0.0, lt=90.0)] = 85.0
     det_G1_min: PositiveFloat = 0.01
 
 
-class Config(_Model):
+class Config(Model):
     """One experiment: aircraft, plant, controller, targets, time span and numerics."""
 
     name: str | None = None
@@ -227,7 +124,7 @@ class Config(_Model):
         description="true coefficients replaced in the plant (rad, rad/s, s), e.g. {l_da: -40.0}",
     )
     duration_s: PositiveFloat
-    controller: Controller
+    controller: _controller_union()  # rebuilt when a law is registered (_refresh)
     targets: Targets = Targets()
     solver: Solver = Solver()
     region: Region = Region()
@@ -290,7 +187,7 @@ def _format_error(exc: ValidationError) -> tuple[str, str]:
     """The first pydantic error as ``(dotted key, reason)``, without union tags."""
     err = exc.errors()[0]
     loc = [str(p) for p in err["loc"]]
-    if len(loc) >= 2 and loc[0] == "controller" and loc[1] in LAWS:
+    if len(loc) >= 2 and loc[0] == "controller" and loc[1] in law_names():
         loc.pop(1)
     key = ".".join(loc) if loc else "(top level)"
     msg = err["msg"]
@@ -305,13 +202,31 @@ def _format_error(exc: ValidationError) -> tuple[str, str]:
         if sep and "." in head and " " not in head:
             key = ".".join(loc + [head]) if loc else head
             msg = rest
-    if err["type"] == "union_tag_invalid":
-        msg = f"unknown law {err.get('input')!r} (known: {', '.join(LAWS)})"
+    if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
+        given = err.get("input")
+        tag = given.get("law") if isinstance(given, dict) else given
+        known = ", ".join(law_names())
+        key = ".".join([*loc, "law"])
+        msg = (f"unknown law {tag!r} (known: {known})" if err["type"] == "union_tag_invalid"
+               else f"required key is missing (one of: {known})")
     return key, msg
+
+
+_SCHEMA_VERSION = [registry_version()]
+
+
+def _refresh() -> None:
+    """Rebuild :class:`Config`'s controller union if a law was registered since it was built
+    (a law defined outside the package, e.g. in a notebook or a test)."""
+    if _SCHEMA_VERSION[0] != registry_version():
+        Config.model_fields["controller"].annotation = _controller_union()
+        Config.model_rebuild(force=True)
+        _SCHEMA_VERSION[0] = registry_version()
 
 
 def validate_config(data: object, source: str | Path = "<config>") -> Config:
     """Validate a parsed mapping; raise :class:`ConfigError` on the first problem."""
+    _refresh()
     if not isinstance(data, dict):
         raise ConfigError(source, None, "a config must be a YAML mapping")
     try:

@@ -50,12 +50,11 @@ UNITS: dict[str, str] = {
     "p": "rad/s", "q": "rad/s", "r": "rad/s",
     "delta_a": "rad", "delta_r": "rad", "delta_e": "rad",
     "phi_ref": "rad", "alpha_ref": "rad", "beta_ref": "rad",
-    "z1": "rad", "z2": "rad/s", "x2d": "rad/s", "xs": "rad s",
-    "lambda_hat": "1/s", "w_a_hat": "mixed (see attribute w_a_names)", "u_s1_hat": "1",
-    "delta_cmd": "rad", "noise": "rad, rad/s (plant-state order)", "w_hat": "mixed (w_p, w_r, w_q)",
-    "B_hat": "1/s^2 (l_da, l_dr, n_da, n_dr, mbar_de)", "lambda2_hat": "1/s",
+    "z1": "rad", "z2": "rad/s", "x2d": "rad/s",
+    "delta_cmd": "rad", "noise": "rad, rad/s (plant-state order)",
 }
-"""Unit of every signal rcsim stores."""
+"""Units of the signals every run of a law has; the law's own blocks bring theirs
+(:class:`rcsim.model.layout.BlockSpec`), and :attr:`Result.units` holds both."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +79,8 @@ class Result:
     """The resolved :class:`rcsim.io.config.Config`, for a result simulated in this process."""
     attrs: Mapping[str, Any] = field(default_factory=dict)
     stats: Mapping[str, float] = field(default_factory=dict)
+    units: Mapping[str, str] = field(default_factory=dict)
+    """Unit of each signal."""
 
     @functools.cached_property
     def config_yaml(self) -> str:

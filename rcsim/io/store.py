@@ -117,7 +117,7 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
             g = f.create_group("signals")
             for name, arr in result.signals.items():
                 ds = g.create_dataset(name, data=np.asarray(arr), compression="gzip", shuffle=True)
-                ds.attrs["units"] = UNITS.get(name, "")
+                ds.attrs["units"] = result.units.get(name, UNITS.get(name, ""))
             s = f.create_group("solver")
             for k, v in result.stats.items():
                 s.attrs[k] = v
@@ -170,6 +170,7 @@ def read_result(path: Path | str) -> Result:
         except (KeyError, ValueError):
             raise ResultFileError(path, "status", "missing or unknown") from None
         signals = {name: ds[()] for name, ds in f["signals"].items()}
+        units = {name: attr_value(ds.attrs.get("units", "")) for name, ds in f["signals"].items()}
         attrs = {k: attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
         attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "created")
                       if k in f.attrs})
@@ -183,4 +184,5 @@ def read_result(path: Path | str) -> Result:
             config_text=attr_value(f.attrs.get("config", "")),
             attrs=attrs,
             stats=stats,
+            units=units,
         )

@@ -1,25 +1,56 @@
-"""The adaptive variable structure control law (Eq. 29, SPEC section 8)."""
+"""The adaptive variable structure control law (Eq. 29, SPEC section 8): one module, one law."""
 
 from __future__ import annotations
 
+from typing import Literal, NamedTuple
+
 import numpy as np
+from pydantic import Field
 
 from ..base.jit import jit
+from ..base.schema import Nominal, PosFloat, Vec3Pos
 from ..model.layout import N_PLANT
 from ..model.linalg3 import mtv, mul, scale, sub
 from ..model.regressor import psi_a
-from . import SGN
 from .backstep import x2d_dot_split
-from .common import backstep_front, solve_triangular_law
+from .registry import Built, Law, register
+from .sdu_law import SDULaw, nominal_values, sdu_design, solve_triangular_law
+from .sliding import SWITCHING, Switching, switch
+from .step1 import Step1Params, backstep_front, step1_params
 
 
-@jit
-def switch(z2, eps, switching):
-    """``sat(z2 / eps)`` elementwise (``|v| <= eps``: ``v/eps``; else ``sgn(v)``) or ``sgn(z2)``."""
-    if switching == SGN:
-        return (np.sign(z2[0]), np.sign(z2[1]), np.sign(z2[2]))
-    return (min(1.0, max(-1.0, z2[0] / eps)), min(1.0, max(-1.0, z2[1] / eps)),
-            min(1.0, max(-1.0, z2[2] / eps)))
+class AVSC(SDULaw):
+    """The adaptive variable structure law, Eq. (29)."""
+
+    law: Literal["avsc"]
+    K: Vec3Pos = Field(description="switching gains (diagonal K)")
+    switching: Switching = "sat"
+    eps_radps: PosFloat = Field(0.9, description="boundary layer of sat (rad/s)")
+    nominal: Nominal | None = Field(
+        None, description="the nominal w_a*, u_s1* (default 0: 100 % uncertainty)"
+    )
+
+
+class AVSCParams(NamedTuple):
+    """Compiled parameters of Eq. (29): Step 1's ``s1``, ``C2``, ``K`` (3), ``eps``,
+    ``switching`` (:data:`rcsim.laws.sliding.SAT` or ``SGN``), ``ds`` (diagonal of Ds),
+    ``sgn_D1``, and the nominal ``u_s1*`` (``use_nominal``: a nonzero w_a* is configured)."""
+
+    s1: Step1Params
+    C2: float
+    K: tuple[float, float, float]
+    eps: float
+    switching: int
+    ds: tuple[float, float, float]
+    sgn_D1: float
+    use_nominal: bool
+    u_s1_star: float
+
+
+class AVSCArrays(NamedTuple):
+    """``w_a_star`` (42): the nominal w_a* (Eq. 29)."""
+
+    w_a_star: np.ndarray
 
 
 @jit
@@ -32,13 +63,14 @@ def control(t, y, kn, lp, la, L, out):
     with Step 1 (Eqs. 13-19). The regressor is evaluated only when a nonzero nominal w_a* is
     configured (the paper's runs use w_a* = 0 and u_s1* = 0 and need none).
     """
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = (
-        backstep_front(y, kn, lp, L, out))
-    u = sub(sub(scale(-1.0, mtv(G1_, z1)), scale(lp.C2, z2)),
-            mul(lp.K, switch(z2, lp.eps, lp.switching)))
+    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = backstep_front(
+        y, kn, lp.s1, L, out
+    )
+    u = sub(sub(scale(-1.0, mtv(G1_, z1)), scale(lp.C2, z2)), mul(lp.K, switch(z2, lp.eps, lp.switching)))
     if lp.use_nominal:
-        h10, h11a, h11b = x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat,
-                                        G1_, G1_inv, kn, lp)
+        h10, h11a, h11b = x2d_dot_split(
+            x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1_inv, kn, lp.s1
+        )
         psi_w = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn) @ la.w_a_star
         u = sub(u, (psi_w[0], psi_w[1], psi_w[2]))
     gamma1 = abs(lp.ds[0])
@@ -46,4 +78,27 @@ def control(t, y, kn, lp, la, L, out):
     return delta, z1, z2, x2d
 
 
-__all__ = ["control", "switch"]
+def build(ctx) -> Built:
+    """Eq. (29)'s parameters from the config, the minors' signs and the nominal model."""
+    ctl = ctx.controller
+    analysis, ds, sgn_D1 = sdu_design(ctx)
+    w_star, u_star = nominal_values(ctl.nominal, ctl.gamma, ctx.source, "controller.nominal")
+    lp = AVSCParams(
+        s1=step1_params(ctx),
+        C2=float(ctl.C2),
+        K=tuple(float(v) for v in ctl.K),
+        eps=float(ctl.eps_radps),
+        switching=SWITCHING[ctl.switching],
+        ds=ds,
+        sgn_D1=sgn_D1,
+        use_nominal=bool(np.any(w_star != 0.0)),
+        u_s1_star=float(u_star),
+    )
+    return Built(lp=lp, la=AVSCArrays(np.array(w_star, dtype=float)), analysis=analysis)
+
+
+LAW = register(
+    Law(name="avsc", label="AVSC (Eq. 29)", config=AVSC, params_type=AVSCParams, build=build, control=control)
+)
+
+__all__ = ["AVSC", "AVSCArrays", "AVSCParams", "LAW", "build", "control"]

@@ -80,9 +80,13 @@ def x2d_dot_split(x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1
     df10_dtheta = (0.0, -gV * sth * cph, -gV * sth * sph)
     dG1_dtheta_x2d = ((cph * x2d[1] + sph * x2d[2]) / cth**2, 0.0, 0.0)
     lh_d = lambda_hat_dot(x1, z1, kn, g)
-    c = add(sub(sub(mul(CK, x1r_d), scale(g.C1, mul(g.K0, xt))),
-                add(scale(theta_d, add(df10_dtheta, dG1_dtheta_x2d)), f11_mv(x1, lh_d, kn))),
-            x1r_dd)
+    c = add(
+        sub(
+            sub(mul(CK, x1r_d), scale(g.C1, mul(g.K0, xt))),
+            add(scale(theta_d, add(df10_dtheta, dG1_dtheta_x2d)), f11_mv(x1, lh_d, kn)),
+        ),
+        x1r_dd,
+    )
     a = add(f10(x1, theta, kn), mv(G1_, x2))
     h10 = mv(G1_inv, add(mv(P, a), c))
     # f11 = [dalpha e_alpha, beta e_beta]: its columns pick columns 1 and 2 of P.

@@ -287,6 +287,14 @@ class Known(NamedTuple):
     theta0: float
 
 
+def resolve_aircraft(ref) -> Aircraft:
+    """The :class:`Aircraft` a reference names: anything with ``flight_condition`` (a
+    built-in name or None) and ``parameter_file`` (a path or None), exactly one set."""
+    if ref.flight_condition is not None:
+        return flight_condition(ref.flight_condition)
+    return load_parameter_file(ref.parameter_file)
+
+
 def known_of(c: Coefficients) -> Known:
     """The :class:`Known` part of a coefficient set (``g0/V``, ``alpha0``, ``theta0``)."""
     return Known(gV=c.gV, alpha0=c.alpha0, theta0=c.theta0)

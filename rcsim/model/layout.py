@@ -1,29 +1,17 @@
 """The closed-loop state layout: the one place that says which entry of the state is what.
 
-The integrator, the control laws, the HDF5 writer and the plots all index the state through
-a :class:`StateLayout` (Python side) and its :class:`Offsets` (the compiled side); no other
+The integrator, the control laws, the HDF5 writer and the plots index the state through a
+:class:`StateLayout` (Python side) and its :class:`Offsets` (the compiled side); no other
 module writes an index number. The plant block comes first, always at the same place
-(``PHI`` ... ``THETA``); every other block is present only if the configured law (or the
-actuator model) uses it, at the offset its :class:`StateLayout` gives.
+(``PHI`` ... ``THETA``). The other blocks are declared by whoever owns them, as
+:class:`BlockSpec`: the laws built on Step 1 share ``reference``, ``xs`` and ``lambda_hat``
+(:mod:`rcsim.laws.step1`), each law declares its own (``w_a_hat``, ``u_s1_hat``, ...), and
+the actuator model adds ``actuator`` when a lag is modelled.
 
-=============  ====  ========================================================================
-block          size  entries
-=============  ====  ========================================================================
-plant           7    x1 = (phi, alpha, beta), x2 = (p, r, q), x3 = theta  (SPEC section 1)
-reference       6    (phi_r, phi_r', phi_r'', alpha_r, alpha_r', alpha_r'')  (SPEC section 6)
-xs              3    integral of the tracking error x1 - x1r  (Eq. 13)
-lambda_hat      2    estimate of lambda = (z_alpha, y_beta)  (Eq. 19)
-u_s1_hat        1    adaptive law: estimate of u_s1  (Eq. 37)
-B_hat           5    adaptive_inverse: estimate of (l_da, l_dr, n_da, n_dr, mbar_de)
-lambda2_hat     2    adaptive_inverse: Step-2 estimate of lambda
-actuator        3    actuator positions (delta_a, delta_r, delta_e) when a lag is modelled
-w_a_hat        42    adaptive law: estimate of w_a  (Eq. 37; layout in :mod:`rcsim.model.regressor`)
-w_hat          17    adaptive_inverse: estimate of w = (w_p, w_r, w_q)  (docs/baselines.md)
-=============  ====  ========================================================================
-
-The long estimate blocks come last: their rates do not depend on themselves (``w_a_hat' =
-Gamma_a^-1 psi_a^T z2`` involves no estimate), so the closed loop's Jacobian has a zero
-trailing block, which the stiff solver exploits (:attr:`StateLayout.n_coupled`).
+Blocks whose rates do not depend on the block itself (``self_free``: the adaptive laws'
+long parameter estimates, ``w_a_hat' = Gamma_a^-1 psi_a^T z2``) are laid out last, so that
+the closed loop's Jacobian has a zero trailing block, which the stiff solver exploits
+(:attr:`StateLayout.n_coupled`).
 """
 
 from __future__ import annotations
@@ -32,44 +20,55 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
-N_WA = 42
-"""Number of entries of the adaptive law's parameter vector w_a (SPEC section 9)."""
-N_W = 17
-"""Number of entries of w = (w_p, w_r, w_q) (Eq. 2)."""
-B_ENTRIES = ("l_da", "l_dr", "n_da", "n_dr", "mbar_de")
-"""The structurally nonzero entries of B (Eq. 6): b11, b12, b21, b22, b33."""
-
 PLANT_ENTRIES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
+"""x1 = (phi, alpha, beta), x2 = (p, r, q), x3 = theta (SPEC section 1)."""
 PHI, ALPHA, BETA, P, R, Q, THETA = range(7)
 N_PLANT = 7
 
-BLOCK_SPECS: dict[str, tuple[tuple[str, ...], str]] = {
-    "plant": (PLANT_ENTRIES, "rad, rad/s"),
-    "reference": (("phi_r", "phi_r_d", "phi_r_dd", "alpha_r", "alpha_r_d", "alpha_r_dd"),
-                  "rad, rad/s, rad/s^2"),
-    "xs": (("xs_phi", "xs_alpha", "xs_beta"), "rad s"),
-    "lambda_hat": (("z_alpha_hat", "y_beta_hat"), "1/s"),
-    "u_s1_hat": (("u_s1_hat",), "1"),
-    "B_hat": (tuple(f"{b}_hat" for b in B_ENTRIES), "1/s^2"),
-    "lambda2_hat": (("z_alpha_hat2", "y_beta_hat2"), "1/s"),
-    "actuator": (("delta_a_act", "delta_r_act", "delta_e_act"), "rad"),
-    "w_a_hat": (tuple(f"w_a_hat_{i}" for i in range(N_WA)), "mixed"),
-    "w_hat": (tuple(f"w_hat_{i}" for i in range(N_W)), "mixed"),
-}
-"""Every block a state can hold, in the order they are laid out."""
-SELF_FREE = frozenset({"w_a_hat", "w_hat"})
-"""Blocks whose rates do not depend on the block itself (the trailing zero block of J)."""
+
+@dataclass(frozen=True)
+class BlockSpec:
+    """A named block of state entries: its entries' names, units, whether its rate is free
+    of itself, and whether a result stores it as a signal of the block's name."""
+
+    name: str
+    entries: tuple[str, ...]
+    units: str
+    self_free: bool = False
+    signal: bool = True
+
+    @property
+    def size(self) -> int:
+        return len(self.entries)
+
+
+PLANT = BlockSpec("plant", PLANT_ENTRIES, "rad, rad/s", signal=False)
+ACTUATOR = BlockSpec("actuator", ("delta_a_act", "delta_r_act", "delta_e_act"), "rad", signal=False)
+"""Actuator positions (delta_a, delta_r, delta_e) when a lag is modelled (docs/actuators.md)."""
 
 
 @dataclass(frozen=True)
 class Block:
     """A named, contiguous slice of the closed-loop state."""
 
-    name: str
+    spec: BlockSpec
     start: int
-    size: int
-    entries: tuple[str, ...]
-    units: str
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def size(self) -> int:
+        return self.spec.size
+
+    @property
+    def entries(self) -> tuple[str, ...]:
+        return self.spec.entries
+
+    @property
+    def units(self) -> str:
+        return self.spec.units
 
     @property
     def stop(self) -> int:
@@ -81,23 +80,17 @@ class Block:
 
 
 class Offsets(NamedTuple):
-    """Start index of each block in the state, ``-1`` where absent (compiled code reads these)."""
+    """Start index of the shared blocks in the state, ``-1`` where absent (compiled code
+    reads these); a law's own blocks' offsets live in its parameter record."""
 
     ref: int
     xs: int
     lam: int
-    wa: int
-    us1: int
-    w: int
-    b: int
-    lam2: int
     act: int
     n: int
 
 
-_OFFSET_FIELD = {"reference": "ref", "xs": "xs", "lambda_hat": "lam", "w_a_hat": "wa",
-                 "u_s1_hat": "us1", "w_hat": "w", "B_hat": "b", "lambda2_hat": "lam2",
-                 "actuator": "act"}
+_OFFSET_FIELD = {"reference": "ref", "xs": "xs", "lambda_hat": "lam", "actuator": "act"}
 
 
 @dataclass(frozen=True)
@@ -125,11 +118,11 @@ class StateLayout:
 
     @property
     def n_coupled(self) -> int:
-        """Where the trailing blocks of :data:`SELF_FREE` start (``n`` if there are none):
+        """Where the trailing self-free blocks start (``n`` if there are none):
         ``J[m:, m:] = 0`` for ``m = n_coupled``."""
         m = self.n
         for b in reversed(self.blocks):
-            if b.name not in SELF_FREE:
+            if not b.spec.self_free:
                 break
             m = b.start
         return m
@@ -144,30 +137,38 @@ class StateLayout:
         return Offsets(**fields)
 
 
-def make_layout(names: Sequence[str]) -> StateLayout:
-    """The layout holding ``names`` (``plant`` first), in the order of :data:`BLOCK_SPECS`."""
-    names = list(names)
-    unknown = sorted(set(names) - set(BLOCK_SPECS))
-    if unknown:
-        raise ValueError(f"unknown state blocks: {unknown}")
-    if not names or names[0] != "plant":
+def make_layout(specs: Sequence[BlockSpec]) -> StateLayout:
+    """The layout of ``specs`` (``plant`` first), in the given order but with the self-free
+    blocks moved to the end; block names must be unique."""
+    specs = list(specs)
+    if not specs or specs[0].name != "plant":
         raise ValueError("the plant block must come first")
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"duplicate state blocks: {names}")
+    ordered = [s for s in specs if not s.self_free] + [s for s in specs if s.self_free]
     blocks, start = [], 0
-    for name in BLOCK_SPECS:
-        if name in names:
-            entries, units = BLOCK_SPECS[name]
-            blocks.append(Block(name, start, len(entries), entries, units))
-            start += len(entries)
+    for spec in ordered:
+        blocks.append(Block(spec, start))
+        start += spec.size
     return StateLayout(tuple(blocks))
 
 
-STEP1 = ("plant", "reference", "xs", "lambda_hat")
-LAW_BLOCKS: dict[str, tuple[str, ...]] = {
-    "open_loop": ("plant",),
-    "avsc": STEP1,
-    "adaptive": (*STEP1, "w_a_hat", "u_s1_hat"),
-    "backstepping_known": STEP1,
-    "vsc_nominal": STEP1,
-    "adaptive_inverse": (*STEP1, "w_hat", "B_hat", "lambda2_hat"),
-}
-"""The blocks each law carries (the actuator block is added when a lag is modelled)."""
+__all__ = [
+    "ACTUATOR",
+    "ALPHA",
+    "BETA",
+    "Block",
+    "BlockSpec",
+    "N_PLANT",
+    "Offsets",
+    "P",
+    "PHI",
+    "PLANT",
+    "PLANT_ENTRIES",
+    "Q",
+    "R",
+    "StateLayout",
+    "THETA",
+    "make_layout",
+]

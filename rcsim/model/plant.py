@@ -117,6 +117,10 @@ def f2_rows(x, c):
 
 N_WP, N_WR, N_WQ = 7, 6, 4
 """Lengths of w_p, w_r, w_q; w = (w_p, w_r, w_q) (17,) is laid out in that order (Eq. 2)."""
+N_W = N_WP + N_WR + N_WQ
+"""Entries of w (17)."""
+B_ENTRIES = ("l_da", "l_dr", "n_da", "n_dr", "mbar_de")
+"""The structurally nonzero entries of B (Eq. 6): b11, b12, b21, b22, b33."""
 
 
 @jit

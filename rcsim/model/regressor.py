@@ -25,7 +25,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.jit import jit
-from .layout import N_WA
 from .plant import f2_rows, lam, w_vectors
 
 W_P_NAMES = ("l_beta", "l_q", "l_r", "l_betaalpha", "l_ralpha", "l_p", "-i1")
@@ -52,8 +51,8 @@ _OFFSETS = np.cumsum([0] + [len(names) for _, names in W_A_BLOCKS]).tolist()
 S11_THETA_P, S12_W_P, S12_W_R, S12_ONE_LAMBDA, S22_THETA_R, S33_THETA_Q = _OFFSETS[:6]
 """Offsets of the six blocks of w_a (module constants, frozen into the compiled psi_a)."""
 
-if len(W_A_NAMES) != N_WA:  # pragma: no cover - a layout edit that breaks the count
-    raise ValueError(f"w_a layout has {len(W_A_NAMES)} entries, layout.N_WA = {N_WA}")
+N_WA = len(W_A_NAMES)
+"""Number of entries of the adaptive law's parameter vector w_a (42; SPEC section 9)."""
 
 
 @jit

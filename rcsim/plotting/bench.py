@@ -6,19 +6,21 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-
-from ..experiments.bench import ACCURACY, Point
 
 STYLE = {"rcsim auto": ("C3", "o", "-"), "rcsim radau5": ("C1", "s", "--"), "rcsim dopri5": ("C5", "^", ":"),
          "LSODA": ("C0", "v", "-"), "Radau": ("C2", "D", "-"), "BDF": ("C4", "P", "-"),
          "odeint": ("C7", "X", "-"), "CVODE": ("C9", "*", "-")}
 
 
-def work_precision_figure(curves: Mapping[str, Sequence[Point]], cases: Sequence[str]) -> Figure:
-    """One panel per case: every method's ladder as a line of (error, wall time) points."""
+def work_precision_figure(curves: Mapping[str, Sequence[Any]], cases: Sequence[str],
+                          accuracy: float | None = None) -> Figure:
+    """One panel per case: every method's ladder as a line of (error, wall time) points.
+    ``curves`` maps ``"<case>|<method>"`` to points with ``error`` (rad) and ``wall_s``
+    (:class:`rcsim.experiments.bench.Point`); ``accuracy`` draws a vertical guide."""
     fig = Figure(figsize=(6.0 * len(cases), 4.8), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, len(cases), squeeze=False)[0]
@@ -31,7 +33,8 @@ def work_precision_figure(curves: Mapping[str, Sequence[Point]], cases: Sequence
             color, marker, ls = STYLE.get(method, ("k", ".", "-"))
             ax.plot([p.error for p in pts], [p.wall_s * 1e3 for p in pts], color=color, marker=marker,
                     linestyle=ls, label=method, markersize=5)
-        ax.axvline(ACCURACY, color="0.6", linewidth=0.8, linestyle=":")
+        if accuracy is not None:
+            ax.axvline(accuracy, color="0.6", linewidth=0.8, linestyle=":")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("max error of phi, alpha, beta, deflections [rad]")
@@ -44,11 +47,11 @@ def work_precision_figure(curves: Mapping[str, Sequence[Point]], cases: Sequence
     return fig
 
 
-def save_work_precision(curves: Mapping[str, Sequence[Point]], cases: Sequence[str],
-                        path: str | Path) -> Path:
+def save_work_precision(curves: Mapping[str, Sequence[Any]], cases: Sequence[str], path: str | Path,
+                        accuracy: float | None = None) -> Path:
     """Draw :func:`work_precision_figure` and write it (PNG, PDF or SVG by the suffix)."""
     path = Path(path)
-    fig = work_precision_figure(curves, cases)
+    fig = work_precision_figure(curves, cases, accuracy)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     return path

@@ -35,6 +35,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from ..base.errors import InputError  # noqa: E402
 from ..io.result import Result  # noqa: E402
 from ..io.store import atomic_write  # noqa: E402
+from ..laws import get_law  # noqa: E402
 from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA  # noqa: E402
 
 FIG_WIDTH_IN = 7.0
@@ -48,9 +49,6 @@ STYLE = {
 }
 SIGNAL_STYLES = ("-", "--", ":")
 REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
-LAW_LABEL = {"open_loop": "open loop", "avsc": "adaptive VSC (Eq. 29)", "adaptive": "adaptive (Eq. 35)",
-             "backstepping_known": "backstepping, known parameters", "vsc_nominal": "nominal VSC, no SDU",
-             "adaptive_inverse": "adaptive inversion of B_hat"}
 
 RESPONSE = ("rates", "angles", "attitude", "deflections")
 ESTIMATES = ("w_a10", "w_a13", "u_s1", "w_norm")
@@ -125,7 +123,7 @@ def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) ->
     by default: the response panels (open loop: ``angles`` only, as the paper's Fig. 1) and,
     if any result is adaptive, the estimate panels."""
     if spec is None or spec == "" or spec == []:
-        if all(r.law == "open_loop" for r in results):
+        if not any("phi_ref" in r.signals for r in results):  # open loop: no commands
             return ("angles",)
         keys = RESPONSE
         if any("w_a_hat" in r.signals for r in results):
@@ -149,7 +147,15 @@ def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) ->
 def describe(result: Result) -> str:
     """``name: law, flight condition`` (FC2 marked approximate)."""
     fc = result.attrs.get("flight_condition_label", result.attrs.get("flight_condition", "?"))
-    return f"{result.name}: {LAW_LABEL.get(result.law, result.law)}, {fc}"
+    return f"{result.name}: {law_label(result.law)}, {fc}"
+
+
+def law_label(name: str) -> str:
+    """A law's label from the registry (the name itself for a law not registered here)."""
+    try:
+        return get_law(name).label
+    except InputError:
+        return name
 
 
 def figure(results: Sequence[Result], panels: Sequence[str], title: str | None = None) -> Figure:
@@ -163,7 +169,8 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
                                  squeeze=False, sharex=True, dpi=DPI)
         for ax, key in zip(axes.flat, panels, strict=False):
             PANELS[key](ax, list(results))
-            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)  # beside the axes: never over a trace
+            # Beside the axes: never over a trace.
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         for ax in axes[-1]:

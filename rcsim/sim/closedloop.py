@@ -10,25 +10,14 @@ vector field (one small cached function per method, see :data:`rcsim.base.jit.ji
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import types
+from typing import Any, NamedTuple
 
+import numba
 import numpy as np
 
 from ..base.jit import jit
-from ..laws import (
-    ADAPTIVE,
-    ADAPTIVE_INVERSE,
-    AVSC,
-    BACKSTEPPING_KNOWN,
-    VSC_NOMINAL,
-    LawArrays,
-    LawParams,
-    adaptive,
-    adaptive_inverse,
-    avsc,
-    inverse,
-    open_loop,
-)
+from ..laws.registry import law_control, law_margin
 from ..model.aircraft import Coefficients, Known
 from ..model.layout import ALPHA, BETA, PHI, THETA, Offsets
 from ..model.plant import det_G1, plant_rhs
@@ -46,7 +35,8 @@ class Loop(NamedTuple):
     ``c``: the true coefficients (plant only); ``model``: :data:`rcsim.model.plant.FULL` or
     :data:`~rcsim.model.plant.DESIGN`; ``kn``: what the controller knows
     (:class:`rcsim.model.aircraft.Known`); ``lp``, ``la``: the law's
-    :class:`rcsim.laws.LawParams` and :class:`~rcsim.laws.LawArrays`; ``L``: the state
+    parameter record and arrays record (:mod:`rcsim.laws`: the law is the one whose record
+    ``lp`` is); ``L``: the state
     layout's :class:`rcsim.model.layout.Offsets`; ``act``: the :class:`rcsim.sim.actuators.Actuator`;
     ``theta_max`` (rad) and ``det_min``: the region's bounds (SPEC 2).
     """
@@ -54,27 +44,12 @@ class Loop(NamedTuple):
     c: Coefficients
     model: int
     kn: Known
-    lp: LawParams
-    la: LawArrays
+    lp: Any
+    la: Any
     L: Offsets
     act: Actuator
     theta_max: float
     det_min: float
-
-
-@jit
-def control(t, y, kn, lp, la, L, out):
-    """Dispatch to the configured law: ``(delta_cmd, z1, z2, x2d)``; law-state derivatives go
-    into ``out``."""
-    if lp.law == AVSC:
-        return avsc.control(t, y, kn, lp, la, L, out)
-    if lp.law == ADAPTIVE:
-        return adaptive.control(t, y, kn, lp, la, L, out)
-    if lp.law == BACKSTEPPING_KNOWN or lp.law == VSC_NOMINAL:
-        return inverse.control(t, y, kn, lp, la, L, out)
-    if lp.law == ADAPTIVE_INVERSE:
-        return adaptive_inverse.control(t, y, kn, lp, la, L, out)
-    return open_loop.control(t, y, kn, lp, la, L, out)
 
 
 @jit
@@ -83,7 +58,7 @@ def rhs(t, y, d, loop):
     out = np.empty(y.size)
     act = loop.act
     ym = measured(y, act, d) if act.noisy else y
-    delta_cmd, z1, z2, x2d = control(t, ym, loop.kn, loop.lp, loop.la, loop.L, out)
+    delta_cmd, z1, z2, x2d = law_control(t, ym, loop.kn, loop.lp, loop.la, loop.L, out)
     delta = actuate(y, delta_cmd, act, d, loop.L, out) if act.active else delta_cmd
     plant_rhs(y, delta, loop.c, loop.model, out)
     return out
@@ -97,22 +72,15 @@ def sample(t, y, d, loop):
     if act.noisy:
         draw_noise(act, d)
     scratch = np.empty(y.size)
-    delta_cmd, z1, z2, x2d = control(t, measured(y, act, d), loop.kn, loop.lp, loop.la, loop.L, scratch)
+    delta_cmd, z1, z2, x2d = law_control(t, measured(y, act, d), loop.kn, loop.lp, loop.la, loop.L, scratch)
     hold(delta_cmd, act, d, loop.L)
-
-
-@jit
-def law_margin(y, lp, L):
-    """The law's own validity margin (negative outside): only ``adaptive_inverse`` has one."""
-    if lp.law == ADAPTIVE_INVERSE:
-        return adaptive_inverse.law_margin(y, lp, L)
-    return np.inf
 
 
 @jit
 def margins(y, loop):
     """Distances to the edges of where the run is valid, each negative outside (SPEC 2):
-    ``(theta_max - |theta|, |det G1| - det_min, law margin)`` (:func:`law_margin`)."""
+    ``(theta_max - |theta|, |det G1| - det_min, the law's own margin)`` (a law without one:
+    inf; :func:`rcsim.laws.registry.law_margin`)."""
     theta = y[THETA]
     x1 = (y[PHI], y[ALPHA], y[BETA])
     return (loop.theta_max - abs(theta), abs(det_G1(x1, theta, loop.kn)) - loop.det_min,
@@ -174,10 +142,49 @@ def outputs(t, Y, M, loop):
     scratch = np.empty(Y.shape[1])
     for k in range(m):
         mem_k = M[k].copy()
-        delta_cmd, z1, z2, x2d = control(t[k], measured(Y[k], act, mem_k), loop.kn, loop.lp, loop.la, loop.L,
-                                         scratch)
+        delta_cmd, z1, z2, x2d = law_control(t[k], measured(Y[k], act, mem_k), loop.kn, loop.lp, loop.la,
+                                             loop.L, scratch)
         delta = actuate(Y[k], delta_cmd, act, mem_k, loop.L, scratch)
         for i in range(3):
             D[k, i], Z1[k, i], Z2[k, i], X2D[k, i] = delta[i], z1[i], z2[i], x2d[i]
             Dc[k, i] = mem_k[HELD + i] if act.zoh else delta_cmd[i]
     return D, Dc, Z1, Z2, X2D
+
+
+class Functions(NamedTuple):
+    """The closed loop's compiled functions, as one set: the package's own (cached on disk)
+    or, for a law defined outside the package, uncached copies (:func:`functions`)."""
+
+    rhs: Any
+    margin: Any
+    exit_kind: Any
+    advance_dopri5: Any
+    advance_radau5: Any
+    stiffness: Any
+    outputs: Any
+
+
+_FUNCTIONS = ("rhs", "sample", "margins", "margin", "exit_kind", "advance_dopri5", "advance_radau5",
+              "stiffness", "outputs")
+CACHED = Functions(rhs, margin, exit_kind, advance_dopri5, advance_radau5, stiffness, outputs)
+_UNCACHED: list[Functions] = []
+
+
+def functions(external: bool) -> Functions:
+    """The closed loop's functions for a law of the package (cached on disk) or one defined
+    elsewhere (``external``). numba stores every type a cached function was compiled for in
+    one index per function; a law record from a module other processes cannot import would
+    make that index unreadable for them, and an edit of the law would go unnoticed. So an
+    external law gets copies of these functions that are compiled in memory only (its own
+    control function may still be cached: it is indexed in its own file)."""
+    if not external:
+        return CACHED
+    if not _UNCACHED:
+        namespace = dict(globals())
+        for name in _FUNCTIONS:
+            py = globals()[name].py_func
+            copy = types.FunctionType(py.__code__, namespace, name, py.__defaults__, py.__closure__)
+            copy.__doc__ = py.__doc__
+            namespace[name] = numba.njit(copy)
+        _UNCACHED.append(Functions(*(namespace[f] for f in Functions._fields)))
+    return _UNCACHED[0]

@@ -15,9 +15,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..io.result import Result, Status
+from ..io.result import UNITS, Result, Status
 from ..model.layout import N_PLANT, PLANT_ENTRIES
-from ..model.regressor import W_A_NAMES
 from ..solvers import RESULTS, Binding, Settings, Solution, solve
 from ..solvers import results as codes
 from ..solvers.driver import compile_once
@@ -25,18 +24,20 @@ from . import closedloop as cl
 from .actuators import NOISE
 from .case import Case
 
-CLOSED_LOOP = Binding(dopri5=cl.advance_dopri5, radau5=cl.advance_radau5, stiffness=cl.stiffness)
-"""The compiled solvers bound to the closed loop."""
+
+def binding(case: Case) -> Binding:
+    """The compiled solvers bound to the case's closed loop."""
+    f = case.functions
+    return Binding(dopri5=f.advance_dopri5, radau5=f.advance_radau5, stiffness=f.stiffness)
 
 _EXITS = {
     cl.LEFT_THETA: (Status.LEFT_REGION,
                     "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
     cl.LEFT_DET: (Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
-    cl.LAW_SINGULAR: (Status.FAILED, "the law's estimate of B became singular (|det B_hat| below "
-                      "controller.det_B_rel_min of its initial value) at t = {t:.4g} s"),
     cl.NONFINITE_STATE: (Status.FAILED, "the state became non-finite at t = {t:.4g} s"),
 }
-"""How a run that crossed its region's boundary (solver code ``EVENT``) is reported."""
+"""How a run that crossed its region's boundary (solver code ``EVENT``) is reported; a law's
+own margin reports the law's :attr:`~rcsim.laws.Law.margin_message`."""
 
 
 def _describe(code: int, kind: int, t: float, case: Case) -> tuple[Status, str]:
@@ -44,6 +45,8 @@ def _describe(code: int, kind: int, t: float, case: Case) -> tuple[Status, str]:
     fmt = {"t": t, "thmax": case.config.region.theta_max_deg, "dmin": case.det_G1_min}
     if code == codes.SUCCESSFUL:
         return Status.COMPLETED, f"ran to t = {t:.4g} s"
+    if code == codes.EVENT and kind == cl.LAW_SINGULAR:
+        return Status.FAILED, case.law_spec.margin_message.format(**fmt)
     if code == codes.EVENT:
         status, template = _EXITS[kind]
         return status, template.format(**fmt)
@@ -62,12 +65,12 @@ def integrate(case: Case, notice: Callable[[str], None] | None = None) -> Soluti
         max_step=s.max_step_s if s.max_step_s is not None else np.inf, max_steps=s.max_steps,
         sample_dt=a.dt if a.zoh else 0.0, n_coupled=case.layout.n_coupled,
     )
-    return solve(CLOSED_LOOP, case.loop, case.t_out, case.y0, case.d0(), settings, notice=notice)
+    return solve(binding(case), case.loop, case.t_out, case.y0, case.d0(), settings, notice=notice)
 
 
 def _run_compiled(case: Case, notice: Callable[[str], None] | None) -> tuple:
     sol = integrate(case, notice)
-    kind = cl.exit_kind(sol.y_stop, case.loop) if sol.code == codes.EVENT else -1
+    kind = case.functions.exit_kind(sol.y_stop, case.loop) if sol.code == codes.EVENT else -1
     stats = {"method": sol.method, "method_reason": sol.reason, **sol.stats}
     return sol.code, kind, sol.t, sol.Y, sol.D, sol.t_stop, sol.y_stop, sol.d_stop, stats
 
@@ -76,14 +79,15 @@ def _run_scipy(case: Case, notice: Callable[[str], None] | None) -> tuple:
     s = case.solver
     loop = case.loop
     d = case.d0()
-    compile_s = compile_once(cl.rhs, (0.0, case.y0, d, loop), notice)
-    compile_s += compile_once(cl.margin, (case.y0, loop), notice)
+    f = case.functions
+    compile_s = compile_once(f.rhs, (0.0, case.y0, d, loop), notice)
+    compile_s += compile_once(f.margin, (case.y0, loop), notice)
 
     def fun(t, y):
-        return cl.rhs(t, y, d, loop)
+        return f.rhs(t, y, d, loop)
 
     def region_event(t, y):  # the compiled solvers' margin; finite for solve_ivp's root finder
-        return min(cl.margin(y, loop), 1e300)
+        return min(f.margin(y, loop), 1e300)
 
     region_event.terminal = True
     sol = solve_ivp(
@@ -99,7 +103,7 @@ def _run_scipy(case: Case, notice: Callable[[str], None] | None) -> tuple:
     kind = -1
     if sol.status == 1:
         code, t_stop, y_stop = codes.EVENT, float(sol.t_events[0][0]), sol.y_events[0][0]
-        kind = cl.exit_kind(y_stop, loop)
+        kind = f.exit_kind(y_stop, loop)
     elif sol.status == 0 and np.all(np.isfinite(Y)):
         code, t_stop, y_stop = codes.SUCCESSFUL, float(t[-1]), Y[-1]
     else:
@@ -135,22 +139,22 @@ def simulate(case: Case, notice: Callable[[str], None] | None = None) -> Result:
         kind = cl.NONFINITE_STATE
     status, detail = _describe(code, kind, t_stop, case)
     Y, M = np.ascontiguousarray(Y), np.ascontiguousarray(M)
-    stats["compile_s"] = stats.get("compile_s", 0.0) + compile_once(cl.outputs, (t, Y, M, case.loop), notice)
+    compiling = compile_once(case.functions.outputs, (t, Y, M, case.loop), notice)
+    stats["compile_s"] = stats.get("compile_s", 0.0) + compiling
     start = time.perf_counter()
-    signals = _signals(case, t, Y, M)
+    signals, units = _signals(case, t, Y, M)
     stats["outputs_s"] = time.perf_counter() - start  # the law re-evaluated at the output times
     return Result(
         name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
-        config=case.config, attrs=_attrs(case, stats), stats=stats,
+        config=case.config, attrs=_attrs(case, stats), stats=stats, units=units,
     )
 
 
-_BLOCK_SIGNALS = ("xs", "lambda_hat", "w_a_hat", "w_hat", "B_hat", "lambda2_hat")
-"""Law-state blocks stored as signals of the same name (N, size)."""
-
-
-def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[str, np.ndarray]:
-    D, Dc, Z1, Z2, X2D = cl.outputs(t, Y, M, case.loop)
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> tuple[dict, dict]:
+    """The result's signals and their units: the plant states, the deflections (and the
+    command, the measurement error), the Step-1 signals, and every block a law declares as a
+    signal (a one-entry block as (N,), others (N, size))."""
+    D, Dc, Z1, Z2, X2D = case.functions.outputs(t, Y, M, case.loop)
     lay = case.layout
     sig: dict[str, np.ndarray] = {"t": t}
     for i, name in enumerate(PLANT_ENTRIES):
@@ -167,12 +171,13 @@ def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> dict[st
         sig["alpha_ref"] = ref[:, 3].copy()
         sig["beta_ref"] = np.zeros_like(t)
         sig["z1"], sig["z2"], sig["x2d"] = Z1, Z2, X2D
-    for block in _BLOCK_SIGNALS:
-        if block in lay:
-            sig[block] = Y[:, lay[block].slice].copy()
-    if "u_s1_hat" in lay:
-        sig["u_s1_hat"] = Y[:, lay["u_s1_hat"].start].copy()
-    return sig
+    units = {k: UNITS[k] for k in sig}
+    for block in lay.blocks:
+        if block.spec.signal:
+            values = Y[:, block.slice]
+            sig[block.name] = values[:, 0].copy() if block.size == 1 else values.copy()
+            units[block.name] = block.units
+    return sig, units
 
 
 def _attrs(case: Case, stats: dict) -> dict:
@@ -198,6 +203,5 @@ def _attrs(case: Case, stats: dict) -> dict:
             "Dstar": a.sdu.Dstar, "U": a.sdu.U, "minors": a.sdu.minors,
             "w_a_true": a.w_a, "u_s1_true": a.u_s1,
         })
-        if case.law == "adaptive":
-            attrs["w_a_names"] = list(W_A_NAMES)
+    attrs.update(case.law_attrs)
     return attrs

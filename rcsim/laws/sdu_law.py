@@ -1,0 +1,74 @@
+"""What the paper's two laws share beyond Step 1: the SDU design parameters gamma_i and the
+signs of B's leading minors (Eqs. 7-12, the laws' one assumption), and the triangular
+solve of Step 2 (Eq. 26)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import numpy as np
+from pydantic import Field
+
+from ..base.errors import ConfigError, DecompositionError
+from ..base.jit import jit
+from ..base.schema import Nominal, Sign, Vec3Pos
+from ..model.aircraft import resolve_aircraft
+from ..model.regressor import N_WA
+from ..model.truth import Analysis, true_analysis
+from .step1 import AdaptiveStep1
+
+
+class SDULaw(AdaptiveStep1):
+    """... and the SDU design parameters (Eq. 10) of the paper's laws."""
+
+    gamma: Vec3Pos = Field(description="the SDU design parameters gamma_i (Eq. 10)")
+    minor_signs: Annotated[list[Sign], Field(min_length=3, max_length=3)] | None = Field(
+        default=None,
+        description="signs of B's leading minors the designer assumes; default: the true ones",
+    )
+
+
+def sdu_design(ctx) -> tuple[Analysis, tuple[float, float, float], float]:
+    """The true analysis of the case's aircraft with the law's gamma, ``ds`` (the diagonal
+    of ``Ds = diag(sgn(d*_i) gamma_i)``) and ``sgn(Delta_1)``, from the minors' signs the
+    designer assumes (default: the true ones): ``sgn(d*_i) = sgn(Delta_i / Delta_(i-1))``."""
+    ctl = ctx.controller
+    try:
+        analysis = true_analysis(ctx.aircraft, ctl.gamma)
+    except DecompositionError as exc:
+        raise ConfigError(ctx.source, "controller.gamma", str(exc)) from None
+    signs = (
+        np.array(ctl.minor_signs, dtype=float)
+        if ctl.minor_signs is not None
+        else analysis.sdu.minor_signs.astype(float)
+    )
+    dstar_signs = signs * np.concatenate([[1.0], signs[:-1]])
+    ds = dstar_signs * np.array(ctl.gamma, dtype=float)
+    return analysis, (float(ds[0]), float(ds[1]), float(ds[2])), float(signs[0])
+
+
+def nominal_values(nominal: Nominal | None, gamma, source: str, key: str) -> tuple[np.ndarray, float]:
+    """``scale`` times a nominal airframe's true ``(w_a, u_s1)`` for ``gamma`` (zeros if none)."""
+    if nominal is None:
+        return np.zeros(N_WA), 0.0
+    try:
+        a = true_analysis(resolve_aircraft(nominal), gamma)
+    except DecompositionError as exc:
+        raise ConfigError(source, key, f"nominal model: {exc}") from None
+    return nominal.scale * a.w_a, nominal.scale * a.u_s1
+
+
+@jit
+def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
+    """Eq. (26): solve ``Ds delta + [gamma1 sgn(D1) u_s1 delta_r, 0, 0] = u`` for delta.
+
+    ``delta_r`` and ``delta_e`` come first; ``delta_a`` then uses ``delta_r`` (no algebraic
+    loop). ``ds`` is the diagonal of ``Ds``.
+    """
+    delta_r = u[1] / ds[1]
+    delta_e = u[2] / ds[2]
+    delta_a = (u[0] - gamma1_sgn_D1_u_s1 * delta_r) / ds[0]
+    return (delta_a, delta_r, delta_e)
+
+
+__all__ = ["SDULaw", "nominal_values", "sdu_design", "solve_triangular_law"]
