@@ -14,11 +14,11 @@ from rich.table import Table
 
 from ..api import default_output, load_case
 from ..base.errors import InputError, OutputExistsError, RcsimError
-from ..io.result import Result
+from ..io.result import Result, Status
 from ..io.store import check_writable, write_result
 from ..laws import load_law_module
 from ..sim.simulate import simulate
-from .console import console, err_console, fail
+from .console import EXIT_FAILED, console, err_console, fail, interruptible
 from .rolls import rolls_command
 from .sweep import bench_command, sweep_command
 
@@ -91,9 +91,12 @@ def run(
         check_writable(target, force)
     except (InputError, OutputExistsError, RcsimError) as exc:
         fail(exc)
-    result = simulate(case)
-    write_result(result, target, force=force)
+    with interruptible(f"the run of {config}"):
+        result = simulate(case, notice=lambda msg: err_console.print(msg, highlight=False))
+        write_result(result, target, force=force)
     print_summary(result, target)
+    if result.status is Status.FAILED:
+        raise typer.Exit(code=EXIT_FAILED)
 
 
 @app.command()
@@ -235,3 +238,4 @@ def campaign(
 
 def main() -> None:  # pragma: no cover - console-script entry point
     app()
+

@@ -39,10 +39,8 @@ from ..experiments.sweep import (
 from ..io.config import packaged_configs_dir
 from ..io.result import Status
 from ..io.store import check_writable
-from .console import console, err_console, fail
+from .console import EXIT_INTERRUPTED, console, err_console, fail
 
-EXIT_INTERRUPTED = 130
-"""Ctrl-C (128 + SIGINT), after the finished runs are safe in the journal."""
 MAX_FAILURES_SHOWN = 5
 
 TABLE_WIDTH = 160

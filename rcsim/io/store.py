@@ -65,16 +65,41 @@ def check_writable(path: Path | str, force: bool = False) -> None:
         raise OutputExistsError(f"{path}: exists; pass --force (force=True) to overwrite")
 
 
+def remove_stale_temporaries(path: Path) -> list[Path]:
+    """Remove the temporary files of earlier writes to ``path`` whose process is gone (a write
+    killed by SIGKILL or a power cut leaves ``.NAME.<pid>.XXXX.tmp`` behind); returns them."""
+    removed = []
+    for tmp in path.parent.glob(f".{path.name}.*.tmp"):
+        pid_text = tmp.name[len(path.name) + 2:].split(".", 1)[0]
+        if not pid_text.isdigit() or _alive(int(pid_text)):
+            continue
+        tmp.unlink(missing_ok=True)
+        removed.append(tmp)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
 def atomic_write(path: Path | str, write: Callable[[Path], None], force: bool = False) -> Path:
     """Call ``write(tmp_path)`` and rename the file to ``path``; the rename is atomic.
 
     Refuses (:class:`OutputExistsError`) to replace an existing ``path`` unless ``force``.
-    On any failure the temporary file is removed and ``path`` is untouched.
+    On any failure (Ctrl-C included) the temporary file is removed and ``path`` is untouched;
+    temporaries that a killed process left are removed first (:func:`remove_stale_temporaries`).
     """
     path = Path(path)
     check_writable(path, force)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    remove_stale_temporaries(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:

@@ -19,9 +19,11 @@ progress) every few tens of milliseconds.
 from __future__ import annotations
 
 import math
+import signal
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -140,6 +142,34 @@ def compile_once(dispatcher: Any, args: tuple, notice: Callable[[str], None] | N
     return time.perf_counter() - start
 
 
+_DEFERRED = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold back Python's handlers of SIGINT and SIGTERM while a chunk of compiled code is
+    called: a signal is recorded and its handler runs (Ctrl-C raising KeyboardInterrupt) as
+    soon as the call returns. Calling a numba function runs Python code to type its record
+    arguments, and a KeyboardInterrupt raised in there leaves numba's dispatcher with an
+    exception set behind a returned result: a SystemError, or a segfault."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers belong to the main thread
+        return
+    caught: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in _DEFERRED}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    if caught:
+        handler = previous[caught[0]]
+        if callable(handler):
+            handler(caught[0], None)
+        elif handler == signal.SIG_DFL:
+            signal.raise_signal(caught[0])
+
+
 def solve(binding: Binding, p: Any, t_out: np.ndarray, y0: np.ndarray, d0: np.ndarray, settings: Settings,
           between_chunks: Callable[[], None] | None = None,
           notice: Callable[[str], None] | None = None) -> Solution:
@@ -182,7 +212,8 @@ def solve(binding: Binding, p: Any, t_out: np.ndarray, y0: np.ndarray, d0: np.nd
         compiling = compile_once(kernel, args, notice)
         stats["compile_s"] += compiling
         start += compiling
-        code, st = kernel(*args)
+        with signals_deferred():
+            code, st = kernel(*args)
         chunks += 1
         if code == BUDGET:
             if between_chunks is not None:

@@ -1,0 +1,90 @@
+"""Faults end cleanly (issue 11, items 5 and 6): Ctrl-C and SIGTERM stop a long run within a
+second or two with one line, exit 130 / 143 and no partial file; a temporary file a killed
+write left behind is removed by the next write to the same target; a failed run exits 3."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import CONFIGS
+from typer.testing import CliRunner
+
+from rcsim.cli import app
+from rcsim.io.store import atomic_write
+
+# A long run: the explicit dopri5 held to 1 us steps on the 10 s AVSC run: a minute of work.
+LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: dopri5, max_step_s: 1.0e-6}\n"
+
+
+def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
+    cfg, out = tmp_path / "long.yaml", tmp_path / "long.h5"
+    cfg.write_text(LONG)
+    proc = subprocess.Popen([sys.executable, "-c", "from rcsim.cli import main; main()", "run", str(cfg),
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, out
+
+
+def _wait_until_running(proc: subprocess.Popen, seconds: float = 60.0) -> None:
+    """Until the child has imported rcsim and entered the integrator (its CPU time grows)."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        time.sleep(0.5)
+        assert proc.poll() is None, proc.stderr.read()
+        with open(f"/proc/{proc.pid}/stat") as f:
+            utime = int(f.read().split()[13])
+        if utime > 3 * os.sysconf("SC_CLK_TCK"):  # 3 s of CPU: imports and cache load are done
+            return
+    pytest.fail("the run did not start")
+
+
+@pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"),
+                                           (signal.SIGTERM, 143, "terminated")])
+def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
+    proc, out = _start(tmp_path)
+    _wait_until_running(proc)
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 3.0
+    assert proc.returncode == code, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"{word}:") and "Traceback" not in err
+    assert not out.exists()
+    assert not list(tmp_path.glob(".long.h5.*.tmp"))
+
+
+def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):
+    target = tmp_path / "r.h5"
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f".r.h5.{dead.pid}.abcd1234.tmp"
+    stale.write_bytes(b"x" * 1000)
+    mine = tmp_path / f".r.h5.{os.getpid()}.abcd1234.tmp"  # a live writer's: kept
+    mine.write_bytes(b"y")
+    atomic_write(target, lambda p: p.write_bytes(b"data"))
+    assert target.read_bytes() == b"data"
+    assert not stale.exists() and mine.exists()
+
+
+def test_a_failed_run_exits_3(tmp_path):
+    cfg = tmp_path / "fails.yaml"
+    cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 1.0")
+                   + "solver: {method: dopri5, max_steps: 50}\n")
+    r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "f.h5")])
+    assert r.exit_code == 3, r.output
+    assert "failed" in r.output and (tmp_path / "f.h5").exists()  # the failed run's data is kept
+
+
+def test_a_run_that_left_the_region_exits_0(tmp_path):
+    cfg = tmp_path / "pullup.yaml"
+    cfg.write_text("flight_condition: fc1\nduration_s: 10.0\n"
+                   "controller: {law: open_loop, delta_e_deg: -10.0}\n")
+    r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "p.h5")])
+    assert r.exit_code == 0, r.output
+    assert "left_region" in r.output
