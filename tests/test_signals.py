@@ -88,3 +88,40 @@ def test_a_run_that_left_the_region_exits_0(tmp_path):
     r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "p.h5")])
     assert r.exit_code == 0, r.output
     assert "left_region" in r.output
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def test_sweep_workers_exit_when_their_parent_is_killed(tmp_path):
+    """SIGKILL runs no cleanup in the parent: the workers must notice on their own."""
+    cfg = tmp_path / "long.yaml"
+    cfg.write_text(LONG)
+    cmd = [sys.executable, "-c", "from rcsim.cli import main; main()", "sweep", "gamma", str(cfg),
+           "--gamma1", "0.5,0.6,0.7,0.8", "-j", "2", "--out", str(tmp_path / "s.h5")]
+    parent = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    workers: list[int] = []
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.5)
+        workers = _children(parent.pid)
+    assert len(workers) >= 2, "the pool did not start"
+    time.sleep(2.0)
+    parent.kill()
+    parent.wait()
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline and any(Path(f"/proc/{w}").exists() for w in workers):
+        time.sleep(0.2)
+    alive = [w for w in workers if Path(f"/proc/{w}").exists()
+             and (Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z")]
+    assert alive == []

@@ -17,11 +17,14 @@ engine (:mod:`rcsim.experiments.sweep`) sends chunks of runs and records what co
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import multiprocessing
 import os
 import signal
 import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -103,10 +106,33 @@ def limit_blas_threads(n: int = 1) -> int:
     return count
 
 
-def _init_worker() -> None:
+PR_SET_PDEATHSIG = 1
+"""Linux prctl option: the signal a process gets when its parent dies."""
+
+
+def _die_with_parent(parent: int) -> None:
+    """Make this worker exit when the process that started the pool dies, even by SIGKILL
+    (which runs no cleanup in the parent): Linux's parent-death signal, and on any platform a
+    daemon thread that notices the parent is gone (its pid no longer our parent's)."""
+    with contextlib.suppress(OSError, AttributeError):  # not Linux: the thread below does it
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="rcsim-parent-watch", daemon=True).start()
+
+
+def _init_worker(parent: int) -> None:
     """Worker initializer: Ctrl-C is the parent's to handle (it records, then stops the pool);
-    one BLAS thread per worker."""
+    one BLAS thread per worker; exit when the parent dies (issue 11: orphaned workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
     limit_blas_threads(1)
 
 
@@ -122,7 +148,7 @@ class LocalExecutor:
             method = "fork" if sys.platform.startswith("linux") else "spawn"
             self._pool = ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=multiprocessing.get_context(method),
-                initializer=_init_worker,
+                initializer=_init_worker, initargs=(os.getpid(),),
             )
             # Start the workers now, before the caller starts threads of its own (a progress
             # bar): forking a process that runs other threads is best avoided.
