@@ -117,3 +117,25 @@ def test_coefficient_overrides_reach_the_plant_only(tmp_path):
     bad = write_yaml(tmp_path / "bad.yaml", GOOD + "coefficient_overrides: {l_xx: 1.0}\n")
     r = _run("validate", bad)
     assert r.exit_code == 2 and "coefficient_overrides" in r.output and "l_xx" in r.output
+
+
+def test_existing_outputs_and_damaged_files_are_one_line_errors(tmp_path):
+    """Issue 11, item 10: the CLI message names --force (not the API's force=True); a truncated
+    HDF5 file is called truncated or damaged, not "not an HDF5 file"."""
+    cfg = write_yaml(tmp_path / "short.yaml", "flight_condition: fc1\nduration_s: 0.05\n"
+                     "controller: {law: open_loop}\n")
+    out = tmp_path / "r.h5"
+    assert _run("run", cfg, "--out", out).exit_code == 0
+    again = _run("run", cfg, "--out", out)
+    assert again.exit_code == 2 and "exists; pass --force to overwrite" in again.output
+    assert "force=True" not in again.output
+    data = out.read_bytes()
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(data[: len(data) // 2])
+    r = _run("plot", cut, "--out", tmp_path / "figs")
+    assert r.exit_code == 2 and "truncated or damaged HDF5 file" in r.output
+    junk = tmp_path / "junk.h5"
+    junk.write_bytes(b"not hdf5 at all")
+    r = _run("plot", junk, "--out", tmp_path / "figs")
+    assert r.exit_code == 2 and "not an HDF5 file" in r.output
+    assert not (tmp_path / "figs").exists()

@@ -41,7 +41,12 @@ class ResultFileError(InputError):
 
 
 class OutputExistsError(RcsimError, FileExistsError):
-    """Refusing to overwrite an existing result without ``force``."""
+    """Refusing to overwrite an existing result without ``force`` (the CLI's ``--force``)."""
+
+    def __init__(self, path: object, reason: str = "exists; not overwritten (force it to overwrite)") -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{path}: {reason}")
 
 
 class DecompositionError(RcsimError, ValueError):

@@ -18,6 +18,8 @@ from typing import NoReturn
 import typer
 from rich.console import Console
 
+from ..base.errors import OutputExistsError
+
 console = Console(soft_wrap=True, emoji=False)
 err_console = Console(stderr=True, emoji=False)
 
@@ -59,5 +61,7 @@ def interruptible(what: str) -> Iterator[None]:
 
 def fail(exc: Exception) -> NoReturn:
     """Print ``error: <exc>`` (one line, the file, key and reason) and exit with EXIT_INPUT."""
+    if isinstance(exc, OutputExistsError) and exc.reason.startswith("exists"):
+        exc = f"{exc.path}: exists; pass --force to overwrite"
     err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
     raise typer.Exit(code=EXIT_INPUT)

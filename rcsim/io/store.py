@@ -34,6 +34,8 @@ from ..base.errors import OutputExistsError, ResultFileError
 from .result import UNITS, Result, Status
 
 FORMAT = "rcsim-run/1"
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+"""The first 8 bytes of an HDF5 file (without a user block)."""
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)  # read the process umask once: temporary files get 0600, results the usual mode
@@ -62,7 +64,7 @@ def git_commit() -> str | None:
 def check_writable(path: Path | str, force: bool = False) -> None:
     """Raise :class:`OutputExistsError` if ``path`` exists and ``force`` is not set."""
     if Path(path).exists() and not force:
-        raise OutputExistsError(f"{path}: exists; pass --force (force=True) to overwrite")
+        raise OutputExistsError(path)
 
 
 def remove_stale_temporaries(path: Path) -> list[Path]:
@@ -106,7 +108,7 @@ def atomic_write(path: Path | str, write: Callable[[Path], None], force: bool = 
         write(tmp_path)
         os.chmod(tmp_path, 0o666 & ~_UMASK)
         if path.exists() and not force:
-            raise OutputExistsError(f"{path}: appeared while writing; not overwritten")
+            raise OutputExistsError(path, "appeared while writing; not overwritten")
         os.replace(tmp_path, path)
     finally:
         if tmp_path.exists():
@@ -174,7 +176,10 @@ def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
     try:
         f = h5py.File(path, "r")
     except OSError:
-        raise ResultFileError(path, None, "not an HDF5 file") from None
+        with open(path, "rb") as raw:
+            head = raw.read(8)
+        reason = "a truncated or damaged HDF5 file" if head == HDF5_SIGNATURE else "not an HDF5 file"
+        raise ResultFileError(path, None, reason) from None
     found = attr_value(f.attrs.get("format", ""))
     if found != fmt:
         f.close()
