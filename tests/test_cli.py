@@ -139,3 +139,19 @@ def test_existing_outputs_and_damaged_files_are_one_line_errors(tmp_path):
     r = _run("plot", junk, "--out", tmp_path / "figs")
     assert r.exit_code == 2 and "not an HDF5 file" in r.output
     assert not (tmp_path / "figs").exists()
+
+
+def test_a_zero_minor_of_B_is_blamed_on_the_aircraft_data(tmp_path):
+    """Issue 11, item 10: l_da = 0 in a parameter file makes Delta_1 = 0; the error names the
+    parameter file and the coefficient, not controller.gamma."""
+    from rcsim.io.config import packaged_configs_dir
+
+    data = (packaged_configs_dir().parent / "fc1.yaml").read_text()
+    assert "l_da: -45.83" in data
+    params = write_yaml(tmp_path / "ac.yaml", data.replace("l_da: -45.83", "l_da: 0.0"))
+    cfg = write_yaml(tmp_path / "c.yaml", (CONFIGS / "fc1_avsc.yaml").read_text().replace(
+        "flight_condition: fc1", f"parameter_file: {params}"))
+    r = _run("validate", cfg)
+    assert r.exit_code == 2, r.output
+    assert f"{params}: l_da: leading principal minor Delta_1 of B is zero" in r.output
+    assert "controller.gamma" not in r.output

@@ -50,4 +50,9 @@ class OutputExistsError(RcsimError, FileExistsError):
 
 
 class DecompositionError(RcsimError, ValueError):
-    """A matrix without the SDU decomposition (a leading principal minor is zero or tiny)."""
+    """A matrix without the SDU decomposition (a leading principal minor is zero or tiny);
+    ``minor`` is the 1-based index of the offending leading minor, when that is the cause."""
+
+    def __init__(self, message: str, minor: int | None = None) -> None:
+        self.minor = minor
+        super().__init__(message)

@@ -17,6 +17,10 @@ from ..model.regressor import N_WA
 from ..model.truth import Analysis, true_analysis
 from .step1 import AdaptiveStep1
 
+MINOR_COEFFICIENTS = {1: "l_da", 2: "l_da, l_dr, n_da, n_dr", 3: "mbar_de"}
+"""The coefficients each leading minor of B is made of: Delta_1 = l_da, Delta_2 = l_da n_dr -
+l_dr n_da, Delta_3 = Delta_2 mbar_de (Eq. 6)."""
+
 
 class SDULaw(AdaptiveStep1):
     """... and the SDU design parameters (Eq. 10) of the paper's laws."""
@@ -36,7 +40,12 @@ def sdu_design(ctx) -> tuple[Analysis, tuple[float, float, float], float]:
     try:
         analysis = true_analysis(ctx.aircraft, ctl.gamma)
     except DecompositionError as exc:
-        raise ConfigError(ctx.source, "controller.gamma", str(exc)) from None
+        if exc.minor is None:
+            raise ConfigError(ctx.source, "controller.gamma", str(exc)) from None
+        # A zero leading minor is the aircraft's, not the law's: name its data and coefficients.
+        where = "coefficient_overrides" if ctx.config.coefficient_overrides else None
+        source = ctx.source if where else ctx.aircraft.source
+        raise ConfigError(source, where or MINOR_COEFFICIENTS[exc.minor], str(exc)) from None
     signs = (
         np.array(ctl.minor_signs, dtype=float)
         if ctl.minor_signs is not None

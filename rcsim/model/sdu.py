@@ -66,7 +66,8 @@ def ldu(B: np.ndarray, pivot_rtol: float = PIVOT_RTOL) -> tuple[np.ndarray, np.n
         if abs(R[k, k]) <= pivot_rtol * scale or scale == 0.0:
             raise DecompositionError(
                 f"leading principal minor Delta_{k + 1} of B is zero (pivot {R[k, k]:.3g}); "
-                "the SDU decomposition needs every leading minor nonzero (Assumption 1)"
+                "the SDU decomposition needs every leading minor nonzero (Assumption 1)",
+                minor=k + 1,
             )
         L[k + 1:, k] = R[k + 1:, k] / R[k, k]
         R[k + 1:, k:] -= np.outer(L[k + 1:, k], R[k, k:])
