@@ -15,6 +15,9 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
 DATA = Path(__file__).resolve().parent / "data"
 """Test fixtures: small files with an independent provenance (each says where it comes from)."""
+ALIAS_BOMB = "".join(f"{c}: &{c} [{', '.join(['*' + p] * 9 if p else ['x'] * 9)}]\n"
+                     for p, c in zip(["", *"abcdefgh"], "abcdefghi", strict=True))
+"""A YAML alias bomb: nine levels of nine aliases each, 9^9 (387 million) leaves once expanded."""
 
 
 @pytest.fixture(autouse=True)

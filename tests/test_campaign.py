@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 import rcsim
 from rcsim.cli import app
 from rcsim.experiments.campaign import CampaignSpec, Success, _minor_signs, draw, load_campaign, summarize
-from rcsim.experiments.sweep import RunRecord
+from rcsim.experiments.sweeps.records import RunRecord
 from rcsim.io.result import Status
 from rcsim.sim.metrics import METRICS
 

@@ -13,24 +13,17 @@ from conftest import CONFIGS, write_yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rcsim.base.errors import ResultFileError
+from rcsim.base.errors import ResultFileError, SweepError
 from rcsim.experiments.executors import ExecutorError, LocalExecutor, limit_blas_threads, make_executor
-from rcsim.experiments.sweep import (
-    FORMAT,
-    SweepError,
-    axis_label,
-    gamma_plan,
-    load_spec,
-    parse_values,
-    partial_dir,
-    read_sweep,
-    run_point,
-    run_sweep,
-)
+from rcsim.experiments.sweeps.engine import run_point, run_sweep
+from rcsim.experiments.sweeps.journal import partial_dir
+from rcsim.experiments.sweeps.plan import gamma_plan, load_spec
+from rcsim.experiments.sweeps.values import axis_label, parse_values
 from rcsim.io.config import load_config, validate_config
 from rcsim.io.result import Status
 from rcsim.io.store import write_result
-from rcsim.plotting.sweeps import is_sweep_file, plot_sweep
+from rcsim.io.sweep_file import FORMAT, is_sweep_file, read_sweep
+from rcsim.plotting.sweeps import plot_sweep
 from rcsim.sim.case import build_case
 from rcsim.sim.metrics import METRICS, metrics
 from rcsim.sim.simulate import simulate
@@ -194,7 +187,7 @@ BAD_SPECS = {
 def test_bad_specs_fail_before_any_run_naming_file_and_key(tmp_path, case, monkeypatch):
     body, key, reason = BAD_SPECS[case]
     path = spec(tmp_path, body)
-    monkeypatch.setattr("rcsim.experiments.sweep.simulate", lambda case: pytest.fail("a run started"))
+    monkeypatch.setattr("rcsim.experiments.sweeps.engine.simulate", lambda case: pytest.fail("a run started"))
     with pytest.raises(SweepError) as exc:
         load_spec(path)
     assert str(exc.value).startswith(f"{path}: {key}: ") and reason in str(exc.value)
@@ -263,7 +256,7 @@ def test_failing_and_region_leaving_runs_are_recorded_and_the_sweep_goes_on(tmp_
 
 
 def test_an_exception_in_one_run_is_recorded_as_failed(tmp_path, monkeypatch):
-    import rcsim.experiments.sweep as sweep_mod
+    import rcsim.experiments.sweeps.engine as sweep_mod
 
     plan = load_spec(spec(tmp_path, "fixed:\n  duration_s: 1.0\nvary:\n  controller.gamma[0]: [1, 2, 3]\n"))
     real = sweep_mod.simulate

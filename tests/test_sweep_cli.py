@@ -10,7 +10,10 @@ from conftest import CONFIGS, write_yaml
 from typer.testing import CliRunner
 
 from rcsim.cli import app
-from rcsim.experiments.sweep import load_spec, partial_dir, read_sweep, run_sweep
+from rcsim.experiments.sweeps.engine import run_sweep
+from rcsim.experiments.sweeps.journal import partial_dir
+from rcsim.experiments.sweeps.plan import load_spec
+from rcsim.io.sweep_file import read_sweep
 
 runner = CliRunner()
 

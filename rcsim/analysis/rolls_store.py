@@ -25,12 +25,12 @@ Every dataset carries a ``units`` attribute.
 
 from __future__ import annotations
 
-import datetime as _dt
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from ..base.clock import utc_now_iso
 from ..base.errors import ResultFileError
 from ..io.store import atomic_write, attr_value, git_commit, open_rcsim_file, rcsim_version
 from .rolls import Branch, Point, SteadyRolls
@@ -87,7 +87,7 @@ def write_rolls(rolls: SteadyRolls, path: Path | str, force: bool = False, name:
                 "provenance": rolls.provenance, "alpha0": rolls.alpha0, "parameter": rolls.parameter,
                 "parameter_units": units, "parameter_range": np.array(rolls.mu_range),
                 "rcsim_version": rcsim_version(),
-                "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+                "created": utc_now_iso(),
                 "wall_s": float(rolls.stats.get("wall_s", 0.0)), "points": int(rolls.stats.get("points", 0)),
             })
             commit = git_commit()

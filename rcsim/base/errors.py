@@ -40,6 +40,18 @@ class ResultFileError(InputError):
     """A missing, unreadable or non-rcsim HDF5 file."""
 
 
+class SweepError(InputError):
+    """An invalid sweep spec, sweep option or sweep output state."""
+
+
+class CampaignError(InputError):
+    """An invalid campaign file."""
+
+
+class MissingExtraError(RcsimError, ImportError):
+    """An optional dependency is not installed; the message names the extra that provides it."""
+
+
 class OutputExistsError(RcsimError, FileExistsError):
     """Refusing to overwrite an existing result without ``force``."""
 

@@ -24,9 +24,9 @@ FlightCondition = Literal["fc1", "fc2"]
 
 
 class Model(BaseModel):
-    """Base of every validated input: extra keys forbidden, strict types, frozen."""
+    """Base of every validated input: extra keys forbidden, strict types, frozen, finite floats."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class AircraftRef(Model):

@@ -122,9 +122,10 @@ def plot(
     bifurcation diagrams (several side by side)."""
     from ..analysis.rolls_store import is_rolls_file
     from ..io.store import read_result
+    from ..io.sweep_file import is_sweep_file
     from ..plotting.rolls import plot_rolls
     from ..plotting.runs import plot_results
-    from ..plotting.sweeps import is_sweep_file, plot_sweep
+    from ..plotting.sweeps import plot_sweep
 
     try:
         if files and all(f.exists() and is_rolls_file(f) for f in files):

@@ -41,7 +41,7 @@ def parse_range_deg(text: str, option: str) -> tuple[float, float]:
 
 def parse_list_deg(text: str, option: str) -> list[float]:
     """One value, ``a,b,c`` or ``start:stop:lin:n`` in degrees -> rad."""
-    from ..experiments.sweep import parse_values
+    from ..experiments.sweeps.values import parse_values
 
     try:
         values, _ = parse_values(text)

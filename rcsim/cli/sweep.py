@@ -1,7 +1,7 @@
 """The ``rcsim sweep`` and ``rcsim bench`` commands (registered on :data:`rcsim.cli.app`).
 
 Thin: parse options, plan (every error before any run: one line on stderr, exit 2, nothing
-written), run with a progress bar, print a summary. The work is in :mod:`rcsim.experiments.sweep` and
+written), run with a progress bar, print a summary. The work is in :mod:`rcsim.experiments.sweeps` and
 :mod:`rcsim.experiments.bench`.
 """
 
@@ -24,22 +24,14 @@ from rich.progress import (
 from rich.table import Table
 
 from ..base.errors import OutputExistsError, RcsimError
-from ..experiments.sweep import (
-    Plan,
-    SweepOutcome,
-    SweepProgress,
-    default_sweep_output,
-    gamma_plan,
-    load_spec,
-    parse_histories,
-    parse_overrides,
-    partial_dir,
-    run_sweep,
-)
+from ..experiments.sweeps.engine import SweepOutcome, SweepProgress, run_sweep
+from ..experiments.sweeps.journal import partial_dir
+from ..experiments.sweeps.plan import Plan, default_sweep_output, gamma_plan, load_spec
 from ..io.config import packaged_configs_dir
 from ..io.result import Status
 from ..io.store import check_writable
 from .console import console, err_console, fail
+from .options import parse_histories, parse_overrides
 
 EXIT_INTERRUPTED = 130
 """Ctrl-C (128 + SIGINT), after the finished runs are safe in the journal."""

@@ -18,7 +18,7 @@ re-evaluation, packaging) is shown beside it.
 one line per method, for FC1 AVSC and FC1 adaptive, in the manner of the SciML benchmarks.
 
 **Sweeps, campaigns, reproduce**: a gamma sweep of each size in ``sizes`` through
-:func:`rcsim.experiments.sweep.run_sweep` on the local executor, end to end (planning, pool start,
+:func:`rcsim.experiments.sweeps.engine.run_sweep` on the local executor, end to end (planning, pool start,
 journal, HDF5 file), over all three gamma_i on the most even grid of that size; the
 robustness campaign; ``rcsim reproduce``. The per-run overhead is what a run costs in Python
 beyond its compiled work (integration and output re-evaluation), measured serially in this
@@ -54,7 +54,8 @@ from ..sim.case import Case, build_case
 from ..sim.metrics import metrics
 from ..sim.simulate import integrate, simulate
 from .executors import LocalExecutor, available_cores
-from .sweep import gamma_plan, run_sweep
+from .sweeps.engine import run_sweep
+from .sweeps.plan import gamma_plan
 
 CASES: dict[str, str] = {
     "FC1 open loop (Fig. 1)": "fc1_open_loop.yaml",

@@ -29,8 +29,9 @@ then negate each listed entry of B with the given probability; with
 redrawn (the SDU laws assume the signs are known). Each controller's plant gets
 ``coefficient_overrides`` = factor x its own aircraft's coefficient.
 
-The runs go through the sweep engine (:mod:`rcsim.experiments.sweep`): the same executors, journal and
-``--resume``; the campaign file is a sweep file with axes ``controller`` x ``draw``.
+The runs go through the sweep engine (:mod:`rcsim.experiments.sweeps`): the same plan, executors,
+journal and ``--resume``; the campaign file is a sweep file with axes ``controller`` x ``draw``
+(``rcsim.read_sweep(path).to_xarray()`` reads it as labelled arrays).
 :func:`summarize` turns its per-run statuses and metrics into success rates, metric
 distributions and worst cases (with their parameter sets): ``report.md``, ``report.json``
 and plots.
@@ -47,51 +48,50 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PositiveInt, ValidationError
+from pydantic import Field, PositiveFloat, PositiveInt
 
-from ..base.errors import ConfigError, InputError
+from ..base.clock import utc_now_iso
+from ..base.errors import CampaignError, ConfigError
+from ..base.schema import Model
+from ..base.validation import validate
+from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
 from ..io.result import Status
+from ..io.store import atomic_write, check_writable
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from ..model.plant import B_ENTRIES
-from ..sim.case import build_case, resolve_aircraft
-from .sweep import Axis, Plan, RunRecord
+from ..plotting.sweeps import campaign_figures
+from ..sim.case import resolve_aircraft
+from .sweeps.engine import run_sweep
+from .sweeps.plan import Axis, Plan, points_of
+from .sweeps.records import RunRecord
 
 FLIP_TRIES = 100
 """Attempts to draw a sign-flip pattern that keeps the minors' signs before giving up (none)."""
 
 
-class CampaignError(InputError):
-    """An invalid campaign file."""
-
-
-class _M(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Scatter(_M):
+class Scatter(Model):
     distribution: Literal["uniform", "normal", "lognormal"] = "uniform"
     relative: float = Field(0.0, ge=0.0)
 
 
-class ScatterSpec(_M):
+class ScatterSpec(Model):
     default: Scatter = Scatter()
     coefficients: dict[str, Scatter] = Field(default_factory=dict)
 
 
-class SignFlips(_M):
+class SignFlips(Model):
     entries: list[Literal["l_da", "l_dr", "n_da", "n_dr", "mbar_de"]] = Field(default_factory=list)
     probability: float = Field(0.0, ge=0.0, le=1.0)
     preserve_minor_signs: bool = True
 
 
-class Success(_M):
+class Success(Model):
     tracking_tol_deg: PositiveFloat = 1.0
     delta_limit_deg: PositiveFloat = 30.0
 
 
-class CampaignSpec(_M):
+class CampaignSpec(Model):
     """A campaign file, validated (unknown keys are errors)."""
 
     name: str | None = None
@@ -169,28 +169,10 @@ class CampaignPlan(Plan):
         return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
-def _spec_error(source: str, exc: ValidationError) -> CampaignError:
-    err = exc.errors()[0]
-    key = ".".join(str(p) for p in err["loc"]) or "(top level)"
-    msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
-    return CampaignError(source, key, msg)
-
-
 def load_campaign(path: str | Path) -> CampaignPlan:
     """Read, validate and plan a campaign: every run's config is built before anything runs."""
     p = Path(path)
-    try:
-        data = yaml.safe_load(p.read_text())
-    except FileNotFoundError:
-        raise CampaignError(p, None, "file not found") from None
-    except yaml.YAMLError as exc:
-        raise CampaignError(p, None, f"malformed YAML: {str(exc).splitlines()[0]}") from None
-    if not isinstance(data, dict):
-        raise CampaignError(p, None, "a campaign file must be a YAML mapping")
-    try:
-        spec = CampaignSpec.model_validate(data)
-    except ValidationError as exc:
-        raise _spec_error(str(p), exc) from None
+    spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
     unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
     if unknown:
         raise CampaignError(p, f"scatter.coefficients.{unknown[0]}", "unknown coefficient")
@@ -208,26 +190,15 @@ def load_campaign(path: str | Path) -> CampaignPlan:
     reference = resolve_aircraft(first)
     draws = tuple(draw(spec, i, reference) for i in range(spec.draws))
     name = spec.name or p.stem
-    labels = tuple(bases)
-    points, configs = [], []
-    for label in labels:
-        aircraft = resolve_aircraft(bases[label])
-        for d in draws:
-            points.append({"controller": label, "draw": d.index})
-            cfg = bases[label].with_updates({"coefficient_overrides": d.overrides(aircraft),
-                                             "name": f"{name}_{label}_draw{d.index}"}, str(p))
-            configs.append(cfg)
-    case = build_case(first, str(p))
-    ac = case.aircraft
-    meta = {"law": "campaign", "plant": first.plant, "flight_condition": ac.name,
-            "flight_condition_label": ac.label, "approximate": bool(ac.approximate)}
-    axes = (Axis("controller", labels, "list"), Axis("draw", tuple(range(spec.draws)), "list"))
-    return CampaignPlan(
-        name=name, description=spec.description, source=str(p), base_path=p, base=first,
-        spec_yaml=yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False), mode="grid",
-        axes=axes, points=tuple(points), configs=tuple(configs), histories=(), meta=meta,
-        campaign=spec, draws=draws,
-    )
+    axes = (Axis("controller", tuple(bases), "list"), Axis("draw", tuple(range(spec.draws)), "list"))
+    points = points_of(axes, "grid")
+    aircraft = {label: resolve_aircraft(cfg) for label, cfg in bases.items()}
+    configs = [bases[pt["controller"]].with_updates(
+        {"coefficient_overrides": draws[pt["draw"]].overrides(aircraft[pt["controller"]]),
+         "name": f"{name}_{pt['controller']}_draw{pt['draw']}"}, str(p)) for pt in points]
+    return CampaignPlan.build(name=name, description=spec.description, source=str(p), base_path=p, base=first,
+                              spec=spec, mode="grid", axes=axes, points=points, configs=configs,
+                              law="campaign", campaign=spec, draws=draws)
 
 
 # --------------------------------------------------------------------------------- report
@@ -331,12 +302,8 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
     ``report.md``, ``report.json``, ``success.png`` and ``metrics.png`` beside it.
 
     ``execute(plan, path, executor, resume, force)`` runs the sweep (default
-    :func:`rcsim.experiments.sweep.run_sweep`; the CLI passes one with a progress bar).
+    :func:`rcsim.experiments.sweeps.engine.run_sweep`; the CLI passes one with a progress bar).
     """
-    from ..io.store import atomic_write, check_writable
-    from ..plotting.sweeps import campaign_figures
-    from .sweep import run_sweep
-
     out_dir = Path(out_dir)
     spec = plan.campaign
     if not resume:
@@ -347,14 +314,23 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
         outcome = execute(plan, out_dir / "campaign.h5", executor, resume, force)
     labels = plan.axes[0].values
     summary = summarize(outcome.records, labels, spec.draws, spec.success, plan.draws, spec.worst)
-    data = {"name": plan.name, "campaign": spec.model_dump(mode="json"), "summary": summary,
-            "sweep_file": str(out_dir / "campaign.h5")}
+    data = {"name": plan.name, "created": utc_now_iso(), "campaign": spec.model_dump(mode="json"),
+            "summary": summary, "sweep_file": str(out_dir / "campaign.h5")}
     atomic_write(out_dir / "report.json", lambda p: p.write_text(json.dumps(data, indent=1, default=_nan)),
                  force=True)
     atomic_write(out_dir / "report.md", lambda p: p.write_text(report_markdown(plan.name, spec, summary)),
                  force=True)
-    campaign_figures(outcome.records, labels, spec.draws, spec.success, out_dir)
+    by = {label: [r for r in outcome.records if r.index // spec.draws == i] for i, label in enumerate(labels)}
+    campaign_figures({label: 100 * float(np.mean([succeeded(r, spec.success) for r in rs]))
+                      for label, rs in by.items()},
+                     {label: _peaks(rs, TRACKING) for label, rs in by.items()},
+                     {label: _peaks(rs, DEFLECTIONS) for label, rs in by.items()}, spec.draws, out_dir)
     return summary
+
+
+def _peaks(records: Sequence[RunRecord], keys: Sequence[str]) -> np.ndarray:
+    """The largest of ``keys`` in each run with a result."""
+    return np.array([max(r.metrics[k] for k in keys) for r in records if np.isfinite(r.metrics[keys[0]])])
 
 
 def _nan(v):

@@ -4,7 +4,7 @@ An executor is a context manager with one method, ``map_unordered(fn, tasks)``, 
 ``fn(task)`` for every task as the results come in (in completion order, not task order), and
 a ``workers`` count the sweep engine uses to size its chunks. ``fn`` must be a module-level
 function and tasks and results picklable. Neither executor knows anything about rcsim: the
-engine (:mod:`rcsim.experiments.sweep`) sends chunks of runs and records what comes back.
+engine (:mod:`rcsim.experiments.sweeps.engine`) sends chunks of runs and records what comes back.
 
 - :class:`LocalExecutor` runs tasks in a :class:`concurrent.futures.ProcessPoolExecutor`. On
   Linux the workers are forked, so code the parent compiled (numba) before the pool starts is

@@ -14,18 +14,13 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import (
-    BaseModel,
-    Field,
-    PositiveFloat,
-    PositiveInt,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
 
+from ..base.dotted import set_dotted
 from ..base.errors import ConfigError
 from ..base.schema import Model, Vec3Pos
+from ..base.validation import validate
+from ..base.yamlio import read_yaml
 from ..laws import laws
 from ..laws.registry import version as registry_version
 from ..model.aircraft import BUILTIN, COEFFICIENT_NAMES
@@ -161,55 +156,12 @@ class Config(Model):
         return self
 
     def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:
-        """A validated copy with dotted keys replaced, e.g. ``{"controller.gamma": [1, 1, 1]}``."""
+        """A validated copy with dotted keys replaced, e.g. ``{"controller.gamma": [1, 1, 1]}`` or
+        ``{"controller.gamma[0]": 2.0}`` (:func:`rcsim.base.dotted.set_dotted`)."""
         data = self.model_dump()
         for dotted, value in updates.items():
-            node = data
-            *parents, leaf = dotted.split(".")
-            for key in parents:
-                if not isinstance(node, dict) or key not in node or not isinstance(node[key], dict):
-                    raise ConfigError(source, dotted, "unknown key")
-                node = node[key]
-            if leaf not in node and leaf not in _fields_of(self, parents):
-                raise ConfigError(source, dotted, "unknown key")
-            node[leaf] = value
+            set_dotted(data, dotted, value, source=source, error=ConfigError)
         return validate_config(data, source)
-
-
-def _fields_of(cfg: Config, parents: list[str]) -> set[str]:
-    obj: Any = cfg
-    for key in parents:
-        obj = getattr(obj, key)
-    return set(type(obj).model_fields) if isinstance(obj, BaseModel) else set()
-
-
-def _format_error(exc: ValidationError) -> tuple[str, str]:
-    """The first pydantic error as ``(dotted key, reason)``, without union tags."""
-    err = exc.errors()[0]
-    loc = [str(p) for p in err["loc"]]
-    if len(loc) >= 2 and loc[0] == "controller" and loc[1] in law_names():
-        loc.pop(1)
-    key = ".".join(loc) if loc else "(top level)"
-    msg = err["msg"]
-    if err["type"] == "extra_forbidden":
-        msg = "unknown key"
-    elif err["type"] == "missing":
-        msg = "required key is missing"
-    elif msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-        # A cross-field check names the key it blames: "solver.output_dt_s: must not ...".
-        head, sep, rest = msg.partition(": ")
-        if sep and "." in head and " " not in head:
-            key = ".".join(loc + [head]) if loc else head
-            msg = rest
-    if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
-        given = err.get("input")
-        tag = given.get("law") if isinstance(given, dict) else given
-        known = ", ".join(law_names())
-        key = ".".join([*loc, "law"])
-        msg = (f"unknown law {tag!r} (known: {known})" if err["type"] == "union_tag_invalid"
-               else f"required key is missing (one of: {known})")
-    return key, msg
 
 
 _SCHEMA_VERSION = [registry_version()]
@@ -229,30 +181,13 @@ def validate_config(data: object, source: str | Path = "<config>") -> Config:
     _refresh()
     if not isinstance(data, dict):
         raise ConfigError(source, None, "a config must be a YAML mapping")
-    try:
-        return Config.model_validate(data)
-    except ValidationError as exc:
-        key, msg = _format_error(exc)
-        raise ConfigError(source, key, msg) from None
+    return validate(Config, data, source, ConfigError, tags={"law": law_names()})
 
 
 def load_config(path: str | Path) -> Config:
     """Read and validate a YAML config. The config's name defaults to the file stem."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise ConfigError(p, None, "file not found") from None
-    except OSError as exc:
-        raise ConfigError(p, None, f"cannot read: {exc.strerror or exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ConfigError(p, None, f"malformed YAML{where}: {problem}") from None
-    cfg = validate_config(data, p)
+    cfg = validate_config(read_yaml(p, ConfigError), p)
     updates: dict[str, Any] = {}
     if cfg.name is None:
         updates["name"] = p.stem

@@ -19,7 +19,6 @@ so a crash never leaves a half-written file under the final name.
 
 from __future__ import annotations
 
-import datetime as _dt
 import os
 import subprocess
 import tempfile
@@ -30,6 +29,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..base.clock import utc_now_iso
 from ..base.errors import OutputExistsError, ResultFileError
 from .result import UNITS, Result, Status
 
@@ -111,7 +111,7 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
             f.attrs["status"] = result.status.value
             f.attrs["status_detail"] = result.status_detail
             f.attrs["t_stop"] = result.t_stop
-            f.attrs["created"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+            f.attrs["created"] = utc_now_iso()
             for k, v in result.attrs.items():
                 _set_attr(f, k, v)
             g = f.create_group("signals")

@@ -15,9 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import NamedTuple
 
-import yaml
-
 from ..base.errors import ParameterFileError
+from ..base.yamlio import parse_yaml, read_yaml
 
 G0_FTPS2 = 32.174
 """Standard gravity, ft/s^2 (SPEC section 1)."""
@@ -185,16 +184,6 @@ def _number(source: str, key: str, value: object) -> float:
     return float(value)
 
 
-def _read_yaml(path: Path | str, text: str) -> dict:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ParameterFileError(path, None, f"malformed YAML: {str(exc).splitlines()[0]}") from None
-    if not isinstance(data, dict):
-        raise ParameterFileError(path, None, "must be a YAML mapping")
-    return data
-
-
 def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
     unknown = sorted(set(data) - _FILE_KEYS)
     if unknown:
@@ -264,18 +253,16 @@ def flight_condition(name: str, _depth: int = 0) -> Aircraft:
 @functools.cache
 def _builtin(key: str, _depth: int) -> Aircraft:
     """Parse a packaged flight condition once per process (an Aircraft is immutable)."""
-    text = resources.files("rcsim").joinpath("data", f"{key}.yaml").read_text()
-    return _from_mapping(_read_yaml(f"rcsim/data/{key}.yaml", text), f"rcsim/data/{key}.yaml", _depth)
+    source = f"rcsim/data/{key}.yaml"
+    data = parse_yaml(resources.files("rcsim").joinpath("data", f"{key}.yaml").read_text(), source,
+                      ParameterFileError)
+    return _from_mapping(data, source, _depth)
 
 
 def load_parameter_file(path: Path | str) -> Aircraft:
     """Read a user's aircraft parameter file (same format as ``rcsim/data/fc1.yaml``)."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise ParameterFileError(p, None, f"cannot read: {exc.strerror or exc}") from None
-    return _from_mapping(_read_yaml(p, text), str(p))
+    return _from_mapping(read_yaml(p, ParameterFileError, what="a parameter file"), str(p))
 
 
 class Known(NamedTuple):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +29,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..base.errors import InputError
-from ..experiments.sweep import (
-    SweepFile,
-    axis_label,
-    is_sweep_file,
-    looks_log_spaced,
-    metric_units,
-    read_sweep,
-)
+from ..io.store import atomic_write
+from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
 
 NCOLS = 4
@@ -58,17 +53,6 @@ def _title(sf: SweepFile) -> str:
     return f"sweep {sf.name}: {a.get('law', '?')} law at {fc}, base {base}, {sf.n_runs} runs"
 
 
-def _axis_values(sf: SweepFile, key: str) -> np.ndarray:
-    return np.atleast_1d(sf.param_attrs[key].get("values", np.unique(sf.params[key])))
-
-
-def _is_log(sf: SweepFile, key: str) -> bool:
-    values = _axis_values(sf, key)
-    if values.dtype.kind not in "fi":
-        return False
-    return sf.param_attrs[key].get("spacing") == "log" or looks_log_spaced(values)
-
-
 def _grid(sf: SweepFile, figure_metrics: list[str]) -> Figure:
     n = len(figure_metrics)
     ncols = min(NCOLS, n)
@@ -87,7 +71,7 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
         x, xlabel, log = np.arange(sf.n_runs, dtype=float), "run", False
     else:
         x = np.asarray(sf.params[key])
-        xlabel, log = axis_label(key), _is_log(sf, key)
+        xlabel, log = sf.label(key), sf.is_log(key)
         if x.dtype.kind not in "fi":
             x = np.arange(sf.n_runs, dtype=float)
     order = np.argsort(x, kind="stable")
@@ -123,11 +107,11 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
     i, j = pair
     index: list[int | slice] = [n // 2 for n in sf.shape]
     index[i], index[j] = slice(None), slice(None)
-    fixed = [f"{axis_label(k)}={_axis_values(sf, k)[index[a]]:.3g}" for a, k in enumerate(sf.axes)
+    fixed = [f"{sf.label(k)}={sf.axis_values(k)[index[a]]:.3g}" for a, k in enumerate(sf.axes)
              if a not in pair and sf.shape[a] > 1]
     status = np.asarray(sf.runs["status"]).reshape(sf.shape)[tuple(index)]
     bad = np.argwhere(status != "completed")
-    yv, xv = _axis_values(sf, sf.axes[i]), _axis_values(sf, sf.axes[j])
+    yv, xv = sf.axis_values(sf.axes[i]), sf.axis_values(sf.axes[j])
     for ax, name in zip(fig.axes, names, strict=False):
         z = np.asarray(sf.metrics[name], dtype=float).reshape(sf.shape)[tuple(index)]
         mesh = ax.pcolormesh(np.ma.masked_invalid(z), cmap=CMAP, shading="flat")
@@ -137,8 +121,8 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
         for setter, values in ((ax.set_yticks, yv), (ax.set_xticks, xv)):
             idx, labels = _ticks(values)
             setter(idx + 0.5, labels, fontsize=7)
-        ax.set_ylabel(axis_label(sf.axes[i]))
-        ax.set_xlabel(axis_label(sf.axes[j]))
+        ax.set_ylabel(sf.label(sf.axes[i]))
+        ax.set_xlabel(sf.label(sf.axes[j]))
         ax.set_title(METRICS[name], fontsize=9)
     suffix = f" ({', '.join(fixed)})" if fixed else ""
     fig.suptitle(_title(sf) + suffix)
@@ -172,7 +156,7 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
         figures.append((f"{stem}_heatmap", _heatmaps(sf, (varied[0], varied[1]), names)))
     else:
         for i, j in itertools.combinations(varied, 2):
-            tag = f"{axis_label(sf.axes[i])}_{axis_label(sf.axes[j])}".replace("[", "").replace("]", "")
+            tag = f"{sf.label(sf.axes[i])}_{sf.label(sf.axes[j])}".replace("[", "").replace("]", "")
             figures.append((f"{stem}_heatmap_{tag}", _heatmaps(sf, (i, j), names)))
     written = []
     for name, fig in figures:
@@ -182,18 +166,17 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
     return written
 
 
-def campaign_figures(records, labels, n_draws: int, success, out_dir) -> list[Path]:
-    """``success.png`` (success rate per controller) and ``metrics.png`` (distributions of
-    the peak tracking error and the peak deflections per controller) of a campaign."""
-    from ..experiments.campaign import DEFLECTIONS, TRACKING, succeeded
-    from ..io.store import atomic_write
-
+def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
+                     deflection_deg: Mapping[str, np.ndarray], n_draws: int,
+                     out_dir: str | Path) -> list[Path]:
+    """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
+    each controller's peak tracking errors and peak deflections per run, deg) of a campaign;
+    the campaign (:mod:`rcsim.experiments.campaign`) decides what success is."""
     out_dir = Path(out_dir)
-    by = {label: [r for r in records if r.index // n_draws == i] for i, label in enumerate(labels)}
+    labels = list(success_rate_pct)
     fig = Figure(figsize=(3.5, 2.4), layout="constrained")
     ax = fig.add_subplot()
-    rates = [100 * np.mean([succeeded(r, success) for r in rs]) for rs in by.values()]
-    ax.bar(list(by), rates, color=[f"C{i}" for i in range(len(by))])
+    ax.bar(labels, [success_rate_pct[k] for k in labels], color=[f"C{i}" for i in range(len(labels))])
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 100)
     ax.set_title(f"{n_draws} parameter sets", fontsize=8)
@@ -201,18 +184,17 @@ def campaign_figures(records, labels, n_draws: int, success, out_dir) -> list[Pa
     written = [atomic_write(out_dir / "success.png", lambda p: fig.savefig(p, format="png", dpi=200),
                             force=True)]
     fig = Figure(figsize=(7.0, 2.6), layout="constrained")
-    for j, (title, keys, unit) in enumerate((("peak tracking error", TRACKING, "deg"),
-                                              ("peak deflection", DEFLECTIONS, "deg"))):
+    for j, (title, values) in enumerate((("peak tracking error", tracking_deg),
+                                         ("peak deflection", deflection_deg))):
         ax = fig.add_subplot(1, 2, j + 1)
-        data = [np.array([max(r.metrics[k] for k in keys) for r in rs if np.isfinite(r.metrics[keys[0]])])
-                for rs in by.values()]
-        ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=list(by))
+        data = [np.asarray(values[k], dtype=float) for k in labels]
+        ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=labels)
         ax.set_yscale("log")
-        ax.set_ylabel(f"{title} ({unit})")
+        ax.set_ylabel(f"{title} (deg)")
         ax.tick_params(axis="x", labelsize=7, rotation=20)
     written.append(atomic_write(out_dir / "metrics.png", lambda p: fig.savefig(p, format="png", dpi=200),
                                 force=True))
     return written
 
 
-__all__ = ["campaign_figures", "is_sweep_file", "plot_sweep"]
+__all__ = ["campaign_figures", "plot_sweep"]

@@ -1,0 +1,133 @@
+"""The one reader of YAML input files: configs, parameter files, sweep specs, campaign files.
+
+:func:`read_yaml` reads a file of at most :data:`MAX_BYTES` (so that ``/dev/zero`` or a huge
+file is refused, not read), decodes it as UTF-8 (a Latin-1, UTF-16 or binary file is refused
+with the byte and line at fault), and parses it with :class:`Loader`, PyYAML's safe loader made
+strict:
+
+- a duplicate key in a mapping is an error naming the key and its line (PyYAML keeps the
+  last one silently);
+- anchors and aliases are refused (an alias "bomb" expands to gigabytes; no input needs them);
+- YAML 1.1 floats without a decimal point (``1e-9``, ``2E+5``) and with an unsigned exponent
+  (``1.0e9``) are numbers, as every YAML 1.2 reader and every user reads them (PyYAML's
+  resolver makes them strings).
+
+Every failure is an :class:`~rcsim.base.errors.InputError` (or the subclass the caller passes)
+with one line naming the file, the line where known, and the reason.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import InputError
+
+MAX_BYTES = 10 * 1024 * 1024
+"""Largest input file read (10 MiB; rcsim's inputs are a few kB)."""
+
+_FLOAT_WITHOUT_DOT = re.compile(r"""^(?:[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+
+                                    |[-+]?\.[0-9_]+[eE][-+]?[0-9]+)$""", re.X)
+
+
+class Loader(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases, without duplicate keys, with YAML 1.2 floats."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            raise yaml.composer.ComposerError(None, None, "YAML anchor or alias (anchors & and aliases * "
+                                              "are not allowed)", event.start_mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node: Any, deep: bool = False) -> dict:
+        if isinstance(node, yaml.MappingNode):
+            self.flatten_mapping(node)
+            seen: set[Any] = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    duplicate = key in seen
+                    seen.add(key)
+                except TypeError:  # an unhashable key: the base class reports it
+                    continue
+                if duplicate:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r}", key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
+Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_WITHOUT_DOT, list("-+0123456789."))
+
+
+def _line_of(text: str, offset: int) -> int:
+    return text.count("\n", 0, offset) + 1
+
+
+def decode(raw: bytes, source: object, error: type[InputError] = InputError) -> str:
+    """``raw`` as UTF-8 text (a leading byte-order mark dropped); anything else is ``error``."""
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise error(source, None, "not UTF-8 text (a UTF-16 byte-order mark); save the file as UTF-8")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise error(source, None, f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at line {line}); "
+                    "save the file as UTF-8") from None
+    nul = text.find("\0")
+    if nul >= 0:
+        raise error(source, None, f"not UTF-8 text (a NUL character at line {_line_of(text, nul)}: "
+                    "UTF-16 or binary data); save the file as UTF-8")
+    return text
+
+
+def parse_yaml(text: str, source: object, error: type[InputError] = InputError) -> Any:
+    """Parse YAML ``text`` with :class:`Loader`; a syntax error, a duplicate key or an alias is
+    ``error(source, None, "... at line N: ...")``."""
+    try:
+        return yaml.load(text, Loader=Loader)  # noqa: S506 - Loader is a SafeLoader
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = exc.problem or exc.context or str(exc).splitlines()[0]
+        if problem.startswith(("duplicate key", "YAML anchor")):  # ours: the input is valid YAML
+            head, _, tail = problem.partition(" (")
+            raise error(source, None, f"{head}{where}" + (f" ({tail}" if tail else "")) from None
+        raise error(source, None, f"malformed YAML{where}: {problem}") from None
+    except yaml.YAMLError as exc:
+        raise error(source, None, f"malformed YAML: {str(exc).splitlines()[0]}") from None
+
+
+def read_text(path: str | Path, error: type[InputError] = InputError, limit: int = MAX_BYTES) -> str:
+    """The UTF-8 text of the file ``path``, at most ``limit`` bytes; every failure is ``error``."""
+    p = Path(path)
+    try:
+        with open(p, "rb") as f:
+            raw = f.read(limit + 1)
+    except FileNotFoundError:
+        raise error(p, None, "file not found") from None
+    except IsADirectoryError:
+        raise error(p, None, "is a directory, not a file") from None
+    except OSError as exc:
+        raise error(p, None, f"cannot read: {exc.strerror or exc}") from None
+    if len(raw) > limit:
+        raise error(p, None, f"larger than {limit // (1024 * 1024)} MB; not read")
+    return decode(raw, p, error)
+
+
+def read_yaml(path: str | Path, error: type[InputError] = InputError, what: str | None = None) -> Any:
+    """Read and parse the YAML file ``path``. With ``what`` (``"a config"``), the document must
+    be a mapping (``"a config must be a YAML mapping"`` otherwise)."""
+    data = parse_yaml(read_text(path, error), Path(path), error)
+    if what is not None and not isinstance(data, dict):
+        raise error(Path(path), None, f"{what} must be a YAML mapping")
+    return data
+
+
+__all__ = ["MAX_BYTES", "Loader", "decode", "parse_yaml", "read_text", "read_yaml"]

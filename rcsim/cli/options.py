@@ -1,0 +1,43 @@
+"""Parsers of the option values the sweep commands share: ``--set KEY=VALUE`` and
+``--save-histories``. A bad value is an :class:`~rcsim.base.errors.InputError` naming the
+option (one line on stderr, exit 2)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from typing import Any, Literal
+
+from ..base.errors import InputError
+
+
+def parse_histories(text: str | None) -> list[int] | Literal["all"] | None:
+    """``--save-histories``: ``all`` or comma-separated run indices (None: not given)."""
+    if text is None:
+        return None
+    if text.strip() == "all":
+        return "all"
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError("--save-histories", None,
+                         f"expected 'all' or run indices such as 0,3,5, got {text!r}") from None
+
+
+def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
+    """``--set KEY=VALUE`` options -> ``{dotted key: value}`` (applied with
+    :func:`rcsim.base.dotted.set_dotted`); the value is read as JSON (numbers, lists) or else
+    kept as a string."""
+    out: dict[str, Any] = {}
+    for item in items or ():
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError("--set", None, f"expected KEY=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = json.loads(text)
+        except json.JSONDecodeError:
+            out[key.strip()] = text
+    return out
+
+
+__all__ = ["parse_histories", "parse_overrides"]

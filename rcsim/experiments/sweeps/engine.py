@@ -1,0 +1,155 @@
+"""The sweep engine: run a :class:`~rcsim.experiments.sweeps.plan.Plan` on an executor, journal
+every finished run, write the sweep file atomically at the end.
+
+Every run is ``simulate(build_case(config))`` followed by :func:`rcsim.sim.metrics.metrics`,
+exactly what a single run computes; an exception inside a run becomes a ``failed`` record and
+the sweep goes on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ...base.errors import SweepError
+from ...io.config import Config
+from ...io.result import Status
+from ...io.store import check_writable
+from ...io.sweep_file import file_fingerprint
+from ...sim.case import build_case
+from ...sim.metrics import metrics
+from ...sim.simulate import simulate
+from ..executors import Executor, LocalExecutor
+from .journal import Journal
+from .plan import Plan
+from .records import NAN_METRICS, RunRecord, read_records, write_records
+
+MAX_CHUNK = 8
+"""Largest number of runs sent to a worker at once (more amortises nothing: a run is >= 5 ms)."""
+CHUNKS_PER_WORKER = 4
+"""Aim for at least this many chunks per worker, so that uneven run costs balance out."""
+
+RunTask = tuple[int, Config, bool]
+"""``(run index, config, keep the time histories)``."""
+
+
+def run_point(index: int, cfg: Config, keep_history: bool = False) -> RunRecord:
+    """Run one config; any exception becomes a ``failed`` record carrying its text."""
+    start = time.perf_counter()
+    try:
+        result = simulate(build_case(cfg, cfg.name or "<sweep run>"))
+    except Exception as exc:  # one bad run must not end the sweep
+        return RunRecord(index, Status.FAILED, f"{type(exc).__name__}: {exc}", math.nan,
+                         time.perf_counter() - start, 0, dict(NAN_METRICS))
+    detail = result.status_detail
+    try:
+        # Targets passed explicitly: metrics() would otherwise re-parse the config YAML.
+        m = metrics(result, cfg.targets.phi_star_deg, cfg.targets.alpha_star_deg)
+    except Exception as exc:
+        m, detail = dict(NAN_METRICS), f"{detail}; metrics failed: {type(exc).__name__}: {exc}"
+    return RunRecord(index, result.status, detail, float(result.t_stop), time.perf_counter() - start,
+                     int(result.stats.get("nfev", 0)), m, result if keep_history else None)
+
+
+def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
+    """:func:`run_point` for every task (the unit of work sent to an executor)."""
+    return [run_point(i, cfg, keep) for i, cfg, keep in tasks]
+
+
+def warm_up(cfg: Config) -> None:
+    """Compile (or load from the cache) the closed loop by running ``cfg`` for one sample, so
+    that forked workers inherit the machine code."""
+    short = cfg.with_updates({"duration_s": cfg.solver.output_dt_s})
+    simulate(build_case(short, "<warm-up>"))
+
+
+@dataclass(frozen=True)
+class SweepProgress:
+    """Where a running sweep stands (passed to the ``progress`` callback)."""
+
+    done: int
+    total: int
+    failed: int
+    left_region: int
+    resumed: int
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What :func:`run_sweep` did: ``records`` in run order, ``ran`` runs executed now,
+    ``resumed`` taken from the journal; ``already_complete`` if ``path`` held the sweep."""
+
+    path: Path
+    records: tuple[RunRecord, ...]
+    ran: int
+    resumed: int
+    wall_s: float
+    already_complete: bool = False
+
+    def count(self, status: Status) -> int:
+        return sum(r.status is status for r in self.records)
+
+
+def _chunks(items: Sequence[int], size: int) -> list[list[int]]:
+    return [list(items[k:k + size]) for k in range(0, len(items), size)]
+
+
+def _progress_of(records: Mapping[int, RunRecord], total: int, resumed: int) -> SweepProgress:
+    st = [r.status for r in records.values()]
+    return SweepProgress(done=len(st), total=total, failed=st.count(Status.FAILED),
+                         left_region=st.count(Status.LEFT_REGION), resumed=resumed)
+
+
+def run_sweep(plan: Plan, out: str | Path, *, executor: Executor | None = None, resume: bool = False,
+              force: bool = False, progress: Callable[[SweepProgress], None] | None = None) -> SweepOutcome:
+    """Run every run of ``plan`` and write the sweep file ``out`` (atomically, at the end).
+
+    Refuses (before running anything) to replace an existing ``out`` or discard an
+    interrupted sweep's journal unless ``force``; ``resume`` continues from the journal. The
+    executor defaults to :class:`~rcsim.experiments.executors.LocalExecutor` on every core.
+    """
+    start = time.perf_counter()
+    out = Path(out)
+    journal = Journal(out)
+    fp = plan.fingerprint
+    if resume and out.exists() and file_fingerprint(out) == fp:
+        journal.remove()
+        return SweepOutcome(out, read_records(out), 0, plan.n_runs, time.perf_counter() - start, True)
+    if journal.exists() and not resume and not force:
+        raise SweepError(out, None, f"an interrupted sweep's journal is in {journal.dir}; "
+                         "pass --resume to continue it or --force to start over")
+    check_writable(out, force)
+    done = journal.load(fp) if resume and journal.exists() else None
+    records = dict(done or {})
+    resumed = len(records)
+    todo = [i for i in range(plan.n_runs) if i not in records]
+    keep = set(plan.histories)
+    executor = executor if executor is not None else LocalExecutor()
+    if todo:
+        warm_up(plan.base)
+    with executor:
+        # Only once the executor is up (a scheduler may be unreachable) is anything written.
+        if done is None:
+            journal.start(fp, plan.n_runs)
+        if progress is not None:
+            progress(_progress_of(records, plan.n_runs, resumed))
+        size = max(1, min(MAX_CHUNK, len(todo) // (executor.workers * CHUNKS_PER_WORKER)))
+        tasks = ([(i, plan.configs[i], i in keep) for i in chunk] for chunk in _chunks(todo, size))
+        for batch in executor.map_unordered(run_chunk, tasks):
+            journal.append(batch)
+            for r in batch:
+                records[r.index] = dataclasses.replace(r, result=None)
+            if progress is not None:
+                progress(_progress_of(records, plan.n_runs, resumed))
+    ordered = tuple(records[i] for i in range(plan.n_runs))
+    write_records(out, plan, ordered, journal.history_path, force=force)
+    journal.remove()
+    return SweepOutcome(out, ordered, len(todo), resumed, time.perf_counter() - start)
+
+
+__all__ = ["CHUNKS_PER_WORKER", "MAX_CHUNK", "RunTask", "SweepOutcome", "SweepProgress", "run_chunk",
+           "run_point", "run_sweep", "warm_up"]

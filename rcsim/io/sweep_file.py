@@ -1,0 +1,242 @@
+"""The sweep file (format ``rcsim-sweep/1``): one HDF5 file for all the runs of a sweep or a
+campaign, written atomically, read back as per-run arrays or labelled arrays.
+
+Layout::
+
+    /                     attrs: format, name, description, created, rcsim_version,
+                                 git_commit (when known), fingerprint, base_config (resolved
+                                 YAML, after ``fixed``), base_config_path, spec (YAML), mode,
+                                 axes (the varied keys, in order), shape (grid: one length per
+                                 axis; zip: (n_runs,)), n_runs, histories (kept run indices),
+                                 law, plant, flight_condition, flight_condition_label,
+                                 approximate
+    /params/<key>         (n_runs,) the key's value in each run; attrs label, spacing
+                          (lin, log or list), values (the axis values)
+    /runs/status          (n_runs,) completed, left_region or failed
+    /runs/status_detail   (n_runs,) what happened and when (the exception text for a crash)
+    /runs/t_stop_s, /runs/wall_s, /runs/nfev    (n_runs,)
+    /metrics/<name>       (n_runs,) one dataset per metric, attrs units, description; NaN
+                          where a run produced no result
+    /histories/<i>        kept runs, each group laid out as an ``rcsim-run/1`` file's root
+
+Run ``i`` of a grid has the multi-index ``numpy.unravel_index(i, shape)``. This module knows
+the file, not the sweeps that make it (:mod:`rcsim.experiments.sweeps` plans and runs them):
+plots and analyses read it without importing the experiments layer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..base.clock import utc_now_iso
+from ..base.errors import ResultFileError
+from .store import atomic_write, git_commit, open_rcsim_file, rcsim_version
+from .sweep_arrays import to_pandas, to_xarray
+
+FORMAT = "rcsim-sweep/1"
+RUN_COLUMNS = ("status", "status_detail", "t_stop_s", "wall_s", "nfev")
+"""The datasets of ``/runs``."""
+
+_UNITS = (("_deg2s", "deg^2 s"), ("_degps", "deg/s"), ("_deg", "deg"), ("_hz", "Hz"), ("_s", "s"))
+
+
+def metric_units(name: str) -> str:
+    """The unit a metric's name ends in (``_deg``, ``_degps``, ``_s``, ``_deg2s``, ``_hz``)."""
+    for suffix, unit in _UNITS:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One varied key as the file stores it: its label, spacing, axis values and the value it
+    took in each run."""
+
+    key: str
+    label: str
+    spacing: str
+    values: Sequence[Any]
+    column: Sequence[Any]
+
+
+def _column(values: Sequence[Any]) -> np.ndarray:
+    if any(isinstance(v, str) for v in values):
+        return np.array([str(v) for v in values], dtype=h5py.string_dtype())
+    if all(isinstance(v, int) for v in values):
+        return np.array(values, dtype=np.int64)
+    return np.array(values, dtype=np.float64)
+
+
+def _strings(values: Sequence[str]) -> np.ndarray:
+    return np.array(list(values), dtype=h5py.string_dtype())
+
+
+def write_sweep_file(path: str | Path, *, attrs: Mapping[str, Any], shape: Sequence[int],
+                     params: Sequence[Param], runs: Mapping[str, Sequence[Any]],
+                     metrics: Mapping[str, tuple[Sequence[float], str]], histories: Sequence[int],
+                     history_path: Callable[[int], Path], force: bool = False) -> Path:
+    """Write a sweep file atomically (layout in the module docstring).
+
+    ``attrs`` are the root attributes the sweep supplies (name, description, fingerprint,
+    base_config, base_config_path, spec, mode, law, ...); ``runs`` the :data:`RUN_COLUMNS`;
+    ``metrics`` maps a name to its per-run values and description. Kept histories are copied
+    from the ``rcsim-run/1`` files ``history_path(i)``.
+    """
+
+    def write(tmp: Path) -> None:
+        with h5py.File(tmp, "w") as f:
+            a = f.attrs
+            a["format"] = FORMAT
+            a["created"] = utc_now_iso()
+            a["rcsim_version"] = rcsim_version()
+            commit = git_commit()
+            if commit:
+                a["git_commit"] = commit
+            for k, v in attrs.items():
+                a[k] = v
+            a["axes"] = _strings([p.key for p in params])
+            a["shape"] = np.array(shape, dtype=np.int64)
+            a["n_runs"] = len(runs["status"])
+            a["histories"] = np.array(histories, dtype=np.int64)
+            g = f.create_group("params")
+            for p in params:
+                ds = g.create_dataset(p.key, data=_column(list(p.column)))
+                ds.attrs["label"] = p.label
+                ds.attrs["spacing"] = p.spacing
+                ds.attrs["values"] = _column(list(p.values))
+            g = f.create_group("runs")
+            g.create_dataset("status", data=_strings(runs["status"]))
+            g.create_dataset("status_detail", data=_strings(runs["status_detail"]))
+            for k in ("t_stop_s", "wall_s"):
+                g.create_dataset(k, data=np.array(runs[k], dtype=np.float64))
+            g.create_dataset("nfev", data=np.array(runs["nfev"], dtype=np.int64))
+            g = f.create_group("metrics")
+            for name, (values, description) in metrics.items():
+                ds = g.create_dataset(name, data=np.array(values, dtype=np.float64))
+                ds.attrs["units"] = metric_units(name)
+                ds.attrs["description"] = description
+            h = f.create_group("histories")
+            for i in histories:
+                dst = h.create_group(str(i))
+                with h5py.File(history_path(i), "r") as src:
+                    for k, v in src.attrs.items():
+                        dst.attrs[k] = v
+                    for member in src:
+                        src.copy(src[member], dst, name=member)
+
+    return atomic_write(path, write, force)
+
+
+@dataclass(frozen=True)
+class SweepFile:
+    """A sweep file read back: per-run arrays (n_runs,) keyed by name, root ``attrs``.
+
+    :meth:`to_xarray` and :meth:`to_pandas` give the same data as labelled arrays (the
+    ``analysis`` extra: ``pip install 'rcsim[analysis]'``).
+    """
+
+    path: Path
+    attrs: Mapping[str, Any]
+    axes: tuple[str, ...]
+    shape: tuple[int, ...]
+    params: Mapping[str, np.ndarray]
+    param_attrs: Mapping[str, Mapping[str, Any]]
+    runs: Mapping[str, np.ndarray]
+    metrics: Mapping[str, np.ndarray]
+    metric_attrs: Mapping[str, Mapping[str, Any]]
+    histories: tuple[int, ...]
+
+    @property
+    def name(self) -> str:
+        return str(self.attrs.get("name", self.path.stem))
+
+    @property
+    def mode(self) -> str:
+        return str(self.attrs.get("mode", "grid"))
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.attrs.get("n_runs", 0))
+
+    def axis_values(self, key: str) -> np.ndarray:
+        """The values of the varied ``key`` (its axis, not its per-run column)."""
+        return np.atleast_1d(self.param_attrs[key].get("values", np.unique(self.params[key])))
+
+    def label(self, key: str) -> str:
+        """A short label of the varied ``key`` (``gamma1``, ``C1``), as the sweep stored it."""
+        return str(self.param_attrs[key].get("label", key))
+
+    def is_log(self, key: str) -> bool:
+        """Whether the sweep found the values of ``key`` log-spaced."""
+        return self.axis_values(key).dtype.kind in "fi" and self.param_attrs[key].get("spacing") == "log"
+
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset``: grid sweeps on the swept keys as dimensions, zip sweeps along
+        ``run`` (see :func:`rcsim.io.sweep_arrays.to_xarray`)."""
+        return to_xarray(self)
+
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame``, one row per run (see :func:`rcsim.io.sweep_arrays.to_pandas`)."""
+        return to_pandas(self)
+
+
+def _decode(v: Any) -> Any:
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray) and v.dtype.kind in "OS":
+        return np.array([x.decode() if isinstance(x, bytes) else str(x) for x in v.ravel()],
+                        dtype=object).reshape(v.shape)
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def is_sweep_file(path: str | Path) -> bool:
+    """Whether ``path`` is an HDF5 file in the ``rcsim-sweep`` format (False if missing)."""
+    try:
+        with h5py.File(path, "r") as f:
+            return _decode(f.attrs.get("format", "")) == FORMAT
+    except (OSError, ValueError):
+        return False
+
+
+def read_sweep(path: str | Path) -> SweepFile:
+    """Read a sweep (or campaign) file; a missing, foreign or incomplete file is a
+    :class:`~rcsim.base.errors.ResultFileError`."""
+    path = Path(path)
+    with open_rcsim_file(path, FORMAT, "sweep") as f:
+        try:
+            attrs = {k: _decode(v) for k, v in f.attrs.items()}
+            axes = tuple(str(k) for k in np.atleast_1d(attrs.get("axes", ())))
+            params = {k: _decode(f["params"][k][()]) for k in axes}
+            param_attrs = {k: {a: _decode(v) for a, v in f["params"][k].attrs.items()} for k in axes}
+            runs = {k: _decode(ds[()]) for k, ds in f["runs"].items()}
+            mets = {k: ds[()] for k, ds in f["metrics"].items()}
+            met_attrs = {k: {a: _decode(v) for a, v in ds.attrs.items()} for k, ds in f["metrics"].items()}
+        except KeyError as exc:
+            raise ResultFileError(path, None, f"incomplete sweep file: {exc}") from None
+        return SweepFile(path=path, attrs=attrs, axes=axes,
+                         shape=tuple(int(n) for n in np.atleast_1d(attrs.get("shape", ()))),
+                         params=params, param_attrs=param_attrs, runs=runs, metrics=mets,
+                         metric_attrs=met_attrs,
+                         histories=tuple(int(i) for i in np.atleast_1d(attrs.get("histories", ()))))
+
+
+def file_fingerprint(path: str | Path) -> str | None:
+    """The ``fingerprint`` attribute of the sweep file ``path`` (None if unreadable)."""
+    try:
+        with h5py.File(path, "r") as f:
+            return _decode(f.attrs.get("fingerprint"))
+    except OSError:
+        return None
+
+
+__all__ = ["FORMAT", "RUN_COLUMNS", "Param", "SweepFile", "file_fingerprint", "is_sweep_file", "metric_units",
+           "read_sweep", "write_sweep_file"]
