@@ -337,7 +337,7 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path):
                           base=ADAPTIVE))
     target = tmp_path / "s.h5"
     target.write_bytes(b"precious")
-    with pytest.raises(FileExistsError, match="--force"):
+    with pytest.raises(FileExistsError, match="exists; not overwritten"):
         run_sweep(plan, target, executor=LocalExecutor(1))
     assert target.read_bytes() == b"precious" and not partial_dir(target).exists()
     run_sweep(plan, target, executor=LocalExecutor(1), force=True)
