@@ -23,6 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..base.jit import jit, jit_inline
+from .results import BUDGET, EVENT, MAX_STEPS, STEP_UNDERFLOW, SUCCESSFUL
 
 EPS = np.finfo(np.float64).eps
 BISECTIONS = 40
@@ -162,6 +163,71 @@ def begin(sample, margin, p, Y, D, y, d, st, opts):
 
 
 @jit
+def step_guard(t, h, attempts, steps, opts):
+    """Whether a run may try another step: ``SUCCESSFUL`` to go on, else the reason to stop
+    (the run's step budget, this call's budget, a step below the resolution of ``t``)."""
+    if attempts >= opts.max_steps:
+        return MAX_STEPS
+    if steps >= opts.budget:
+        return BUDGET
+    if h < 1e-14 * max(1.0, abs(t)):
+        return STEP_UNDERFLOW
+    return SUCCESSFUL
+
+
+@jit
+def clip_step(t, h, t_end, t_next):
+    """The step to try from ``t``: ``h`` cut to the end of the interval or to the next sample
+    instant. Returns ``(h, at_sample, to_end)``."""
+    to_end = h >= t_end - t
+    if to_end:
+        h = t_end - t
+    if t + h >= t_next - 1e-12 * max(1.0, abs(t_next)):
+        return t_next - t, True, False
+    return h, False, to_end
+
+
+@jit_inline
+def finish_step(dense, margin, p, t_out, Y, D, d, n_out, y, data, t, h, t_new, at_sample, y_new, y_out):
+    """After an accepted step from ``(t, y)`` of size ``h`` to ``y_new`` (at ``t_new``), with
+    continuous extension ``dense(y, data, h, s, out)``: locate a sign change of ``margin`` by
+    bisection, and fill the outputs the step covers. An output at a sample instant is left to
+    the next step (taken after the held command is refreshed), so held values are
+    right-continuous. Returns ``(code, n_out, t_stop)``; for ``EVENT`` ``y_out`` holds the
+    state at ``t_stop``."""
+    code, s_stop = SUCCESSFUL, 1.0
+    if not margin(y_new, p) >= 0.0:
+        lo, hi = 0.0, 1.0
+        for _ in range(BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            dense(y, data, h, mid, y_out)
+            if margin(y_out, p) >= 0.0:
+                lo = mid
+            else:
+                hi = mid
+        s_stop, code = hi, EVENT
+    t_lim = t + s_stop * h if code == EVENT else t_new
+    t_take = t_lim - 1e-12 * max(1.0, abs(t_lim)) if (at_sample and code == SUCCESSFUL) else t_lim
+    while n_out < t_out.size and t_out[n_out] <= t_take:
+        dense(y, data, h, min(1.0, max(0.0, (t_out[n_out] - t) / h)), y_out)
+        Y[n_out], D[n_out] = y_out, d
+        n_out += 1
+    if code == EVENT:
+        dense(y, data, h, s_stop, y_out)
+    return code, n_out, t_lim
+
+
+@jit
+def fill_final(t_out, Y, D, y, d, n_out, t):
+    """Outputs at the end of the interval lost to rounding of the last step: the final state.
+    Returns the new ``n_out``."""
+    while n_out < t_out.size and t_out[n_out] <= t * (1.0 + 1e-12) + 1e-12:
+        Y[n_out], D[n_out] = y, d
+        n_out += 1
+    return n_out
+
+
+@jit
 def next_sample_time(opts, k_sample):
     """The ``k``-th sample instant, or +inf without sampling."""
     if opts.sample_dt > 0.0:
@@ -169,5 +235,5 @@ def next_sample_time(opts, k_sample):
     return np.inf
 
 
-__all__ = ["BISECTIONS", "Options", "State", "begin", "fd_jacobian", "initial_step", "next_sample_time",
-           "rms_norm", "spectral_radius", "start_state"]
+__all__ = ["BISECTIONS", "Options", "State", "begin", "clip_step", "fd_jacobian", "fill_final", "finish_step",
+           "initial_step", "next_sample_time", "rms_norm", "spectral_radius", "start_state", "step_guard"]

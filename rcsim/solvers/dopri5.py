@@ -14,8 +14,18 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.jit import jit, jit_inline
-from .common import BISECTIONS, State, begin, initial_step, next_sample_time, rms_norm
-from .results import BUDGET, EVENT, MAX_STEPS, NONFINITE, STEP_UNDERFLOW, STIFF, SUCCESSFUL
+from .common import (
+    State,
+    begin,
+    clip_step,
+    fill_final,
+    finish_step,
+    initial_step,
+    next_sample_time,
+    rms_norm,
+    step_guard,
+)
+from .results import EVENT, NONFINITE, STIFF, SUCCESSFUL
 from .tableau import DOPRI5
 
 C, A, B, E = DOPRI5.c, DOPRI5.a, DOPRI5.b, DOPRI5.e
@@ -63,7 +73,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     t, h = st.t, st.h
     n_stiff, n_nonstiff = st.n_stiff, st.n_nonstiff
     nfev, naccept, nreject = st.nfev, st.naccept, st.nreject
-    n, m = y.size, t_out.size
+    n = y.size
     t_end = opts.t_end
     n_out, k_sample, inside = begin(sample, margin, p, Y, D, y, d, st, opts)
     if not inside:
@@ -81,23 +91,11 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     steps = 0
     rejected = st.rejected
     while t < t_end:
-        if naccept + nreject >= opts.max_steps:
-            code = MAX_STEPS
-            break
-        if steps >= opts.budget:
-            code = BUDGET
-            break
-        if h < 1e-14 * max(1.0, abs(t)):
-            code = STEP_UNDERFLOW
+        code = step_guard(t, h, naccept + nreject, steps, opts)
+        if code != SUCCESSFUL:
             break
         steps += 1
-        to_end = h >= t_end - t
-        if to_end:
-            h = t_end - t
-        at_sample = False
-        if t + h >= t_next - 1e-12 * max(1.0, abs(t_next)):
-            h = t_next - t
-            at_sample, to_end = True, False
+        h, at_sample, to_end = clip_step(t, h, t_end, t_next)
         K[0] = f
         for s in range(1, 6):
             for i in range(n):
@@ -126,28 +124,9 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
             continue
         naccept += 1
         t_new = t_next if at_sample else (t_end if to_end else t + h)
-        s_stop = 1.0
-        if not margin(y_new, p) >= 0.0:
-            lo, hi = 0.0, 1.0
-            for _ in range(BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                dense(y, K, h, mid, y_out)
-                if margin(y_out, p) >= 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            s_stop = hi
-            code = EVENT
-        # Outputs inside (t, t + s_stop h]; one at a sample instant is taken after the held
-        # command is refreshed (the next step's start), so held values are right-continuous.
-        t_lim = t + s_stop * h if code == EVENT else t_new
-        t_take = t_lim - 1e-12 * max(1.0, abs(t_lim)) if (at_sample and code == SUCCESSFUL) else t_lim
-        while n_out < m and t_out[n_out] <= t_take:
-            dense(y, K, h, min(1.0, max(0.0, (t_out[n_out] - t) / h)), y_out)
-            Y[n_out], D[n_out] = y_out, d
-            n_out += 1
+        code, n_out, t_lim = finish_step(dense, margin, p, t_out, Y, D, d, n_out, y, K, t, h, t_new,
+                                         at_sample, y_new, y_out)
         if code == EVENT:
-            dense(y, K, h, s_stop, y_out)
             y[:] = y_out
             t = t_lim
             break
@@ -187,10 +166,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
         if code == STIFF:
             break
     if code == SUCCESSFUL:
-        # Outputs at t_end lost to rounding of the last step.
-        while n_out < m and t_out[n_out] <= t * (1.0 + 1e-12) + 1e-12:
-            Y[n_out], D[n_out] = y, d
-            n_out += 1
+        n_out = fill_final(t_out, Y, D, y, d, n_out, t)
     return code, State(t, h, n_out, k_sample, 0.0, 0.0, rejected, n_stiff, n_nonstiff, nfev, st.njev,
                        st.nlu, naccept, nreject)
 

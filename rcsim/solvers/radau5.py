@@ -20,9 +20,21 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.jit import jit, jit_inline
-from .common import BISECTIONS, EPS, State, begin, fd_jacobian, initial_step, next_sample_time, rms_norm
+from .common import (
+    EPS,
+    State,
+    begin,
+    clip_step,
+    fd_jacobian,
+    fill_final,
+    finish_step,
+    initial_step,
+    next_sample_time,
+    rms_norm,
+    step_guard,
+)
 from .linalg import schur_factor, schur_product, schur_solve
-from .results import BUDGET, EVENT, MAX_STEPS, NONFINITE, STEP_UNDERFLOW, SUCCESSFUL
+from .results import EVENT, NONFINITE, SUCCESSFUL
 
 S6 = 6.0**0.5
 C = np.array([(4.0 - S6) / 10.0, (4.0 + S6) / 10.0, 1.0])
@@ -72,8 +84,9 @@ def predict_factor(h, h_old, err, err_old):
 
 
 @jit
-def dense(y_old, Q, s, out):
-    """The collocation polynomial at ``t_old + s h``: ``y_old + Q (s, s^2, s^3)``, into ``out``."""
+def dense(y_old, Q, h, s, out):
+    """The collocation polynomial at ``t_old + s h``: ``y_old + Q (s, s^2, s^3)``, into ``out``
+    (``h`` is in ``Q``; the argument keeps the signature of :func:`rcsim.solvers.dopri5.dense`)."""
     for i in range(y_old.size):
         out[i] = y_old[i] + s * (Q[i, 0] + s * (Q[i, 1] + s * Q[i, 2]))
 
@@ -171,7 +184,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     """
     t, h, h_old, err_old = st.t, st.h, st.h_old, st.err_old
     nfev, njev, nlu, naccept, nreject = st.nfev, st.njev, st.nlu, st.naccept, st.nreject
-    n, m = y.size, t_out.size
+    n = y.size
     mc = opts.n_coupled if 0 < opts.n_coupled < n else n
     t_end = opts.t_end
     n_out, k_sample, inside = begin(sample, margin, p, Y, D, y, d, st, opts)
@@ -208,23 +221,11 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
     steps = 0
     rejected = st.rejected
     while t < t_end:
-        if naccept + nreject >= opts.max_steps:
-            code = MAX_STEPS
-            break
-        if steps >= opts.budget:
-            code = BUDGET
-            break
-        if h < 1e-14 * max(1.0, abs(t)):
-            code = STEP_UNDERFLOW
+        code = step_guard(t, h, naccept + nreject, steps, opts)
+        if code != SUCCESSFUL:
             break
         steps += 1
-        to_end = h >= t_end - t
-        if to_end:
-            h = t_end - t
-        at_sample = False
-        if t + h >= t_next - 1e-12 * max(1.0, abs(t_next)):
-            h = t_next - t
-            at_sample, to_end = True, False
+        h, at_sample, to_end = clip_step(t, h, t_end, t_next)
         if not lu_valid or abs(h - lu_h) > LU_REUSE * lu_h:
             lu_valid = _factor(h, J, JJ, mc, LUr, pivr, LUc, pivc)
             lu_h = h
@@ -233,7 +234,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
             scale[j] = atol + rtol * abs(y[j])
         if have_poly:  # extrapolate the last collocation polynomial to this step's nodes
             for i in range(3):
-                dense(y_poly, Q, (t + C[i] * h - t_poly) / h_poly, y_out)
+                dense(y_poly, Q, h_poly, (t + C[i] * h - t_poly) / h_poly, y_out)
                 Z[i] = y_out - y
         else:
             Z[:] = 0.0
@@ -286,26 +287,9 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
         y_poly[:] = y
         t_poly, h_poly, have_poly = t, h, True
         t_new = t_next if at_sample else (t_end if to_end else t + h)
-        s_stop = 1.0
-        if not margin(y_new, p) >= 0.0:
-            lo, hi = 0.0, 1.0
-            for _ in range(BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                dense(y_poly, Q, mid, y_out)
-                if margin(y_out, p) >= 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            s_stop = hi
-            code = EVENT
-        t_lim = t + s_stop * h if code == EVENT else t_new
-        t_take = t_lim - 1e-12 * max(1.0, abs(t_lim)) if (at_sample and code == SUCCESSFUL) else t_lim
-        while n_out < m and t_out[n_out] <= t_take:
-            dense(y_poly, Q, min(1.0, max(0.0, (t_out[n_out] - t) / h)), y_out)
-            Y[n_out], D[n_out] = y_out, d
-            n_out += 1
+        code, n_out, t_lim = finish_step(dense, margin, p, t_out, Y, D, d, n_out, y_poly, Q, t, h, t_new,
+                                         at_sample, y_new, y_out)
         if code == EVENT:
-            dense(y_poly, Q, s_stop, y_out)
             y[:] = y_out
             t = t_lim
             break
@@ -333,9 +317,7 @@ def advance(fun, sample, margin, p, t_out, Y, D, y, d, st, opts):
         h = h_next
         rejected = False
     if code == SUCCESSFUL:
-        while n_out < m and t_out[n_out] <= t * (1.0 + 1e-12) + 1e-12:
-            Y[n_out], D[n_out] = y, d
-            n_out += 1
+        n_out = fill_final(t_out, Y, D, y, d, n_out, t)
     return code, State(t, h, n_out, k_sample, h_old, err_old, rejected, 0, 0, nfev, njev, nlu, naccept,
                        nreject)
 
