@@ -8,24 +8,21 @@ import numpy as np
 from pydantic import Field
 
 from ..base.jit import jit
-from ..base.schema import Nominal, PosFloat, Vec3Pos
+from ..base.schema import Nominal
 from ..model.layout import N_PLANT
 from ..model.linalg3 import mtv, mul, scale, sub
 from ..model.regressor import psi_a
 from .backstep import x2d_dot_split
 from .registry import Built, Law, register
 from .sdu_law import SDULaw, nominal_values, sdu_design, solve_triangular_law
-from .sliding import SWITCHING, Switching, switch
+from .sliding import SlidingMode, sliding_params, switch
 from .step1 import Step1Params, backstep_front, step1_params
 
 
-class AVSC(SDULaw):
+class AVSC(SDULaw, SlidingMode):
     """The adaptive variable structure law, Eq. (29)."""
 
     law: Literal["avsc"]
-    K: Vec3Pos = Field(description="switching gains (diagonal K)")
-    switching: Switching = "sat"
-    eps_radps: PosFloat = Field(0.9, description="boundary layer of sat (rad/s)")
     nominal: Nominal | None = Field(
         None, description="the nominal w_a*, u_s1* (default 0: 100 % uncertainty)"
     )
@@ -84,11 +81,9 @@ def build(ctx) -> Built:
     analysis, ds, sgn_D1 = sdu_design(ctx)
     w_star, u_star = nominal_values(ctl.nominal, ctl.gamma, ctx.source, "controller.nominal")
     lp = AVSCParams(
+        **sliding_params(ctl),
         s1=step1_params(ctx),
         C2=float(ctl.C2),
-        K=tuple(float(v) for v in ctl.K),
-        eps=float(ctl.eps_radps),
-        switching=SWITCHING[ctl.switching],
         ds=ds,
         sgn_D1=sgn_D1,
         use_nominal=bool(np.any(w_star != 0.0)),

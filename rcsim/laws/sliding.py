@@ -6,13 +6,29 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+from pydantic import Field
 
 from ..base.jit import jit
+from ..base.schema import Model, PosFloat, Vec3Pos
 
 SAT, SGN = 0, 1
 """Compiled codes of ``switching: sat`` and ``switching: sgn``."""
 SWITCHING = {"sat": SAT, "sgn": SGN}
 Switching = Literal["sat", "sgn"]
+
+
+class SlidingMode(Model):
+    """The switching term's keys, shared by the sliding-mode laws: ``- K sat(z2 / eps)``."""
+
+    K: Vec3Pos = Field(description="switching gains (diagonal K)")
+    switching: Switching = "sat"
+    eps_radps: PosFloat = Field(0.9, description="boundary layer of sat (rad/s)")
+
+
+def sliding_params(ctl: SlidingMode) -> dict:
+    """The compiled records' fields of the switching term: ``K``, ``eps``, ``switching``."""
+    return {"K": tuple(float(v) for v in ctl.K), "eps": float(ctl.eps_radps),
+            "switching": SWITCHING[ctl.switching]}
 
 
 @jit
@@ -27,4 +43,4 @@ def switch(z2, eps, switching):
     )
 
 
-__all__ = ["SAT", "SGN", "SWITCHING", "Switching", "switch"]
+__all__ = ["SAT", "SGN", "SWITCHING", "SlidingMode", "Switching", "sliding_params", "switch"]

@@ -10,23 +10,20 @@ from typing import Literal
 from pydantic import Field
 
 from ..base.errors import ConfigError
-from ..base.schema import Float, Nominal, PosFloat, Vec3Pos
+from ..base.schema import Float, Nominal
 from ..model.aircraft import resolve_aircraft
 from ..model.linalg3 import det3, inv3
 from ..model.plant import B_matrix
 from .inverse import InverseArrays, InverseParams, control, w_of
 from .registry import Built, Law, register
-from .sliding import SWITCHING, Switching
+from .sliding import SlidingMode, sliding_params
 from .step1 import AdaptiveStep1, step1_params
 
 
-class VSCNominal(AdaptiveStep1):
+class VSCNominal(AdaptiveStep1, SlidingMode):
     """Baseline: sliding mode on a nominal model, no decomposition (docs/baselines.md)."""
 
     law: Literal["vsc_nominal"]
-    K: Vec3Pos
-    switching: Switching = "sat"
-    eps_radps: PosFloat = 0.9
     nominal: Nominal = Field(description="the nominal model: B* = scale * B; w* = w_scale * w")
     w_scale: Float = Field(0.0, description="fraction of the nominal w used as w* (0: 100 % uncertainty)")
 
@@ -41,9 +38,7 @@ def build(ctx) -> Built:
     lp = InverseParams(
         s1=step1_params(ctx),
         C2=float(ctl.C2),
-        K=tuple(float(v) for v in ctl.K),
-        eps=float(ctl.eps_radps),
-        switching=SWITCHING[ctl.switching],
+        **sliding_params(ctl),
         B_model_inv=inv3(B),
         lam_model=(0.0, 0.0),
         use_lambda_hat=True,
