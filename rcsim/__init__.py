@@ -25,6 +25,8 @@ from .base.errors import (
     InputError,
     MissingExtraError,
     OutputExistsError,
+    OutputLockedError,
+    OutputPathError,
     ParameterFileError,
     RcsimError,
     ResultFileError,
@@ -44,7 +46,8 @@ from .sim.simulate import simulate
 
 __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
-    "InputError", "OutputExistsError", "ParameterFileError", "RcsimError",
+    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "ParameterFileError",
+    "RcsimError",
     "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
     "sdu", "simulate", "true_analysis", "validate_config", "write_result",

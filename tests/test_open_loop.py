@@ -66,7 +66,7 @@ def test_a_crash_while_writing_leaves_no_file(fig1, tmp_path, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(store, "git_commit", boom)
+    monkeypatch.setattr(store, "code_provenance", boom)
     with pytest.raises(RuntimeError):
         rcsim.write_result(fig1, tmp_path / "x.h5")
     assert list(tmp_path.iterdir()) == []

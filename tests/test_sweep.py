@@ -69,7 +69,9 @@ def h5_content(path: Path, skip=("wall_s", "outputs_s", "compile_s", "created"))
 
     def attrs(name, obj):
         for k, v in obj.attrs.items():
-            if k not in skip:
+            if k == "DIMENSION_LIST":  # object references differ between files: compare the scales' names
+                v = np.array([[scale.name for scale in dim.values()] for dim in obj.dims], dtype=object)
+            if k not in skip and k != "REFERENCE_LIST":  # REFERENCE_LIST: the inverse of DIMENSION_LIST
                 out[f"{name}@{k}"] = v
 
     def visit(name, obj):

@@ -4,8 +4,8 @@ Layout::
 
     /                         attrs: format, kind = "rolls", name, aircraft, flight_condition_label,
                                      provenance, alpha0 (rad), parameter, parameter_units,
-                                     parameter_range (2,), rcsim_version, git_commit (when known),
-                                     created, wall_s, points
+                                     parameter_range (2,), rcsim_version, git_commit and
+                                     git_dirty (from a source checkout only), created, wall_s, points
     /branches/<k>/            k = 0, 1, ...: one connected branch, ordered by arclength
         p, q, r               (m,) rad/s        steady roll rates
         alpha, beta           (m,) rad
@@ -32,7 +32,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import ResultFileError
-from ..io.store import atomic_write, attr_value, git_commit, open_rcsim_file, rcsim_version
+from ..io.store import atomic_write, attr_value, code_provenance, open_rcsim_file
 from .rolls import Branch, Point, SteadyRolls
 from .trim import CONTROLS, RATE_STATES
 
@@ -86,13 +86,10 @@ def write_rolls(rolls: SteadyRolls, path: Path | str, force: bool = False, name:
                 "aircraft": rolls.aircraft, "flight_condition_label": rolls.label,
                 "provenance": rolls.provenance, "alpha0": rolls.alpha0, "parameter": rolls.parameter,
                 "parameter_units": units, "parameter_range": np.array(rolls.mu_range),
-                "rcsim_version": rcsim_version(),
+                **code_provenance(),
                 "created": utc_now_iso(),
                 "wall_s": float(rolls.stats.get("wall_s", 0.0)), "points": int(rolls.stats.get("points", 0)),
             })
-            commit = git_commit()
-            if commit:
-                f.attrs["git_commit"] = commit
             branches = f.create_group("branches")
             for k, b in enumerate(rolls.branches):
                 g = branches.create_group(str(k))

@@ -61,6 +61,15 @@ class OutputExistsError(RcsimError, FileExistsError):
         super().__init__(f"{path}: {reason}")
 
 
+class OutputPathError(InputError):
+    """An output that cannot be written where it is asked for: its directory is a regular
+    file, is not writable or cannot be created, or the output names an existing directory."""
+
+
+class OutputLockedError(InputError):
+    """An output another rcsim process is writing (its lock file names the process)."""
+
+
 class DecompositionError(RcsimError, ValueError):
     """A matrix without the SDU decomposition (a leading principal minor is zero or tiny);
     ``minor`` is the 1-based index of the offending leading minor, when that is the cause."""

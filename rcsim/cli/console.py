@@ -1,11 +1,14 @@
 """What every CLI module shares: the consoles, the exit codes, the one place that turns an
-error into one line on stderr and its exit code, and the handling of Ctrl-C and SIGTERM.
+error into one line on stderr and its exit code, the handling of Ctrl-C and SIGTERM, and the
+command classes that show flags without typer's ``<bool>`` and end every ``--help`` with the
+exit codes.
 
-Exit codes (README, "Exit codes"): 0 the work completed (a run that left the model's region
-is a physical outcome and counts as completed); 1 a numerical failure outside a run (e.g. a
-continuation that did not converge); 2 bad input of any kind, nothing written; 3 a run (or,
-with ``--strict``, a run of a sweep) failed; 130 interrupted (Ctrl-C), 143 terminated
-(SIGTERM), in both cases nothing partial written.
+Exit codes (README, "Command line", and :data:`EXIT_CODES`): 0 the work completed (a run that
+left the model's region is a physical outcome and counts as completed; so does a sweep or a
+campaign some of whose runs failed); 1 a numerical failure outside a run (e.g. a continuation
+that did not converge) or a drift found by ``reproduce --check``; 2 bad input of any kind,
+nothing written; 3 a run (or, with ``--strict``, a run of a sweep or campaign) failed; 130
+interrupted (Ctrl-C), 143 terminated (SIGTERM), in both cases nothing partial written.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from typing import NoReturn
 
 import typer
 from rich.console import Console
+from typer.core import TyperCommand, TyperGroup
 
 from ..base.errors import OutputExistsError
 
@@ -31,6 +35,59 @@ EXIT_INTERRUPTED = 130
 """Ctrl-C (128 + SIGINT)."""
 EXIT_TERMINATED = 143
 """SIGTERM (128 + SIGTERM)."""
+
+
+EXIT_CODES = (
+    "Exit codes: 0 completed (a run that left the model's region is a physical outcome, and a sweep or "
+    "campaign completes even if some of its runs failed); 1 a numerical failure outside a run, or a "
+    "drift found by reproduce --check; 2 bad input of any kind (one line on stderr, nothing written); "
+    "3 a run failed (for a sweep or campaign with --strict: any of its runs); 130 interrupted "
+    "(Ctrl-C), 143 terminated (SIGTERM)."
+)
+"""The epilog of every command's ``--help`` (README, "Exit codes")."""
+
+
+def _no_bool_metavar(option) -> None:
+    """Typer shows a flag as ``--force <bool>``; a flag takes no value, so show none."""
+    if option is not None and getattr(option, "is_flag", False) and option.metavar is None:
+        option.metavar = ""
+
+
+class Command(TyperCommand):
+    """A command whose flags (``--force``, ``--help``) are shown without a ``<bool>`` value."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        for param in self.params:
+            _no_bool_metavar(param)
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        _no_bool_metavar(option)
+        return option
+
+
+class Group(TyperGroup):
+    """The ``rcsim`` group, its ``--help`` shown without a ``<bool>`` value."""
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        _no_bool_metavar(option)
+        return option
+
+
+class App(typer.Typer):
+    """``typer.Typer`` whose commands are :class:`Command` and carry :data:`EXIT_CODES` as
+    their epilog, unless they ask for another class or epilog."""
+
+    def __init__(self, **kwargs) -> None:
+        kwargs.setdefault("cls", Group)
+        kwargs.setdefault("epilog", EXIT_CODES)
+        super().__init__(**kwargs)
+
+    def command(self, name: str | None = None, *, cls: type[TyperCommand] | None = None,
+                epilog: str | None = None, **kwargs):
+        return super().command(name, cls=cls or Command, epilog=epilog or EXIT_CODES, **kwargs)
 
 
 class Terminated(KeyboardInterrupt):

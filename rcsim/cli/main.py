@@ -14,15 +14,17 @@ from rich.table import Table
 
 from ..api import default_output, load_case
 from ..base.errors import InputError, OutputExistsError, RcsimError
+from ..experiments.sweeps.plan import MAX_RUNS
+from ..io.lock import output_lock
 from ..io.result import Result, Status
 from ..io.store import check_writable, write_result
 from ..laws import load_law_module
 from ..sim.simulate import simulate
-from .console import EXIT_FAILED, console, err_console, fail, interruptible
+from .console import EXIT_FAILED, App, console, err_console, fail, interruptible
 from .rolls import rolls_command
 from .sweep import bench_command, sweep_command
 
-app = typer.Typer(
+app = App(
     name="rcsim",
     help="Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce.",
     no_args_is_help=True,
@@ -92,7 +94,11 @@ def run(
     except (InputError, OutputExistsError, RcsimError) as exc:
         fail(exc)
     with interruptible(f"the run of {config}"):
-        result = simulate(case, notice=lambda msg: err_console.print(msg, highlight=False))
+        try:
+            result = simulate(case, notice=lambda msg: err_console.print(msg, highlight=False))
+        except MemoryError:
+            fail(InputError(config, "solver.output_dt_s", f"out of memory for {len(case.t_out)} output "
+                            "samples of the run; raise solver.output_dt_s or shorten duration_s"))
         write_result(result, target, force=force)
     print_summary(result, target)
     if result.status is Status.FAILED:
@@ -131,6 +137,7 @@ def plot(
     from ..plotting.sweeps import plot_sweep
 
     try:
+        check_writable(out, kind="directory")
         if files and all(f.exists() and is_rolls_file(f) for f in files):
             written = plot_rolls(files, out, fmt=fmt)
         elif len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
@@ -143,6 +150,20 @@ def plot(
         fail(exc)
     for p in written:
         console.print(f"wrote {p}", highlight=False)
+
+
+def _check_expected_file(path: Path) -> None:
+    """The expected-values file of ``reproduce --check``: UTF-8 JSON, a mapping with ``cases``."""
+    import json
+
+    from ..base.yamlio import read_text
+
+    try:
+        data = json.loads(read_text(path))
+    except json.JSONDecodeError as exc:
+        raise InputError(path, None, f"malformed JSON at line {exc.lineno}: {exc.msg}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("cases", {}), dict):
+        raise InputError(path, "cases", "not an expected-values file (a JSON object with a 'cases' mapping)")
 
 
 @app.command()
@@ -165,10 +186,11 @@ def reproduce(
     from ..experiments import reproduce as rp
 
     exp_path = expected or rp.expected_path()
-    if check and not exp_path.exists():
-        fail(InputError(exp_path, None, "expected-values file not found"))
     try:
-        with Progress(console=err_console, transient=True) as bar:
+        if check:
+            _check_expected_file(exp_path)  # refused before the runs, not after them
+        check_writable(out, kind="directory")
+        with output_lock(out), Progress(console=err_console, transient=True) as bar:
             task = bar.add_task("reproducing", total=len(rp.CASES))
 
             def step(name: str) -> None:
@@ -208,17 +230,25 @@ def campaign(
     workers: Annotated[int | None, typer.Option("--workers", "-j", help="parallel workers")] = None,
     executor: Annotated[str, typer.Option("--executor", help="local or dask")] = "local",
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="dask scheduler address")] = None,
+    max_runs: Annotated[int | None, typer.Option(
+        "--max-runs", show_default=False,
+        help=f"refuse campaigns of more runs (controllers x draws) than this (default {MAX_RUNS})")] = None,
+    strict: Annotated[bool, typer.Option(
+        "--strict", help="exit 3 if any run failed (default: exit 0, the failures counted)")] = False,
 ) -> None:
     """Run controllers on the same perturbed aircraft; report success rates and worst cases."""
     from ..experiments.campaign import load_campaign, run_campaign
     from ..experiments.executors import make_executor
-    from .sweep import execute
+    from .sweep import PlanningProgress, execute, parse_max_runs
 
+    planning = PlanningProgress()
     try:
-        plan = load_campaign(file)
+        plan = load_campaign(file, max_runs=parse_max_runs(max_runs), progress=planning)
         ex = make_executor(executor, workers=workers, scheduler=scheduler)
     except RcsimError as exc:
+        planning.close()
         fail(exc)
+    planning.close()
     target = out if out is not None else Path("results") / f"campaign_{plan.name}"
     try:
         summary = run_campaign(plan, target, ex, resume=resume, force=force,
@@ -235,6 +265,8 @@ def campaign(
     console.print(table)
     console.print(f"wrote {target / 'report.md'}, report.json, success.png, metrics.png, campaign.h5",
                   highlight=False)
+    if strict and any(v["status"]["failed"] for v in summary.values()):
+        raise typer.Exit(code=EXIT_FAILED)
 
 
 def main() -> None:  # pragma: no cover - console-script entry point

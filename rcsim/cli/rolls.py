@@ -39,12 +39,18 @@ def parse_range_deg(text: str, option: str) -> tuple[float, float]:
     return math.radians(lo), math.radians(hi)
 
 
-def parse_list_deg(text: str, option: str) -> list[float]:
-    """One value, ``a,b,c`` or ``start:stop:lin:n`` in degrees -> rad."""
-    from ..experiments.sweeps.values import parse_values
+MAX_DIAGRAMS = 1000
+"""Most elevator settings (one diagram each) of one ``rcsim rolls``."""
+
+
+def parse_list_deg(text: str, option: str, limit: int = MAX_DIAGRAMS) -> list[float]:
+    """One value, ``a,b,c`` or ``start:stop:lin:n`` in degrees -> rad; at most ``limit``."""
+    from ..experiments.sweeps.values import TooManyValuesError, parse_values
 
     try:
-        values, _ = parse_values(text)
+        values, _ = parse_values(text, limit)
+    except TooManyValuesError as exc:
+        raise InputError(option, None, f"{exc.count} values, more than the limit of {exc.limit}") from None
     except ValueError as exc:
         raise InputError(option, None, str(exc)) from None
     if not all(math.isfinite(v) for v in values):

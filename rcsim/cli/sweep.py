@@ -7,6 +7,8 @@ written), run with a progress bar, print a summary. The work is in :mod:`rcsim.e
 
 from __future__ import annotations
 
+import signal
+import time
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -23,14 +25,22 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from ..base.errors import OutputExistsError, RcsimError
+from ..base.errors import InputError, OutputExistsError, RcsimError
 from ..experiments.sweeps.engine import SweepOutcome, SweepProgress, run_sweep
 from ..experiments.sweeps.journal import partial_dir
-from ..experiments.sweeps.plan import Plan, default_sweep_output, gamma_plan, load_spec
+from ..experiments.sweeps.plan import MAX_RUNS, Plan, default_sweep_output, gamma_plan, load_spec
 from ..io.config import packaged_configs_dir
 from ..io.result import Status
 from ..io.store import check_writable
-from .console import EXIT_INTERRUPTED, console, err_console, fail
+from .console import (
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
+    Terminated,
+    console,
+    err_console,
+    fail,
+)
 from .options import parse_histories, parse_overrides
 
 MAX_FAILURES_SHOWN = 5
@@ -110,46 +120,114 @@ def sweep_command(
         "--save-histories", help="run indices whose time histories to keep (0,3,5) or 'all'")] = None,
     set_: Annotated[list[str] | None, typer.Option(
         "--set", help="KEY=VALUE applied to every run, e.g. solver.rtol=1e-9 (repeatable)")] = None,
+    max_runs: Annotated[int | None, typer.Option(
+        "--max-runs", help=f"refuse plans of more runs than this (default {MAX_RUNS})", show_default=False)]
+        = None,
+    strict: Annotated[bool, typer.Option(
+        "--strict", help="exit 3 if any run failed (default: exit 0, the failures listed)")] = False,
 ) -> None:
     """Run a parameter sweep into one HDF5 file: a gamma sweep or any keys of a sweep spec."""
     from ..experiments.executors import make_executor
 
     gammas = {1: gamma1, 2: gamma2, 3: gamma3}
+    planning = PlanningProgress()
     try:
+        limit = parse_max_runs(max_runs)
         histories = parse_histories(save_histories)
         overrides = parse_overrides(set_)
         if target == "gamma":
             if base_config is None:
                 raise RcsimError("rcsim sweep gamma: BASE_CONFIG is required")
-            plan = gamma_plan(base_config, gammas, save_histories=histories, overrides=overrides)
+            plan = gamma_plan(base_config, gammas, save_histories=histories, overrides=overrides,
+                              max_runs=limit, progress=planning)
         else:
             given = [f"--gamma{i}" for i, v in gammas.items() if v is not None]
             if given:
                 raise RcsimError(f"{given[0]}: only with 'rcsim sweep gamma BASE_CONFIG'")
             if base_config is not None:
                 raise RcsimError(f"{base_config}: unexpected argument (a sweep spec names its base config)")
-            plan = load_spec(target, save_histories=histories, overrides=overrides)
+            plan = load_spec(target, save_histories=histories, overrides=overrides, max_runs=limit,
+                             progress=planning)
         ex = make_executor(executor.value, workers=workers, scheduler=scheduler)
     except RcsimError as exc:
+        planning.close()
         fail(exc)
+    planning.close()
     target_path = out if out is not None else default_sweep_output(plan)
-    _print_outcome(plan, execute(plan, target_path, ex, resume=resume, force=force))
+    outcome = execute(plan, target_path, ex, resume=resume, force=force)
+    _print_outcome(plan, outcome)
+    if strict and outcome.count(Status.FAILED):
+        raise typer.Exit(code=EXIT_FAILED)
+
+
+def parse_max_runs(value: int | None) -> int:
+    """``--max-runs``: at least 1; not given: :data:`MAX_RUNS`."""
+    if value is None:
+        return MAX_RUNS
+    if value < 1:
+        raise InputError("--max-runs", None, f"must be at least 1, got {value}")
+    return value
+
+
+class PlanningProgress:
+    """Shown only if planning takes more than a second: a transient bar on a terminal, else
+    one line on stderr."""
+
+    DELAY_S = 1.0
+
+    def __init__(self) -> None:
+        self._start = time.monotonic()
+        self._bar: Progress | None = None
+        self._task = None
+        self._said = False
+
+    def __call__(self, done: int, total: int) -> None:
+        if time.monotonic() - self._start < self.DELAY_S or done >= total:
+            return
+        if not err_console.is_terminal:
+            if not self._said:
+                err_console.print(f"planning {total} runs ...", highlight=False)
+                self._said = True
+            return
+        if self._bar is None:
+            self._bar = Progress(TextColumn("planning"), BarColumn(), MofNCompleteColumn(),
+                                 TimeElapsedColumn(), console=err_console, transient=True)
+            self._bar.start()
+            self._task = self._bar.add_task("planning", total=total)
+        self._bar.update(self._task, completed=done)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.stop()
+            self._bar = None
 
 
 def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> SweepOutcome:
-    """Run ``plan`` with a progress bar; bad input ends in :func:`fail`, Ctrl-C in exit 130
-    with the finished runs safe in the journal. Shared by ``sweep`` and ``campaign``."""
+    """Run ``plan`` with a progress bar; bad input ends in :func:`fail`, Ctrl-C (exit 130) and
+    SIGTERM (exit 143) with the finished runs safe in the journal. Shared by ``sweep`` and
+    ``campaign``."""
     bar = _ProgressBar(plan.name)
+
+    def on_term(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, on_term)
     try:
         outcome = run_sweep(plan, target_path, executor=ex, resume=resume, force=force, progress=bar)
     except (RcsimError, OutputExistsError) as exc:
         bar.close()
         fail(exc)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         bar.close()
-        err_console.print(f"interrupted: the finished runs are in {partial_dir(target_path)}; "
-                          "rerun with --resume to continue", highlight=False)
-        raise typer.Exit(code=EXIT_INTERRUPTED) from None
+        terminated = isinstance(exc, Terminated)
+        journal = partial_dir(target_path)
+        kept = (f"the finished runs are in {journal}; rerun with --resume to continue" if journal.exists()
+                else "nothing was written")
+        err_console.print(f"{'terminated' if terminated else 'interrupted'}: {kept}", highlight=False,
+                          markup=False, soft_wrap=True)
+        raise typer.Exit(code=EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     bar.close()
     return outcome
 
@@ -171,6 +249,8 @@ def bench_command(
     no_cold_start: Annotated[bool, typer.Option("--no-cold-start", help="skip the empty-cache runs")] = False,
     set_: Annotated[list[str] | None, typer.Option(
         "--set", help="KEY=VALUE applied to every case, e.g. solver.rtol=1e-9 (repeatable)")] = None,
+    force: Annotated[bool, typer.Option(
+        "--force", help="overwrite an existing --work-precision file")] = False,
 ) -> None:
     """Time rcsim against the best plain scipy loop at equal accuracy; sweeps, campaign,
     reproduce, per-run overhead, cold start (a benchmark, not a test)."""
@@ -178,10 +258,17 @@ def bench_command(
 
     try:
         size_list = [int(s) for s in sizes.split(",") if s.strip()]
+        if any(n < 1 for n in size_list):
+            raise ValueError
     except ValueError:
-        fail(RcsimError(f"--sizes: expected integers such as 100,1000, got {sizes!r}"))
+        fail(InputError("--sizes", None, f"expected positive integers such as 100,1000, got {sizes!r}"))
+    if repeats < 1:
+        fail(InputError("--repeats", None, f"must be at least 1, got {repeats}"))
     if work_precision is not None:
-        check_writable(work_precision)
+        try:
+            check_writable(work_precision, force)
+        except RcsimError as exc:
+            fail(exc)
     kwargs: dict = {}
     if quick:
         size_list, repeats = [100], 3
@@ -210,7 +297,10 @@ def bench_command(
         from ..plotting.bench import save_work_precision
 
         cases = [c for c in WORK_PRECISION_CASES if c in settings.cases]
-        path = save_work_precision(report.curves, cases, work_precision, ACCURACY)
+        try:
+            path = save_work_precision(report.curves, cases, work_precision, ACCURACY, force=force)
+        except RcsimError as exc:
+            fail(exc)
         console.print(f"wrote {path}", highlight=False)
 
 

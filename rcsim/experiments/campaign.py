@@ -56,14 +56,15 @@ from ..base.schema import Model
 from ..base.validation import validate
 from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
+from ..io.lock import output_lock
 from ..io.result import Status
-from ..io.store import atomic_write, check_writable
+from ..io.store import atomic_write, check_writable, code_provenance
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from ..model.plant import B_ENTRIES
 from ..plotting.sweeps import campaign_figures
 from ..sim.case import resolve_aircraft
 from .sweeps.engine import run_sweep
-from .sweeps.plan import Axis, Plan, points_of
+from .sweeps.plan import MAX_RUNS, PROGRESS_EVERY, Axis, Plan, PlanProgress, points_of, too_many_runs
 from .sweeps.records import RunRecord
 
 FLIP_TRIES = 100
@@ -169,13 +170,20 @@ class CampaignPlan(Plan):
         return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
-def load_campaign(path: str | Path) -> CampaignPlan:
-    """Read, validate and plan a campaign: every run's config is built before anything runs."""
+def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
+                  progress: PlanProgress | None = None) -> CampaignPlan:
+    """Read, validate and plan a campaign: every run's config is built before anything runs.
+    More than ``max_runs`` runs (controllers x draws; None: no limit) are refused before any
+    is built; ``progress(done, total)`` follows the building."""
     p = Path(path)
     spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
     unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
     if unknown:
         raise CampaignError(p, f"scatter.coefficients.{unknown[0]}", "unknown coefficient")
+    n_runs = len(spec.controllers) * spec.draws
+    if max_runs is not None and n_runs > max_runs:
+        raise CampaignError(p, "draws", too_many_runs(
+            n_runs, max_runs, f"runs ({len(spec.controllers)} controllers x {spec.draws} draws)"))
     bases: dict[str, Config] = {}
     for label, rel in spec.controllers.items():
         cpath = (p.parent / rel).resolve()
@@ -193,9 +201,13 @@ def load_campaign(path: str | Path) -> CampaignPlan:
     axes = (Axis("controller", tuple(bases), "list"), Axis("draw", tuple(range(spec.draws)), "list"))
     points = points_of(axes, "grid")
     aircraft = {label: resolve_aircraft(cfg) for label, cfg in bases.items()}
-    configs = [bases[pt["controller"]].with_updates(
-        {"coefficient_overrides": draws[pt["draw"]].overrides(aircraft[pt["controller"]]),
-         "name": f"{name}_{pt['controller']}_draw{pt['draw']}"}, str(p)) for pt in points]
+    configs = []
+    for i, pt in enumerate(points):
+        configs.append(bases[pt["controller"]].with_updates(
+            {"coefficient_overrides": draws[pt["draw"]].overrides(aircraft[pt["controller"]]),
+             "name": f"{name}_{pt['controller']}_draw{pt['draw']}"}, str(p)))
+        if progress is not None and (i + 1) % PROGRESS_EVERY == 0:
+            progress(i + 1, n_runs)
     return CampaignPlan.build(name=name, description=spec.description, source=str(p), base_path=p, base=first,
                               spec=spec, mode="grid", axes=axes, points=points, configs=configs,
                               law="campaign", campaign=spec, draws=draws)
@@ -305,6 +317,13 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
     :func:`rcsim.experiments.sweeps.engine.run_sweep`; the CLI passes one with a progress bar).
     """
     out_dir = Path(out_dir)
+    check_writable(out_dir, kind="directory")
+    with output_lock(out_dir):  # one campaign per directory at a time (<out_dir>.lock beside it)
+        return _run_locked(plan, out_dir, executor, resume, force, execute)
+
+
+def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force: bool,
+                execute) -> dict[str, Any]:
     spec = plan.campaign
     if not resume:
         check_writable(out_dir / "report.json", force)
@@ -314,8 +333,9 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
         outcome = execute(plan, out_dir / "campaign.h5", executor, resume, force)
     labels = plan.axes[0].values
     summary = summarize(outcome.records, labels, spec.draws, spec.success, plan.draws, spec.worst)
-    data = {"name": plan.name, "created": utc_now_iso(), "campaign": spec.model_dump(mode="json"),
-            "summary": summary, "sweep_file": str(out_dir / "campaign.h5")}
+    data = {"name": plan.name, "created": utc_now_iso(), **code_provenance(),
+            "campaign": spec.model_dump(mode="json"), "summary": summary,
+            "sweep_file": str(out_dir / "campaign.h5")}
     atomic_write(out_dir / "report.json", lambda p: p.write_text(json.dumps(data, indent=1, default=_nan)),
                  force=True)
     atomic_write(out_dir / "report.md", lambda p: p.write_text(report_markdown(plan.name, spec, summary)),

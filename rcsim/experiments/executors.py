@@ -186,6 +186,20 @@ class LocalExecutor:
                     pending.add(self._pool.submit(fn, nxt))
 
 
+def _check_address(address: str) -> None:
+    """A dask scheduler address must name a host and a port (``tcp://host:8786``,
+    ``host:8786``); a malformed one is an :class:`ExecutorError` before anything runs."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls", "ws", "wss", "ucx"):
+            parse_host_port(location)
+    except ValueError as exc:
+        raise ExecutorError("--scheduler", None, f"malformed address {address!r} ({exc}; expected "
+                            "tcp://HOST:PORT)") from None
+
+
 class DaskExecutor:
     """Tasks on a dask.distributed cluster: at ``scheduler`` (e.g. ``tcp://host:8786``), or a
     LocalCluster of ``workers`` processes when no address is given."""
@@ -197,6 +211,8 @@ class DaskExecutor:
             raise ExecutorError(
                 "--executor", "dask", "dask.distributed is not installed; pip install 'rcsim[dask]'"
             ) from None
+        if scheduler is not None:
+            _check_address(scheduler)
         self.scheduler = scheduler
         self._n_local = _check_workers(workers)
         self.workers = self._n_local
@@ -213,7 +229,7 @@ class DaskExecutor:
         else:
             try:
                 self._client = Client(self.scheduler, timeout=DASK_CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise ExecutorError("--scheduler", None,
                                     f"cannot connect to {self.scheduler}: {exc}") from None
         self.workers = max(1, sum(self._client.nthreads().values()))

@@ -48,6 +48,17 @@ class Targets(Model):
 
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
+MAX_OUTPUT_SAMPLES = 10_000_000
+"""Most output samples of a run (``duration_s / solver.output_dt_s + 1``): checked when a config
+is validated, before anything is allocated (a 10 s run at the default 5 ms has 2001)."""
+
+
+def output_samples(duration_s: float, output_dt_s: float) -> float:
+    """The number of output samples of a run: a whole number of intervals closest to
+    ``output_dt_s``, ending at ``duration_s``, plus the initial sample (``inf`` if it overflows)."""
+    ratio = duration_s / output_dt_s
+    return max(1, round(ratio)) + 1 if math.isfinite(ratio) else math.inf
+
 
 COMPILED_METHODS = ("auto", "radau5", "dopri5")
 
@@ -141,6 +152,14 @@ class Config(Model):
             raise ValueError("give exactly one of flight_condition or parameter_file")
         if self.solver.output_dt_s > self.duration_s:
             raise ValueError("solver.output_dt_s: must not exceed duration_s")
+        n_out = output_samples(self.duration_s, self.solver.output_dt_s)
+        if n_out > MAX_OUTPUT_SAMPLES:
+            need = (f"{n_out} output samples, more than the limit of" if math.isfinite(n_out)
+                    else "more output samples than the limit of")
+            raise ValueError(
+                f"solver.output_dt_s: duration_s {self.duration_s:g} s at output_dt_s "
+                f"{self.solver.output_dt_s:g} s would need {need} {MAX_OUTPUT_SAMPLES}; use output_dt_s >= "
+                f"{self.duration_s / (MAX_OUTPUT_SAMPLES - 1):.3g} s or a shorter duration_s")
         a = self.actuators
         if (getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None
                 and self.solver.method in ("auto", "radau5")):
@@ -209,4 +228,5 @@ def config_to_yaml(cfg: Config) -> str:
     return yaml.dump(cfg.model_dump(mode="json"), Dumper=_DUMPER, sort_keys=False)
 
 
-__all__ = ["BUILTIN", "Config", "config_to_yaml", "load_config", "packaged_configs_dir", "validate_config"]
+__all__ = ["BUILTIN", "MAX_OUTPUT_SAMPLES", "Config", "config_to_yaml", "load_config", "output_samples",
+           "packaged_configs_dir", "validate_config"]

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.layout import PLANT_ENTRIES
 from .config import config_to_yaml
 
 
@@ -43,6 +44,16 @@ class Status(Enum):
             ),
         }[self]
 
+
+COLUMNS: dict[str, tuple[str, ...]] = {
+    "z1": ("phi", "alpha", "beta"),
+    "z2": ("p", "r", "q"),
+    "x2d": ("p", "r", "q"),
+    "delta_cmd": ("delta_a", "delta_r", "delta_e"),
+    "noise": PLANT_ENTRIES,
+}
+"""Column names of the (N, k) signals every run of a law has (x1 = (phi, alpha, beta),
+x2 = (p, r, q), the plant state in its layout order); a law's blocks bring their entries."""
 
 UNITS: dict[str, str] = {
     "t": "s",
@@ -81,6 +92,10 @@ class Result:
     stats: Mapping[str, float] = field(default_factory=dict)
     units: Mapping[str, str] = field(default_factory=dict)
     """Unit of each signal."""
+    columns: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    """The names of the columns of each (N, k) signal, e.g. ``z1``: ``(phi, alpha, beta)``,
+    ``delta_cmd``: ``(delta_a, delta_r, delta_e)``, a law's block: its entries
+    (:attr:`rcsim.model.layout.BlockSpec.entries`)."""
 
     @functools.cached_property
     def config_yaml(self) -> str:

@@ -3,14 +3,17 @@
 Layout (format ``rcsim-run/1``)::
 
     /                      attrs: format, name, config (resolved YAML), rcsim_version,
-                                  git_commit (when known), status, status_detail, t_stop,
+                                  git_commit and git_dirty (from a source checkout only,
+                                  :func:`code_provenance`), status, status_detail, t_stop,
                                   created (ISO 8601 UTC), law, plant, flight_condition,
                                   flight_condition_label, approximate, provenance,
                                   solver_method, and for closed-loop runs the analysis values
                                   gamma, S, Ds, Us, L, Dstar, U, minors, w_a_true, u_s1_true
                                   (and w_a_names for the adaptive law)
     /signals/<name>        one dataset per signal, first axis time, gzip-compressed,
-                           attr units (rad, rad/s, s, ...)
+                           attr units (rad, rad/s, s, ...); ``t`` is a dimension scale
+                           attached to every signal's first axis; (N, k) signals carry
+                           ``columns`` (the names of their k columns)
     /solver                attrs: nfev, naccept, nreject, wall_s
 
 A file is written under a temporary name in the target directory and renamed into place,
@@ -19,19 +22,23 @@ so a crash never leaves a half-written file under the final name.
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import os
 import subprocess
 import tempfile
+import tomllib
 from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from typing import Literal
 
 import h5py
 import numpy as np
 
 from ..base.clock import utc_now_iso
-from ..base.errors import OutputExistsError, ResultFileError
-from .result import UNITS, Result, Status
+from ..base.errors import OutputExistsError, OutputPathError, ResultFileError
+from .result import COLUMNS, UNITS, Result, Status
 
 FORMAT = "rcsim-run/1"
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
@@ -49,22 +56,120 @@ def rcsim_version() -> str:
         return "unknown"
 
 
-def git_commit() -> str | None:
-    """The commit of the rcsim source tree, if it is a git checkout."""
-    here = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+"""The directory of the rcsim package that is running (``.../rcsim``)."""
+
+
+def source_checkout(package_dir: Path | str | None = None) -> Path | None:
+    """The root of the source checkout the package at ``package_dir`` runs from, or None.
+
+    A checkout is the package directory's parent holding ``.git`` (a directory, or the file
+    of a worktree) and a ``pyproject.toml`` whose ``project.name`` is ``rcsim``: an editable
+    install or a run from a clone. An installed copy in ``site-packages`` is none, even when
+    ``site-packages`` lies inside some other repository.
+    """
+    pkg = Path(package_dir).resolve() if package_dir is not None else PACKAGE_DIR
+    root = pkg.parent
+    if not (root / ".git").exists():
+        return None
     try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5,
-        )
+        project = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8")).get("project", {})
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None
+    return root if isinstance(project, dict) and project.get("name") == "rcsim" else None
+
+
+def _git(root: Path, *args: str) -> str | None:
+    try:
+        out = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return None
-    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else None
+    return out.stdout if out.returncode == 0 else None
 
 
-def check_writable(path: Path | str, force: bool = False) -> None:
-    """Raise :class:`OutputExistsError` if ``path`` exists and ``force`` is not set."""
-    if Path(path).exists() and not force:
-        raise OutputExistsError(path)
+@functools.lru_cache(maxsize=8)
+def git_state(package_dir: Path | str | None = None) -> tuple[str, bool] | None:
+    """``(commit, dirty)`` of the source checkout the package runs from (None if it is not
+    one, or git cannot tell): the checkout's HEAD, and whether ``git status --porcelain``
+    lists any change to the package's files (modified, staged or untracked). Computed once
+    per process: the code that runs is the code that was there when it started."""
+    pkg = Path(package_dir).resolve() if package_dir is not None else PACKAGE_DIR
+    root = source_checkout(pkg)
+    if root is None:
+        return None
+    head = _git(root, "rev-parse", "HEAD")
+    status = _git(root, "status", "--porcelain", "--", str(pkg.relative_to(root)))
+    if not head or not head.strip() or status is None:
+        return None
+    return head.strip(), bool(status.strip())
+
+
+def git_commit() -> str | None:
+    """The commit of the source checkout rcsim runs from (None for an installed copy)."""
+    state = git_state()
+    return state[0] if state else None
+
+
+def code_provenance() -> dict[str, str | bool]:
+    """What every file rcsim writes records of the code that wrote it: ``rcsim_version``
+    (the installed package's) and, only when running from a source checkout
+    (:func:`source_checkout`), ``git_commit`` and ``git_dirty``."""
+    out: dict[str, str | bool] = {"rcsim_version": rcsim_version()}
+    state = git_state()
+    if state is not None:
+        out["git_commit"], out["git_dirty"] = state
+    return out
+
+
+PROBE_PREFIX = ".rcsim-probe."
+"""The name of the empty file :func:`check_writable` creates and removes at once."""
+
+
+def _can_write_into(directory: Path) -> bool:
+    """Whether a file can be created in ``directory``, tried (``os.access`` says yes to root
+    even on ``/proc`` or ``/sys``)."""
+    if not os.access(directory, os.W_OK | os.X_OK):
+        return False
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f"{PROBE_PREFIX}{os.getpid()}.", suffix=".tmp", dir=directory)
+    except OSError:
+        return False
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return True
+
+
+def check_writable(path: Path | str, force: bool = False,
+                   kind: Literal["file", "directory"] = "file") -> None:
+    """Check, before any work, that the output ``path`` can be written; nothing is left behind.
+
+    ``kind="file"``: ``path`` must not be a directory, must not exist unless ``force``
+    (:class:`OutputExistsError`), and its directory must exist or be creatable, and be
+    writable. ``kind="directory"`` (an output directory): ``path`` is a writable directory
+    or can be created. Every other failure is an :class:`~rcsim.base.errors.OutputPathError`
+    naming ``path`` and the reason.
+    """
+    if kind not in ("file", "directory"):
+        raise ValueError(f"kind must be 'file' or 'directory', got {kind!r}")
+    path = Path(path)
+    if path.exists():
+        if kind == "file" and path.is_dir():
+            raise OutputPathError(path, None, "is a directory; name a file (e.g. DIR/NAME.h5)")
+        if kind == "file" and not force:
+            raise OutputExistsError(path)
+        if kind == "directory" and not path.is_dir():
+            raise OutputPathError(path, None, "exists and is not a directory")
+    directory = path if kind == "directory" else path.parent
+    existing = directory
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputPathError(path, None, f"cannot create it: {existing} is a file, not a directory")
+    if not _can_write_into(existing):
+        where = Path.cwd() if str(existing) == "." else existing
+        what = "is not writable" if existing == directory else "is not writable (cannot create the directory)"
+        raise OutputPathError(path, None, f"{where} {what}")
 
 
 def remove_stale_temporaries(path: Path) -> list[Path]:
@@ -133,8 +238,7 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
             f.attrs["format"] = FORMAT
             f.attrs["name"] = result.name
             f.attrs["config"] = result.config_yaml
-            f.attrs["rcsim_version"] = rcsim_version()
-            _set_attr(f, "git_commit", git_commit())
+            f.attrs.update(code_provenance())
             f.attrs["status"] = result.status.value
             f.attrs["status_detail"] = result.status_detail
             f.attrs["t_stop"] = result.t_stop
@@ -145,11 +249,39 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
             for name, arr in result.signals.items():
                 ds = g.create_dataset(name, data=np.asarray(arr), compression="gzip", shuffle=True)
                 ds.attrs["units"] = result.units.get(name, UNITS.get(name, ""))
+                columns = result.columns.get(name, COLUMNS.get(name))
+                if columns is not None and ds.ndim == 2 and ds.shape[1] == len(columns):
+                    ds.attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
+            attach_time_scale(g)
             s = f.create_group("solver")
             for k, v in result.stats.items():
                 s.attrs[k] = v
 
     return atomic_write(path, write, force)
+
+
+_SCALE_ATTRS = ("DIMENSION_LIST", "DIMENSION_LABELS", "REFERENCE_LIST", "CLASS", "NAME")
+"""The attributes by which HDF5 records dimension scales."""
+
+
+def attach_time_scale(signals: h5py.Group) -> None:
+    """Make ``signals/t`` an HDF5 dimension scale and attach it to the first axis of every
+    other signal of the same length (netCDF-style readers then label that axis ``t``).
+
+    Scales a group had are replaced: a group copied into another file (a sweep file's
+    ``histories/<i>``) loses its references, and is repaired by calling this on the copy."""
+    if "t" not in signals:
+        return
+    for ds in signals.values():
+        for stale in _SCALE_ATTRS:
+            if stale in ds.attrs:
+                del ds.attrs[stale]
+    t = signals["t"]
+    t.make_scale("t")
+    for name, ds in signals.items():
+        if name != "t" and isinstance(ds, h5py.Dataset) and ds.ndim >= 1 and ds.shape[0] == t.shape[0]:
+            ds.dims[0].attach_scale(t)
+            ds.dims[0].label = "t"
 
 
 def attr_value(v):
@@ -163,7 +295,7 @@ def attr_value(v):
     return v
 
 
-_CORE = {"format", "name", "config", "rcsim_version", "git_commit", "status", "status_detail",
+_CORE = {"format", "name", "config", "rcsim_version", "git_commit", "git_dirty", "status", "status_detail",
          "t_stop", "created"}
 
 
@@ -201,9 +333,11 @@ def read_result(path: Path | str) -> Result:
             raise ResultFileError(path, "status", "missing or unknown") from None
         signals = {name: ds[()] for name, ds in f["signals"].items()}
         units = {name: attr_value(ds.attrs.get("units", "")) for name, ds in f["signals"].items()}
+        columns = {name: tuple(attr_value(ds.attrs["columns"])) for name, ds in f["signals"].items()
+                   if "columns" in ds.attrs}
         attrs = {k: attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
-        attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "created")
-                      if k in f.attrs})
+        attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "git_dirty",
+                                                            "created") if k in f.attrs})
         stats = {k: attr_value(v) for k, v in f["solver"].attrs.items()} if "solver" in f else {}
         return Result(
             name=attr_value(f.attrs.get("name", path.stem)),
@@ -215,4 +349,5 @@ def read_result(path: Path | str) -> Result:
             attrs=attrs,
             stats=stats,
             units=units,
+            columns=columns,
         )

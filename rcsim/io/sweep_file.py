@@ -4,7 +4,8 @@ campaign, written atomically, read back as per-run arrays or labelled arrays.
 Layout::
 
     /                     attrs: format, name, description, created, rcsim_version,
-                                 git_commit (when known), fingerprint, base_config (resolved
+                                 git_commit and git_dirty (from a source checkout only),
+                                 fingerprint, base_config (resolved
                                  YAML, after ``fixed``), base_config_path, spec (YAML), mode,
                                  axes (the varied keys, in order), shape (grid: one length per
                                  axis; zip: (n_runs,)), n_runs, histories (kept run indices),
@@ -36,7 +37,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import ResultFileError
-from .store import atomic_write, git_commit, open_rcsim_file, rcsim_version
+from .store import atomic_write, attach_time_scale, code_provenance, open_rcsim_file
 from .sweep_arrays import to_pandas, to_xarray
 
 FORMAT = "rcsim-sweep/1"
@@ -95,10 +96,7 @@ def write_sweep_file(path: str | Path, *, attrs: Mapping[str, Any], shape: Seque
             a = f.attrs
             a["format"] = FORMAT
             a["created"] = utc_now_iso()
-            a["rcsim_version"] = rcsim_version()
-            commit = git_commit()
-            if commit:
-                a["git_commit"] = commit
+            a.update(code_provenance())
             for k, v in attrs.items():
                 a[k] = v
             a["axes"] = _strings([p.key for p in params])
@@ -130,6 +128,8 @@ def write_sweep_file(path: str | Path, *, attrs: Mapping[str, Any], shape: Seque
                         dst.attrs[k] = v
                     for member in src:
                         src.copy(src[member], dst, name=member)
+                if "signals" in dst:
+                    attach_time_scale(dst["signals"])  # the copy lost the references to t
 
     return atomic_write(path, write, force)
 

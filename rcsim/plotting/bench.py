@@ -11,6 +11,8 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..io.store import atomic_write
+
 STYLE = {"rcsim auto": ("C3", "o", "-"), "rcsim radau5": ("C1", "s", "--"), "rcsim dopri5": ("C5", "^", ":"),
          "LSODA": ("C0", "v", "-"), "Radau": ("C2", "D", "-"), "BDF": ("C4", "P", "-"),
          "odeint": ("C7", "X", "-"), "CVODE": ("C9", "*", "-")}
@@ -48,13 +50,13 @@ def work_precision_figure(curves: Mapping[str, Sequence[Any]], cases: Sequence[s
 
 
 def save_work_precision(curves: Mapping[str, Sequence[Any]], cases: Sequence[str], path: str | Path,
-                        accuracy: float | None = None) -> Path:
-    """Draw :func:`work_precision_figure` and write it (PNG, PDF or SVG by the suffix)."""
+                        accuracy: float | None = None, force: bool = False) -> Path:
+    """Draw :func:`work_precision_figure` and write it atomically (PNG, PDF or SVG by the
+    suffix); an existing ``path`` is replaced only with ``force``."""
     path = Path(path)
     fig = work_precision_figure(curves, cases, accuracy)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=120), force=force)
 
 
 __all__ = ["save_work_precision", "work_precision_figure"]

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import ConfigError
-from ..io.config import Actuators, Config, Solver
+from ..io.config import Actuators, Config, Solver, output_samples
 from ..laws import Law, get_law
 from ..laws.step1 import BLOCKS as STEP1_BLOCKS
 from ..laws.step1 import initial_reference
@@ -161,6 +161,17 @@ def initial_state(c, layout: StateLayout, initial: dict | None = None) -> np.nda
     return y0
 
 
+MAX_OUTPUT_BYTES = 4 * 2**30
+"""Most memory a run's output arrays may take (the states, the deflections and the law's
+signals at every output sample): checked before anything is allocated."""
+
+
+def output_bytes(n_samples: int, n_state: int) -> int:
+    """About how many bytes a run's outputs take: the state and its copies as signals, the
+    deflections, commands and Step-1 signals (float64)."""
+    return 8 * n_samples * (2 * n_state + 16)
+
+
 def build_case(cfg: Config, source: str = "<config>") -> Case:
     """Resolve ``cfg`` (validated) into a :class:`Case`."""
     aircraft = resolve_aircraft(cfg).with_coefficients(**cfg.coefficient_overrides)
@@ -174,7 +185,14 @@ def build_case(cfg: Config, source: str = "<config>") -> Case:
             source, "controller.law", f"law {law.name!r} set initial values of unknown blocks {unknown}"
         )
     # Samples: a whole number of intervals closest to output_dt_s, ending at duration_s.
-    n_out = max(1, int(round(cfg.duration_s / cfg.solver.output_dt_s)))
+    n_out = int(output_samples(cfg.duration_s, cfg.solver.output_dt_s)) - 1
+    need = output_bytes(n_out + 1, layout.n)
+    if need > MAX_OUTPUT_BYTES:
+        raise ConfigError(
+            source, "solver.output_dt_s",
+            f"{n_out + 1} output samples of a {layout.n}-entry state need about {need / 2**30:.1f} GiB, more "
+            f"than the limit of {MAX_OUTPUT_BYTES / 2**30:.0f} GiB; use output_dt_s >= "
+            f"{cfg.solver.output_dt_s * need / MAX_OUTPUT_BYTES:.3g} s or a shorter duration_s")
     return Case(
         name=cfg.name or Path(source).stem,
         config=cfg,
@@ -196,4 +214,5 @@ def build_case(cfg: Config, source: str = "<config>") -> Case:
     )
 
 
-__all__ = ["Analysis", "Case", "LawContext", "build_case", "initial_state", "state_layout", "true_analysis"]
+__all__ = ["MAX_OUTPUT_BYTES", "Analysis", "Case", "LawContext", "build_case", "initial_state",
+           "output_bytes", "state_layout", "true_analysis"]

@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..io.result import UNITS, Result, Status
+from ..io.result import COLUMNS, UNITS, Result, Status
 from ..model.layout import N_PLANT, PLANT_ENTRIES
 from ..solvers import RESULTS, Binding, Settings, Solution, solve
 from ..solvers import results as codes
@@ -142,18 +142,18 @@ def simulate(case: Case, notice: Callable[[str], None] | None = None) -> Result:
     compiling = compile_once(case.functions.outputs, (t, Y, M, case.loop), notice)
     stats["compile_s"] = stats.get("compile_s", 0.0) + compiling
     start = time.perf_counter()
-    signals, units = _signals(case, t, Y, M)
+    signals, units, columns = _signals(case, t, Y, M)
     stats["outputs_s"] = time.perf_counter() - start  # the law re-evaluated at the output times
     return Result(
         name=case.name, status=status, status_detail=detail, t_stop=float(t_stop), signals=signals,
-        config=case.config, attrs=_attrs(case, stats), stats=stats, units=units,
+        config=case.config, attrs=_attrs(case, stats), stats=stats, units=units, columns=columns,
     )
 
 
-def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> tuple[dict, dict]:
-    """The result's signals and their units: the plant states, the deflections (and the
-    command, the measurement error), the Step-1 signals, and every block a law declares as a
-    signal (a one-entry block as (N,), others (N, size))."""
+def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> tuple[dict, dict, dict]:
+    """The result's signals, their units and the column names of the (N, k) ones: the plant
+    states, the deflections (and the command, the measurement error), the Step-1 signals, and
+    every block a law declares as a signal (a one-entry block as (N,), others (N, size))."""
     D, Dc, Z1, Z2, X2D = case.functions.outputs(t, Y, M, case.loop)
     lay = case.layout
     sig: dict[str, np.ndarray] = {"t": t}
@@ -172,12 +172,15 @@ def _signals(case: Case, t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> tuple[d
         sig["beta_ref"] = np.zeros_like(t)
         sig["z1"], sig["z2"], sig["x2d"] = Z1, Z2, X2D
     units = {k: UNITS[k] for k in sig}
+    columns = {k: COLUMNS[k] for k in sig if k in COLUMNS}
     for block in lay.blocks:
         if block.spec.signal:
             values = Y[:, block.slice]
             sig[block.name] = values[:, 0].copy() if block.size == 1 else values.copy()
             units[block.name] = block.units
-    return sig, units
+            if block.size > 1:
+                columns[block.name] = block.entries
+    return sig, units, columns
 
 
 def _attrs(case: Case, stats: dict) -> dict:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ...base.errors import SweepError
 from ...io.config import Config
+from ...io.lock import output_lock
 from ...io.result import Status
 from ...io.store import check_writable
 from ...io.sweep_file import file_fingerprint
@@ -109,11 +110,20 @@ def run_sweep(plan: Plan, out: str | Path, *, executor: Executor | None = None, 
     """Run every run of ``plan`` and write the sweep file ``out`` (atomically, at the end).
 
     Refuses (before running anything) to replace an existing ``out`` or discard an
-    interrupted sweep's journal unless ``force``; ``resume`` continues from the journal. The
-    executor defaults to :class:`~rcsim.experiments.executors.LocalExecutor` on every core.
+    interrupted sweep's journal unless ``force``, and to write an ``out`` another process is
+    writing (:mod:`rcsim.io.lock`: ``<out>.lock``; a stale lock is taken over); ``resume``
+    continues from the journal. The executor defaults to
+    :class:`~rcsim.experiments.executors.LocalExecutor` on every core.
     """
     start = time.perf_counter()
     out = Path(out)
+    check_writable(out, force=True)  # where: a writable directory, out not a directory
+    with output_lock(out):  # one writer at a time: a second one is refused before it reads the journal
+        return _run_locked(plan, out, executor, resume, force, progress, start)
+
+
+def _run_locked(plan: Plan, out: Path, executor: Executor | None, resume: bool, force: bool,
+                progress: Callable[[SweepProgress], None] | None, start: float) -> SweepOutcome:
     journal = Journal(out)
     fp = plan.fingerprint
     if resume and out.exists() and file_fingerprint(out) == fp:

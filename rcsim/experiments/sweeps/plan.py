@@ -24,7 +24,8 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-from collections.abc import Iterable, Mapping, Sequence
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -39,9 +40,19 @@ from ...base.validation import validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config, config_to_yaml, load_config
 from ...sim.case import build_case
-from .values import GAMMA_KEYS, axis_label, axis_values, format_value
+from .values import GAMMA_KEYS, TooManyValuesError, axis_label, axis_values, format_value
 
 MODES = ("grid", "zip")
+
+MAX_RUNS = 100_000
+"""Largest plan built without ``--max-runs`` (``max_runs=``): building a run's config takes
+about 50 us, so 100,000 runs plan in about 5 s; a bigger spec is more likely a typo
+(``0:1:lin:1000000``) than a plan, and is refused, with its count, before anything is built."""
+PROGRESS_EVERY = 1000
+"""Runs between two calls of a planning ``progress`` callback."""
+
+PlanProgress = Callable[[int, int], None]
+"""``progress(done, total)``: how many runs' configs are built."""
 
 
 class SweepSpec(Model):
@@ -166,13 +177,27 @@ def _fix(base: Config, fixed: Mapping[str, Any], source: str, prefix: str) -> Co
     return base
 
 
-def _axis(base: Config, key: str, raw: Any, src: str, where: str) -> Axis:
+def too_many_runs(count: int, limit: int, what: str = "runs") -> str:
+    """The reason of a plan refused for its size."""
+    return (f"{count} {what}, more than the limit of {limit} runs; raise it with --max-runs {count} "
+            f"(max_runs={count} in the API)")
+
+
+def check_size(count: int, limit: int | None, source: object, key: str, what: str = "runs") -> None:
+    """Refuse (:class:`SweepError`) a plan of more than ``limit`` runs, before it is built."""
+    if limit is not None and count > limit:
+        raise SweepError(source, key, too_many_runs(count, limit, what))
+
+
+def _axis(base: Config, key: str, raw: Any, src: str, where: str, limit: int | None = None) -> Axis:
     """The axis of ``key``, every value checked against the base config."""
     try:
         split_key(key)
         if key.split("[")[0] in ("name", "description"):
             raise ValueError("cannot vary the config's name or description")
-        values, spacing = axis_values(raw)
+        values, spacing = axis_values(raw, limit)
+    except TooManyValuesError as exc:
+        raise SweepError(src, where, too_many_runs(exc.count, exc.limit, "values")) from None
     except ValueError as exc:
         raise SweepError(src, where, str(exc)) from None
     for v in values:
@@ -187,9 +212,12 @@ def _axis(base: Config, key: str, raw: Any, src: str, where: str) -> Axis:
 
 def _build(spec: SweepSpec, source: str, base_path: Path,
            origins: Mapping[str, tuple[str, str]] | None = None,
-           overrides: Mapping[str, Any] | None = None) -> Plan:
+           overrides: Mapping[str, Any] | None = None, max_runs: int | None = MAX_RUNS,
+           progress: PlanProgress | None = None) -> Plan:
     """The plan of ``spec``; ``origins`` maps a vary key to the ``(source, key)`` errors name;
-    ``overrides`` (``--set``) are applied after the spec's ``fixed`` and recorded in it."""
+    ``overrides`` (``--set``) are applied after the spec's ``fixed`` and recorded in it; more
+    than ``max_runs`` runs (None: no limit) are refused before any is built; ``progress(done,
+    total)`` is called while the runs' configs are built."""
     origins = dict(origins or {})
     if not base_path.is_file():
         raise SweepError(source, "base", f"base config not found: {base_path}")
@@ -197,11 +225,16 @@ def _build(spec: SweepSpec, source: str, base_path: Path,
     if overrides:
         base = _fix(base, overrides, "--set", "")
         spec = spec.model_copy(update={"fixed": {**spec.fixed, **overrides}})
-    axes = [_axis(base, key, raw, *origins.get(key, (source, f"vary.{key}")))
+    axes = [_axis(base, key, raw, *origins.get(key, (source, f"vary.{key}")), limit=max_runs)
             for key, raw in spec.vary.items()]
     if spec.mode == "zip" and len({len(a.values) for a in axes}) > 1:
         lens = ", ".join(f"{a.key}: {len(a.values)}" for a in axes)
         raise SweepError(source, "vary", f"zip mode needs equally many values per key ({lens})")
+    n_runs = math.prod(len(a.values) for a in axes) if spec.mode == "grid" else len(axes[0].values)
+    shape = " x ".join(str(len(a.values)) for a in axes)
+    given = [origins[k][0] for k in spec.vary if k in origins]
+    where = (" x ".join(given), None) if len(given) == len(axes) else (source, "vary")
+    check_size(n_runs, max_runs, *where, f"runs ({spec.mode} of {shape})" if len(axes) > 1 else "runs")
     points = points_of(axes, spec.mode)
     name = spec.name or Path(source).stem
     configs = []
@@ -211,30 +244,40 @@ def _build(spec: SweepSpec, source: str, base_path: Path,
         except ConfigError as exc:
             desc = ", ".join(f"{k}={v!r}" for k, v in point.items())
             raise SweepError(source, f"run {i} ({desc})", f"{exc.key}: {exc.reason}") from None
+        if progress is not None and (i + 1) % PROGRESS_EVERY == 0:
+            progress(i + 1, n_runs)
+    if progress is not None:
+        progress(n_runs, n_runs)
     return Plan.build(name=name, description=spec.description, source=source, base_path=base_path, base=base,
                       spec=spec, mode=spec.mode, axes=axes, points=points, configs=configs,
                       histories=kept_histories(spec.save_histories, len(configs), source))
 
 
 def load_spec(path: str | Path, save_histories: list[int] | Literal["all"] | None = None,
-              overrides: Mapping[str, Any] | None = None) -> Plan:
+              overrides: Mapping[str, Any] | None = None, max_runs: int | None = MAX_RUNS,
+              progress: PlanProgress | None = None) -> Plan:
     """Read, validate and plan a sweep file; ``save_histories`` overrides the file's and
-    ``overrides`` (dotted key -> value) are applied to every run after its ``fixed``."""
+    ``overrides`` (dotted key -> value) are applied to every run after its ``fixed``. A plan
+    of more than ``max_runs`` runs (default :data:`MAX_RUNS`; None: no limit) is refused
+    before it is built; ``progress(done, total)`` follows the building of the runs."""
     p = Path(path)
     data = read_yaml(p, SweepError, what="a sweep spec")
     if save_histories is not None:
         data = {**data, "save_histories": save_histories}
     spec = validate(SweepSpec, data, str(p), SweepError)
     base = Path(spec.base)
-    return _build(spec, str(p), base if base.is_absolute() else p.parent / base, overrides=overrides)
+    return _build(spec, str(p), base if base.is_absolute() else p.parent / base, overrides=overrides,
+                  max_runs=max_runs, progress=progress)
 
 
 def gamma_plan(base_config: str | Path, gammas: Mapping[int, str | None], name: str | None = None,
                save_histories: list[int] | Literal["all"] | None = None,
-               overrides: Mapping[str, Any] | None = None) -> Plan:
+               overrides: Mapping[str, Any] | None = None, max_runs: int | None = MAX_RUNS,
+               progress: PlanProgress | None = None) -> Plan:
     """The plan of ``rcsim sweep gamma``: ``gammas`` maps i (1, 2, 3) to the values of
     gamma_i as text (``0.1:100:log:9``, ``0.1,1,10`` or one value); None keeps the base's.
-    ``overrides`` (dotted key -> value) are applied to every run."""
+    ``overrides`` (dotted key -> value) are applied to every run; ``max_runs`` and
+    ``progress`` as for :func:`load_spec`."""
     base_path = Path(base_config)
     vary = {GAMMA_KEYS[i]: text for i, text in sorted(gammas.items()) if text is not None}
     if not vary:
@@ -246,7 +289,7 @@ def gamma_plan(base_config: str | Path, gammas: Mapping[int, str | None], name: 
     origins = {GAMMA_KEYS[i]: (f"--gamma{i}", GAMMA_KEYS[i]) for i in gammas}
     spec = SweepSpec(base=str(base_path.resolve()), name=name or f"{base_path.stem}_gamma", vary=vary,
                      save_histories=save_histories or [])
-    return _build(spec, str(base_path), base_path, origins, overrides)
+    return _build(spec, str(base_path), base_path, origins, overrides, max_runs=max_runs, progress=progress)
 
 
 def default_sweep_output(plan: Plan, results_dir: str | Path = "results") -> Path:
@@ -254,5 +297,5 @@ def default_sweep_output(plan: Plan, results_dir: str | Path = "results") -> Pat
     return Path(results_dir) / f"sweep_{plan.name}.h5"
 
 
-__all__ = ["MODES", "Axis", "Plan", "SweepSpec", "default_sweep_output", "gamma_plan", "kept_histories",
-           "load_spec", "points_of"]
+__all__ = ["MAX_RUNS", "MODES", "Axis", "Plan", "PlanProgress", "SweepSpec", "check_size",
+           "default_sweep_output", "gamma_plan", "kept_histories", "load_spec", "points_of", "too_many_runs"]

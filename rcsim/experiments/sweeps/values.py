@@ -26,11 +26,21 @@ values have a constant ratio and no constant step is called ``log``)."""
 _RANGE = re.compile(r"^(?P<start>[^:]+):(?P<stop>[^:]+):(?P<spacing>[a-z]+):(?P<n>[^:]+)$")
 
 
-def parse_values(text: str) -> tuple[tuple[float, ...], str]:
+class TooManyValuesError(ValueError):
+    """More values than the caller's ``limit`` (``count`` of them), found before making them."""
+
+    def __init__(self, count: int, limit: int) -> None:
+        self.count = count
+        self.limit = limit
+        super().__init__(f"{count} values, more than the limit of {limit}")
+
+
+def parse_values(text: str, limit: int | None = None) -> tuple[tuple[float, ...], str]:
     """``start:stop:lin|log:n`` -> n values, ``a,b,c`` -> a list, ``a`` -> one value.
 
     Returns ``(values, spacing)`` with spacing ``lin``, ``log`` or ``list``. Raises
-    ``ValueError`` with the reason (the caller names the key).
+    ``ValueError`` with the reason (the caller names the key); more than ``limit`` values is
+    :class:`TooManyValuesError`, raised before they are made.
     """
     s = text.strip()
     if not s:
@@ -45,12 +55,16 @@ def parse_values(text: str) -> tuple[tuple[float, ...], str]:
             raise ValueError(f"malformed range {text!r} (start and stop numbers, n an integer)") from None
         if n < 1:
             raise ValueError(f"empty range {text!r} (n = {n})")
+        if limit is not None and n > limit:
+            raise TooManyValuesError(n, limit)
         if m["spacing"] == "log":
             if start <= 0 or stop <= 0:
                 raise ValueError(f"log range {text!r} needs start and stop > 0")
             return tuple(float(v) for v in np.geomspace(start, stop, n)), "log"
         return tuple(float(v) for v in np.linspace(start, stop, n)), "lin"
     items = [x.strip() for x in s.split(",")]
+    if limit is not None and len(items) > limit:
+        raise TooManyValuesError(len(items), limit)
     if any(not x for x in items):
         raise ValueError(f"empty item in list {text!r}")
     try:
@@ -70,11 +84,12 @@ def looks_log_spaced(values: Sequence[float]) -> bool:
     return bool(np.allclose(ratios, ratios[0], rtol=1e-6) and not np.allclose(steps, steps[0], rtol=1e-6))
 
 
-def axis_values(raw: Any) -> tuple[tuple[Any, ...], str]:
+def axis_values(raw: Any, limit: int | None = None) -> tuple[tuple[Any, ...], str]:
     """A key's values as a spec gives them (text in the grammar above, a YAML list of numbers
-    or strings, or one number) -> ``(values, spacing)``; raises ``ValueError``."""
+    or strings, or one number) -> ``(values, spacing)``; raises ``ValueError``
+    (:class:`TooManyValuesError` beyond ``limit``)."""
     if isinstance(raw, str):
-        values, spacing = parse_values(raw)
+        values, spacing = parse_values(raw, limit)
         return values, ("log" if spacing == "list" and looks_log_spaced(values) else spacing)
     if isinstance(raw, bool):
         raise ValueError(f"values must be numbers or strings, got {raw!r}")
@@ -84,6 +99,8 @@ def axis_values(raw: Any) -> tuple[tuple[Any, ...], str]:
         raise ValueError("expected a list of values, a range start:stop:lin|log:n, or one value")
     if not raw:
         raise ValueError("empty list of values")
+    if limit is not None and len(raw) > limit:
+        raise TooManyValuesError(len(raw), limit)
     for v in raw:
         if isinstance(v, bool) or not isinstance(v, int | float | str):
             raise ValueError(f"values must be numbers or strings, got {v!r}")
@@ -110,5 +127,6 @@ def format_value(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-__all__ = ["GAMMA_KEYS", "SPACINGS", "axis_label", "axis_values", "format_value", "looks_log_spaced",
+__all__ = ["GAMMA_KEYS", "SPACINGS", "TooManyValuesError", "axis_label", "axis_values", "format_value",
+           "looks_log_spaced",
            "parse_values"]
