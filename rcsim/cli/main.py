@@ -21,6 +21,7 @@ from ..sim.simulate import simulate
 from .console import EXIT_FAILED, console, err_console, fail, interruptible
 from .rolls import rolls_command
 from .sweep import bench_command, sweep_command
+from .tune import tune_command
 
 app = typer.Typer(
     name="rcsim",
@@ -48,6 +49,7 @@ def _options(
 app.command("sweep")(sweep_command)
 app.command("bench")(bench_command)
 app.command("rolls")(rolls_command)
+app.command("tune")(tune_command)
 
 
 def print_summary(result: Result, out: Path | None = None) -> None:

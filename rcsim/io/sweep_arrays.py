@@ -4,12 +4,13 @@
 :func:`to_xarray`: a grid sweep is an N-D array whose dimensions are the swept keys (in the
 sweep's order, first key slowest) with their values as coordinates; a zip sweep has one
 dimension ``run`` with every swept key as a coordinate along it. Data variables: every metric
-(attrs ``units``, ``description``), ``status``, ``detail``, ``t_stop_s``, ``wall_s``, ``nfev``;
+(attrs ``units``, ``description``), ``status``, ``detail``, ``t_stop_s``, ``wall_s``, ``nfev``,
+``stiffness_per_s`` (files written before it had none);
 the coordinate ``run`` gives each cell's run index. The file's root attributes become the
 Dataset's.
 
 :func:`to_pandas`: index ``run``; columns the swept keys, ``status``, ``detail``, ``t_stop_s``,
-``wall_s``, ``nfev`` and the metrics (units in ``DataFrame.attrs["units"]``).
+``wall_s``, ``nfev``, ``stiffness_per_s`` and the metrics (units in ``DataFrame.attrs["units"]``).
 
 xarray and pandas are the optional ``analysis`` extra (``pip install 'rcsim[analysis]'``),
 imported only here, when a conversion is asked for.
@@ -29,7 +30,7 @@ EXTRA = "analysis"
 """The optional dependency group that provides xarray and pandas."""
 
 _RUN_VARIABLES = (("status", "status"), ("detail", "status_detail"), ("t_stop_s", "t_stop_s"),
-                  ("wall_s", "wall_s"), ("nfev", "nfev"))
+                  ("wall_s", "wall_s"), ("nfev", "nfev"), ("stiffness_per_s", "stiffness_per_s"))
 """(variable name, ``/runs`` dataset) of the per-run variables besides the metrics."""
 
 

@@ -15,6 +15,8 @@ Layout::
     /runs/status          (n_runs,) completed, left_region or failed
     /runs/status_detail   (n_runs,) what happened and when (the exception text for a crash)
     /runs/t_stop_s, /runs/wall_s, /runs/nfev    (n_runs,)
+    /runs/stiffness_per_s (n_runs,) largest |eigenvalue| of the closed loop's Jacobian at t = 0
+                          (``solver.method: auto``; NaN otherwise, and in files written before it)
     /metrics/<name>       (n_runs,) one dataset per metric, attrs units, description; NaN
                           where a run produced no result
     /histories/<i>        kept runs, each group laid out as an ``rcsim-run/1`` file's root
@@ -40,7 +42,7 @@ from .store import atomic_write, git_commit, open_rcsim_file, rcsim_version
 from .sweep_arrays import to_pandas, to_xarray
 
 FORMAT = "rcsim-sweep/1"
-RUN_COLUMNS = ("status", "status_detail", "t_stop_s", "wall_s", "nfev")
+RUN_COLUMNS = ("status", "status_detail", "t_stop_s", "wall_s", "nfev", "stiffness_per_s")
 """The datasets of ``/runs``."""
 
 _UNITS = (("_deg2s", "deg^2 s"), ("_degps", "deg/s"), ("_deg", "deg"), ("_hz", "Hz"), ("_s", "s"))
@@ -117,6 +119,8 @@ def write_sweep_file(path: str | Path, *, attrs: Mapping[str, Any], shape: Seque
             for k in ("t_stop_s", "wall_s"):
                 g.create_dataset(k, data=np.array(runs[k], dtype=np.float64))
             g.create_dataset("nfev", data=np.array(runs["nfev"], dtype=np.int64))
+            if "stiffness_per_s" in runs:
+                g.create_dataset("stiffness_per_s", data=np.array(runs["stiffness_per_s"], dtype=np.float64))
             g = f.create_group("metrics")
             for name, (values, description) in metrics.items():
                 ds = g.create_dataset(name, data=np.array(values, dtype=np.float64))

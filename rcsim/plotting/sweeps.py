@@ -174,13 +174,17 @@ def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mappin
     the campaign (:mod:`rcsim.experiments.campaign`) decides what success is."""
     out_dir = Path(out_dir)
     labels = list(success_rate_pct)
-    fig = Figure(figsize=(3.5, 2.4), layout="constrained")
+    fig = Figure(figsize=(max(3.5, 0.5 * len(labels) + 1.0), 2.4 + 0.08 * max(map(len, labels), default=0)),
+                 layout="constrained")
     ax = fig.add_subplot()
     ax.bar(labels, [success_rate_pct[k] for k in labels], color=[f"C{i}" for i in range(len(labels))])
+    for i, k in enumerate(labels):
+        ax.text(i, success_rate_pct[k] + 1.5, f"{success_rate_pct[k]:.0f}", ha="center", fontsize=6)
     ax.set_ylabel("success rate (%)")
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, 108)
     ax.set_title(f"{n_draws} parameter sets", fontsize=8)
-    ax.tick_params(axis="x", labelsize=7, rotation=20)
+    ax.tick_params(axis="x", labelsize=7)
+    ax.set_xticks(range(len(labels)), labels, rotation=35, ha="right")
     written = [atomic_write(out_dir / "success.png", lambda p: fig.savefig(p, format="png", dpi=200),
                             force=True)]
     fig = Figure(figsize=(7.0, 2.6), layout="constrained")

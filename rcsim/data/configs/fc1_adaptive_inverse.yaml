@@ -1,6 +1,9 @@
 # Baseline: certainty-equivalence adaptive feedback linearisation (the paper's refs. 16-17):
 # estimate w, B and lambda, invert B_hat. B_hat(0) = FC1's B; w_hat(0) = 0. docs/baselines.md.
-description: "Baseline: adaptive inversion at FC1 (B_hat(0) = B of FC1, w_hat(0) = 0)"
+# UNTUNED: its gains are the paper's adaptive-law gains (Gamma_w 2, Gamma_B 1), not tuned for it.
+# The tuned law is fc1_adaptive_inverse_tuned.yaml, and fc1_adaptive_inverse_matched.yaml at the
+# adaptive law's z2-loop bandwidth (rcsim tune, docs/tuning.md).
+description: "Baseline, untuned (the adaptive law's gains): adaptive inversion at FC1 (B_hat(0) = B of FC1, w_hat(0) = 0)"
 flight_condition: fc1
 duration_s: 10.0
 controller:

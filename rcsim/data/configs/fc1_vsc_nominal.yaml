@@ -1,7 +1,9 @@
 # Baseline: sliding-mode control on a nominal model without decomposition (the approach the
 # paper contrasts with after Eq. 23): delta = B*^-1 {...}; valid only while ||dB B*^-1|| < 1.
 # Nominal B* = FC1's B; w* = 0 (100 % uncertainty in w, as in the paper's AVSC runs).
-description: "Baseline: nominal VSC at FC1 (B* = B of FC1, w* = 0)"
+# UNTUNED: its gains are the AVSC law's (K = 2), which for this law is a z2 loop of 28 1/s, not
+# AVSC's 6,700 1/s. The tuned law is fc1_vsc_nominal_tuned.yaml (rcsim tune, docs/tuning.md).
+description: "Baseline, untuned (the AVSC gains): nominal VSC at FC1 (B* = B of FC1, w* = 0)"
 flight_condition: fc1
 duration_s: 10.0
 controller:

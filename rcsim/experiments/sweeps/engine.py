@@ -52,7 +52,8 @@ def run_point(index: int, cfg: Config, keep_history: bool = False) -> RunRecord:
     except Exception as exc:
         m, detail = dict(NAN_METRICS), f"{detail}; metrics failed: {type(exc).__name__}: {exc}"
     return RunRecord(index, result.status, detail, float(result.t_stop), time.perf_counter() - start,
-                     int(result.stats.get("nfev", 0)), m, result if keep_history else None)
+                     int(result.stats.get("nfev", 0)), m, result if keep_history else None,
+                     float(result.stats.get("stiffness_per_s", math.nan)))
 
 
 def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:

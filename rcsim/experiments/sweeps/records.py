@@ -1,6 +1,6 @@
 """Run records: what a sweep keeps of each run (status, detail, stop time, wall time,
-evaluations, every metric), as JSON lines for the journal and as the columns of the sweep file
-(:mod:`rcsim.io.sweep_file`)."""
+evaluations, the closed loop's stiffness at t = 0, every metric), as JSON lines for the journal
+and as the columns of the sweep file (:mod:`rcsim.io.sweep_file`)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,10 @@ NAN_METRICS = {k: math.nan for k in METRICS}
 
 @dataclass(frozen=True)
 class RunRecord:
-    """How one run of a sweep ended and its metrics; ``result`` when its histories are kept."""
+    """How one run of a sweep ended and its metrics; ``result`` when its histories are kept.
+
+    ``stiffness_per_s`` is the largest |eigenvalue| of the closed loop's Jacobian at t = 0 (the
+    z2 loop's bandwidth for the laws that have one; ``solver.method: auto`` only, else NaN)."""
 
     index: int
     status: Status
@@ -31,18 +34,21 @@ class RunRecord:
     nfev: int
     metrics: Mapping[str, float]
     result: Result | None = field(default=None, compare=False)
+    stiffness_per_s: float = math.nan
 
     def to_json(self) -> str:
         return json.dumps({"index": self.index, "status": self.status.value, "detail": self.status_detail,
                            "t_stop_s": self.t_stop_s, "wall_s": self.wall_s, "nfev": self.nfev,
-                           "metrics": dict(self.metrics), "history": self.result is not None})
+                           "stiffness_per_s": self.stiffness_per_s, "metrics": dict(self.metrics),
+                           "history": self.result is not None})
 
     @classmethod
     def from_json(cls, line: str) -> RunRecord:
         d = json.loads(line)
         return cls(index=int(d["index"]), status=Status(d["status"]), status_detail=d["detail"],
                    t_stop_s=float(d["t_stop_s"]), wall_s=float(d["wall_s"]), nfev=int(d["nfev"]),
-                   metrics={k: float(d["metrics"][k]) for k in METRICS})
+                   metrics={k: float(d["metrics"][k]) for k in METRICS},
+                   stiffness_per_s=float(d.get("stiffness_per_s", math.nan)))
 
 
 def write_records(path: str | Path, plan: Plan, records: Sequence[RunRecord],
@@ -56,7 +62,7 @@ def write_records(path: str | Path, plan: Plan, records: Sequence[RunRecord],
               for ax in plan.axes]
     runs = {"status": [r.status.value for r in records], "status_detail": [r.status_detail for r in records],
             "t_stop_s": [r.t_stop_s for r in records], "wall_s": [r.wall_s for r in records],
-            "nfev": [r.nfev for r in records]}
+            "nfev": [r.nfev for r in records], "stiffness_per_s": [r.stiffness_per_s for r in records]}
     metrics = {name: ([r.metrics[name] for r in records], description)
                for name, description in METRICS.items()}
     return write_sweep_file(path, attrs=attrs, shape=plan.shape, params=params, runs=runs, metrics=metrics,
@@ -70,7 +76,8 @@ def read_records(path: str | Path) -> tuple[RunRecord, ...]:
     return tuple(
         RunRecord(index=i, status=Status(r["status"][i]), status_detail=str(r["status_detail"][i]),
                   t_stop_s=float(r["t_stop_s"][i]), wall_s=float(r["wall_s"][i]), nfev=int(r["nfev"][i]),
-                  metrics={k: float(v[i]) for k, v in sf.metrics.items()})
+                  metrics={k: float(v[i]) for k, v in sf.metrics.items()},
+                  stiffness_per_s=float(r["stiffness_per_s"][i]) if "stiffness_per_s" in r else math.nan)
         for i in range(sf.n_runs)
     )
 

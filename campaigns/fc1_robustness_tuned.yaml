@@ -1,0 +1,27 @@
+# Issue 13: the robustness campaign of fc1_robustness.yaml (same seed, draws, scatter, sign flips
+# and success criterion, so the untuned rows reproduce it) with every law also in its tuned form:
+# the gains rcsim tune chose on the nominal airframe by one procedure (campaigns/fc1_tuning.yaml,
+# docs/tuning.md), and the two baselines at the SDU laws' z2-loop bandwidth where that differs.
+#   rcsim tune campaigns/fc1_tuning.yaml --out results/tuning     # writes the *_tuned configs
+#   rcsim campaign campaigns/fc1_robustness_tuned.yaml
+name: fc1_robustness_tuned
+description: "FC1, +-30 % scatter of every coefficient, sign flips of l_dr and n_da (minors' signs kept); untuned and tuned laws"
+seed: 20261214
+draws: 100
+controllers:
+  adaptive_paper: ../configs/fc1_adaptive_gamma2_1.yaml
+  adaptive_tuned: ../configs/fc1_adaptive_gamma2_1_tuned.yaml
+  avsc_paper: ../configs/fc1_avsc.yaml
+  avsc_tuned: ../configs/fc1_avsc_tuned.yaml
+  adaptive_inverse_untuned: ../configs/fc1_adaptive_inverse.yaml
+  adaptive_inverse_tuned: ../configs/fc1_adaptive_inverse_tuned.yaml
+  adaptive_inverse_matched: ../configs/fc1_adaptive_inverse_matched.yaml
+  vsc_nominal_untuned: ../configs/fc1_vsc_nominal.yaml
+  vsc_nominal_tuned: ../configs/fc1_vsc_nominal_tuned.yaml   # also its match to avsc's bandwidth
+fixed:
+  duration_s: 10.0
+scatter:
+  default: {distribution: uniform, relative: 0.3}
+sign_flips: {entries: [l_dr, n_da], probability: 0.2, preserve_minor_signs: true}
+success: {tracking_tol_deg: 1.0, delta_limit_deg: 30.0}
+worst: 5

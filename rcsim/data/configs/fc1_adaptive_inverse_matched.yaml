@@ -1,0 +1,29 @@
+# Tuned by rcsim tune from fc1_adaptive_inverse.yaml (matched: controller.Gamma_w, controller.Gamma_B,
+#   controller.C2) on the nominal airframe of the base config; docs/tuning.md.
+# Procedure (campaigns/fc1_tuning.yaml): minimise J = max(phi_err_peak_deg, alpha_err_peak_deg,
+#   beta_peak_abs_deg) subject to: the run completed; peak deflection = max(delta_a_peak_abs_deg,
+#   delta_r_peak_abs_deg, delta_e_peak_abs_deg) <= 30; tv_delta_deg <= 80. Points within 1 % of the
+#   best feasible objective are equally good; among them the smallest stiffness_per_s, then
+#   tv_delta_deg (to 3 significant digits) is chosen.
+# Matched z2-loop bandwidth: also stiffness_per_s within a factor 1.5 of adaptive's 581 1/s (387.3 to
+#   871.5 1/s).
+# Chosen: Gamma_w = 1e-06, Gamma_B = 1e-05, C2 = 512: J = 0.4961 deg; peak deflection 13.14 (margin
+#   16.86); tv_delta_deg 40.34 (margin 39.66); stiffness_per_s 516.3 (margin 128.9); stiffness_per_s
+#   516.3 1/s.
+# Held at the base config's values: C1 4.0, C2 4.0, K0 [1.0, 1.0, 1.0], Gamma1 [20.0, 20.0],
+#   Gamma_lambda2 20.0.
+# Command: rcsim tune campaigns/fc1_tuning.yaml --out results/tuning
+# Date: 2026-12-14T22:37:13+00:00; rcsim 0.1.0, git 365db01cef07.
+description: 'Baseline, tuned: adaptive inversion at FC1 (B_hat(0) = B of FC1, w_hat(0) = 0) (at adaptive''s z2-loop bandwidth: Gamma_w = 1e-06, Gamma_B = 1e-05, C2 = 512; rcsim tune, docs/tuning.md)'
+flight_condition: fc1
+duration_s: 10.0
+controller:
+  law: adaptive_inverse
+  C1: 4.0
+  C2: 512.0000000000001
+  K0: [1.0, 1.0, 1.0]
+  Gamma1: [20.0, 20.0]
+  Gamma_w: 1.0e-06
+  Gamma_B: 1.0e-05
+  Gamma_lambda2: 20.0
+  initial_B: {flight_condition: fc1}

@@ -1,0 +1,65 @@
+"""Tuned configs: the base config's own YAML with the chosen gains (and the tuning's ``fixed``
+keys) set, a header comment saying how it was tuned, written atomically and checked to resolve
+to exactly the config the sweep ran."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ...base.dotted import split_key
+from ...base.errors import ConfigError, RcsimError
+from ...base.yamlio import read_yaml
+from ...io.config import Config, config_to_yaml, load_config
+from ...io.store import atomic_write
+
+
+def _set(data: dict, key: str, value: Any) -> None:
+    """Set dotted ``key`` in the mapping ``data``, creating missing mappings on the way."""
+    parts = split_key(key)
+    node: Any = data
+    for n, part in enumerate(parts):
+        last = n == len(parts) - 1
+        if last:
+            node[part] = value
+        elif isinstance(part, int):
+            node = node[part]
+        else:
+            if not isinstance(node.get(part), dict | list):
+                node[part] = {}
+            node = node[part]
+
+
+def config_text(base_path: Path, updates: Mapping[str, Any], description: str, header: Sequence[str]) -> str:
+    """The base config's YAML with ``updates`` (dotted key -> value) applied and ``description``,
+    below ``header`` as comment lines."""
+    data = read_yaml(base_path, ConfigError)
+    for key, value in updates.items():
+        _set(data, key, value)
+    data["description"] = description
+    body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=4096, allow_unicode=True)
+    return "".join(f"# {line}".rstrip() + "\n" for line in header) + body
+
+
+def _comparable(cfg: Config) -> str:
+    return config_to_yaml(cfg.model_copy(update={"name": None, "description": ""}))
+
+
+def write_config(path: Path, text: str, expected: Config, force: bool = False) -> Path:
+    """Write ``text`` to ``path`` atomically, after checking that it loads as ``expected`` (apart
+    from its name and description): a tuned config must reproduce the run it was chosen from."""
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text)
+        got = load_config(tmp)
+        if _comparable(got) != _comparable(expected):
+            raise RcsimError(f"{path}: the tuned config does not resolve to the run it was chosen from "
+                             "(an rcsim bug)")
+
+    return atomic_write(path, write, force=force)
+
+
+__all__ = ["config_text", "write_config"]
