@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from ..base.errors import InputError, OutputExistsError, RcsimError
 from ..base.yamlio import read_yaml
@@ -84,6 +83,7 @@ def tune_command(
     from ..experiments.tuning.check import update_expected as write_expected
     from ..experiments.tuning.engine import tune
     from ..experiments.tuning.plan import config_tuning, load_tuning, parse_over
+    from ..experiments.tuning.report import same_as_tuned
     from ..experiments.tuning.select import NoFeasiblePointError
     from ..experiments.tuning.spec import TuningError
     from .sweep import execute
@@ -124,22 +124,23 @@ def tune_command(
         raise typer.Exit(code=1) from None
     except (RcsimError, OutputExistsError) as exc:
         fail(exc)
-    table = Table(title=f"tuning {spec.name}: {spec.procedure().objective.label}")
-    for col in ("law", "chosen gains", "objective (deg)", "stiffness (1/s)", "matched gains",
-                "objective (deg) ", "stiffness (1/s) "):
-        table.add_column(col, justify="left" if "gains" in col or col == "law" else "right")
+    J = spec.procedure().objective.label
+    console.print(f"tuning {spec.name}: {spec.procedure().objective.definition}", highlight=False)
     for r in outcome.results:
         c = r.selection.chosen
-        row = [r.label, _gains(c.point), f"{c.objective:.4g}", f"{c.values['stiffness_per_s']:.4g}",
-               "", "", ""]
+        line = (f"  {r.label}: {_gains(c.point)}: {J} {c.objective:.4g} deg, "
+                f"stiffness {c.values['stiffness_per_s']:.4g} 1/s")
         if r.matched is not None:
-            if r.matched.selection is None:
-                row[4] = "none in the band"
+            m = r.matched
+            if m.selection is None:
+                line += f"; matched to {m.reference}: none in the band"
+            elif same_as_tuned(r):
+                line += f"; matched to {m.reference}: the same point"
             else:
-                m = r.matched.selection.chosen
-                row[4:] = [_gains(m.point), f"{m.objective:.4g}", f"{m.values['stiffness_per_s']:.4g}"]
-        table.add_row(*row)
-    console.print(table)
+                mc = m.selection.chosen
+                line += (f"; matched to {m.reference}: {_gains(mc.point)}: {J} {mc.objective:.4g} deg, "
+                         f"stiffness {mc.values['stiffness_per_s']:.4g} 1/s")
+        console.print(line, highlight=False, markup=False)
     console.print(f"wrote {outcome.report_md}, report.json, tuned.json, landscape_*.png, sweep_*.h5 in "
                   f"{target_dir}", highlight=False)
     for p in outcome.configs.values():
@@ -153,8 +154,8 @@ def tune_command(
 
 
 def _gains(point: dict) -> str:
-    return ", ".join(f"{k.removeprefix('controller.')}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                     for k, v in point.items())
+    return ", ".join(f"{k.removeprefix('controller.')}={v:.4g}" if isinstance(v, float)
+                     else f"{k.removeprefix('controller.')}={v}" for k, v in point.items())
 
 
 __all__ = ["tune_command"]

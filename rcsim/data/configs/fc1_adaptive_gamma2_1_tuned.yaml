@@ -10,7 +10,7 @@
 # Held at the base config's values: C1 4.0, C2 4.0, K0 [1.0, 1.0, 1.0], Gamma1 [20.0, 20.0], gamma
 #   [1.0, 1.0, 0.2].
 # Command: rcsim tune campaigns/fc1_tuning.yaml --out results/tuning
-# Date: 2026-12-14T22:37:13+00:00; rcsim 0.1.0, git 365db01cef07.
+# Date: 2026-12-14T22:41:30+00:00; rcsim 0.1.0, git 1e33320ae78e.
 description: 'Adaptive law (Eqs. 35, 37) at FC1, gamma (1, 1.00, 0.2), adaptation gains tuned (chosen: Gamma_a = 0.3162, Gamma_s = 100; rcsim tune, docs/tuning.md)'
 flight_condition: fc1
 duration_s: 10.0

@@ -10,7 +10,7 @@
 # Held at the base config's values: C1 4.0, C2 4.0, K0 [1.0, 1.0, 1.0], Gamma1 [20.0, 20.0],
 #   Gamma_lambda2 20.0.
 # Command: rcsim tune campaigns/fc1_tuning.yaml --out results/tuning
-# Date: 2026-12-14T22:37:13+00:00; rcsim 0.1.0, git 365db01cef07.
+# Date: 2026-12-14T22:41:30+00:00; rcsim 0.1.0, git 1e33320ae78e.
 description: 'Baseline, tuned: adaptive inversion at FC1 (B_hat(0) = B of FC1, w_hat(0) = 0) (chosen: Gamma_w = 0.003162, Gamma_B = 0.0003162; rcsim tune, docs/tuning.md)'
 flight_condition: fc1
 duration_s: 10.0

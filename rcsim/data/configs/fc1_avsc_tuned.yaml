@@ -10,7 +10,7 @@
 # Held at the base config's values: C1 10.0, C2 20.0, K0 [1.0, 1.0, 1.0], Gamma1 [20.0, 20.0], gamma
 #   [0.5, 0.5, 0.1], eps_radps 0.9, switching sat.
 # Command: rcsim tune campaigns/fc1_tuning.yaml --out results/tuning
-# Date: 2026-12-14T22:37:13+00:00; rcsim 0.1.0, git 365db01cef07.
+# Date: 2026-12-14T22:41:30+00:00; rcsim 0.1.0, git 1e33320ae78e.
 description: 'AVSC (Eq. 29) at FC1, the Fig. 2 design with its switching gain tuned (chosen: K = 0.01; rcsim tune, docs/tuning.md)'
 flight_condition: fc1
 duration_s: 10.0

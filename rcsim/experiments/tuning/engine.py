@@ -17,10 +17,12 @@ from typing import Any
 import numpy as np
 
 from ...base.clock import utc_now_iso
+from ...base.errors import SweepError
 from ...io.result import Status
 from ...io.store import atomic_write, check_writable, git_commit, rcsim_version
 from ...plotting.tuning import GridAxis, Panel, landscape_figure
 from ..sweeps.engine import SweepOutcome, run_point, run_sweep
+from ..sweeps.journal import Journal
 from ..sweeps.plan import Plan
 from ..sweeps.records import RunRecord
 from . import report
@@ -141,15 +143,22 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
     ``landscape_<law>.png``, ``landscapes.png``; tuned configs beside the base configs (or in
     ``configs_dir``).
 
-    Refuses before running anything to overwrite a report or a tuned config without ``force``
-    (``resume`` continues the sweeps and rewrites the reports). A law without a feasible point
+    Refuses before running anything to overwrite a report, a sweep file or a tuned config, or to
+    discard an interrupted sweep's journal, without ``force`` (``resume`` continues the sweeps and
+    rewrites the reports). A law without a feasible point
     is a :class:`~rcsim.experiments.tuning.select.NoFeasiblePointError`, raised after the sweeps.
     """
     out_dir = Path(out_dir)
     cdir = Path(configs_dir) if configs_dir is not None else None
     targets = {law.label: tuned_paths(law, cdir) for law in laws}
     if not (resume or force):
-        for p in (out_dir / "report.json", out_dir / "report.md", out_dir / "tuned.json",
+        sweeps = [out_dir / f"sweep_{law.label}.h5" for law in laws]
+        sweeps += [out_dir / f"sweep_{law.label}_matched.h5" for law in laws if law.matched is not None]
+        for p in sweeps:
+            if Journal(p).exists():
+                raise SweepError(p, None, f"an interrupted sweep's journal is in {Journal(p).dir}; "
+                                 "pass --resume to continue it or --force to start over")
+        for p in (out_dir / "report.json", out_dir / "report.md", out_dir / "tuned.json", *sweeps,
                   *(p for t in targets.values() for p in t.values())):
             check_writable(p, force)
     run = execute or _default_execute
