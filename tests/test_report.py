@@ -1,4 +1,5 @@
-"""The reproduction report: coverage of the paper's quantities, verdict logic, --check."""
+"""The reproduction report: coverage of the paper's quantities, verdict logic, the full
+reproduction (files, figures, prose), scoring any results, --check."""
 
 from __future__ import annotations
 
@@ -10,15 +11,9 @@ from typer.testing import CliRunner
 
 from rcsim.cli import app
 from rcsim.experiments import reproduce as rp
-from rcsim.experiments.report import (
-    Spec,
-    Tolerance,
-    build_row,
-    build_rows,
-    load_paper,
-    paper_leaves,
-    value_of,
-)
+from rcsim.experiments.report import Tolerance, load_paper, paper_leaves
+from rcsim.experiments.reproduction import scoring
+from rcsim.experiments.reproduction.tables import SpecDef, check_tables, load_tables
 
 runner = CliRunner()
 
@@ -64,28 +59,53 @@ def test_bad_tolerances_are_refused():
 
 def test_rows_from_synthetic_measurements():
     paper = {"figA": {"peak": {"a": -13.1}, "claims": ["smooth"], "x": {"v": 1.0, "note": "about 1"}}}
-    specs = [Spec("figA.peak.a", "c1", Tolerance("abs", 0.5, 1.5, "deg"), value_of("da")),
-             Spec("figA.claims.0", "c1", Tolerance("claim"), lambda m: (m["ok"], "tv small")),
-             Spec("figA.x.v", "c2", Tolerance("approx", 0.3, 2.0), value_of("b"))]
-    rows = build_rows(specs, paper, {"c1": {"da": -14.0, "ok": True}, "c2": {"b": 3.0}})
+    tols = {"deg": Tolerance("abs", 0.5, 1.5, "deg"), "claim": Tolerance("claim"),
+            "about": Tolerance("approx", 0.3, 2.0)}
+    specs = [SpecDef(path="figA.peak.a", case="c1", tolerance="deg", measure="delta_a_peak_deg"),
+             SpecDef(path="figA.claims.0", case="c1", tolerance="claim", limits={"tv_max": 4.0},
+                     claim={"all": ["tv_over_peak_delta_a <= limits.tv_max"],
+                            "shows": "tv/peak {tv_over_peak_delta_a:.1f}"},
+                     note="smooth read as tv/peak <= {limits.tv_max:g}"),
+             SpecDef(path="figA.x.v", case="c2", tolerance="about", measure="beta_peak_abs_deg",
+                     note="paper: '{paper.figA.x.note}', c1 {cases.c1.delta_a_peak_deg:.1f} deg")]
+    measured = {"c1": {"delta_a_peak_deg": -14.0, "tv_over_peak_delta_a": 2.0},
+                "c2": {"beta_peak_abs_deg": 3.0}}
+    rows = scoring.build_rows(specs, tols, paper, measured)
     assert [r.verdict for r in rows] == ["close", "matches", "differs"]
     assert rows[0].difference == pytest.approx(-0.9) and rows[0].quantity == "peak.a"
-    with pytest.raises(ValueError, match="figA.x.v"):
-        build_rows(specs[:2], paper, {"c1": {"da": -14.0, "ok": True}})
+    assert rows[1].rcsim == "tv/peak 2.0" and rows[1].note == "smooth read as tv/peak <= 4"
+    assert rows[2].note == "paper: 'about 1', c1 -14.0 deg"
+    # a claim fails when its predicate does
+    rows = scoring.build_rows(specs[1:2], tols, paper, {"c1": {"tv_over_peak_delta_a": 5.0}})
+    assert rows[0].verdict == "differs"
+    # only the specs of the cases given are scored; a note naming a case not given says so, or raises
+    only = scoring.build_rows(specs, tols, paper, {"c2": measured["c2"]}, missing="n/a")
+    assert [(r.case, r.note) for r in only] == [("c2", "paper: 'about 1', c1 n/a deg")]
+    with pytest.raises(ValueError, match="cases.c1"):
+        scoring.build_rows(specs, tols, paper, {"c2": measured["c2"]})
     assert paper_leaves(paper) == ["figA.peak.a", "figA.claims.0", "figA.x.v"]
-    row = build_row(specs[0], paper, {"c1": {"da": float("inf")}})
+    row = scoring.build_row(specs[0], tols["deg"], paper, {"c1": {"delta_a_peak_deg": float("inf")}})
     assert row.verdict == "differs"
+    row = scoring.build_row(specs[0], tols["deg"], paper, {"c1": {}})  # a run without the measurement
+    assert row.verdict == "differs" and row.rcsim is None and row.difference is None
+
+
+def test_the_tables_must_cover_every_reported_quantity():
+    tables, paper = load_tables(), load_paper()
+    paper["fig2_avsc_fc1"]["new_quantity_deg"] = 1.0
+    with pytest.raises(ValueError, match="fig2_avsc_fc1.new_quantity_deg"):
+        check_tables(tables, paper)
 
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
     out = tmp_path_factory.mktemp("repro")
     report, results, measured = rp.reproduce(out)
-    return out, report, measured
+    return out, report, measured, results
 
 
 def test_reproduction_writes_figures_report_and_results(reproduction):
-    out, report, _ = reproduction
+    out, report, *_ = reproduction
     for i in range(1, 8):
         assert (out / f"fig{i}.png").stat().st_size > 10_000
     md = (out / "report.md").read_text()
@@ -98,12 +118,16 @@ def test_reproduction_writes_figures_report_and_results(reproduction):
     assert all(r["qualitative"] for r in data["rows"] if r["case"] in ("fig3", "fig6"))
     assert "APPROXIMATION" in data["provenance"]["FC2 (approximate)"]
     assert "gamma2" in md and "0.1665" in md and "-1493.4" in md
+    own_text = md.replace("\n".join(f"- **{k}**: {v}" for k, v in data["provenance"].items()), "")
+    assert "SPEC" not in own_text  # (the aircraft data's provenance is quoted as it stands)
+    assert "premise no longer holds" not in md and scoring.NOT_RUN not in " ".join(data["notes"])
+    assert (out / "fig1_rolls.png").stat().st_size > 10_000
     assert {r["case"] for r in data["gamma_readings"]} == {"fig4", "fig4_gamma2_1", "fig4_appendix"}
     assert sorted(p.name for p in (out / "results").iterdir()) == sorted(f"{c}.h5" for c in rp.CASES)
 
 
 def test_reproduction_refuses_to_overwrite(reproduction):
-    out, _, _ = reproduction
+    out, *_ = reproduction
     from rcsim import InputError
 
     with pytest.raises(InputError, match="--force"):
@@ -111,12 +135,12 @@ def test_reproduction_refuses_to_overwrite(reproduction):
 
 
 def test_check_against_the_committed_expected_values(reproduction):
-    _, _, measured = reproduction
+    _, _, measured, _ = reproduction
     assert rp.check_expected(measured, rp.expected_path()) == []
 
 
 def test_check_fails_on_a_perturbed_expected_value(reproduction, tmp_path):
-    _, _, measured = reproduction
+    _, _, measured, _ = reproduction
     data = json.loads(rp.expected_path().read_text())
     data["cases"]["fig2"]["beta_peak_abs_deg"] *= 1.01
     perturbed = tmp_path / "expected.json"
@@ -138,3 +162,52 @@ def test_cli_check_exits_nonzero_on_drift(tmp_path):
     r = runner.invoke(app, ["reproduce", "--check", "--expected", str(exp), "--out", str(tmp_path / "o"),
                             "--force"])
     assert r.exit_code == 0, r.output
+
+
+def test_figures_are_numbered_as_the_papers(reproduction):
+    """fig5.png is the paper's Fig. 5 (the estimates), not a second Fig. 4."""
+    _, _, measured, _ = reproduction
+    titles = scoring.figure_titles(measured)
+    assert set(titles) == {f"fig{i}" for i in range(1, 8)}
+    for name, title in titles.items():
+        assert title.startswith(f"Fig. {name[3:]}:"), title
+    tables = load_tables()
+    assert tables.figures["fig5"].panel_keys() == tables.figures["fig7"].panel_keys() == (
+        "w_a10", "w_a13", "u_s1", "w_norm")
+
+
+def test_drawing_inline_gives_the_same_report_and_figures(reproduction, tmp_path):
+    """The figures drawn in worker processes are the ones this process would draw."""
+    out, report, *_ = reproduction
+    inline, _, _ = rp.reproduce(tmp_path, workers=1)
+    assert [r.verdict for r in inline.rows] == [r.verdict for r in report.rows]
+    assert inline.notes == report.notes
+    for i in range(1, 8):
+        assert (tmp_path / f"fig{i}.png").read_bytes() == (out / f"fig{i}.png").read_bytes(), i
+
+
+def test_score_judges_results_run_with_other_overrides(reproduction):
+    """score() on the gamma2 = 1.00 result in the printed case's place: the Fig. 4, Fig. 5 and
+    appendix rows, judged as the readings table counts them."""
+    _, report, _, results = reproduction
+    rows = scoring.score({"fig4": results["fig4_gamma2_1"]})
+    assert {r.figure for r in rows} == {"fig4_adaptive_fc1", "fig5_adaptive_fc1_estimates", "appendix_fc1"}
+    fig4 = [r for r in rows if r.figure == "fig4_adaptive_fc1"]
+    reading = next(rd for rd in report.readings if rd["case"] == "fig4_gamma2_1")
+    matches = sum(r.verdict == "matches" for r in fig4)
+    assert f"{matches} of {len(fig4)}" == reading["matched"]["fig4_adaptive_fc1"]
+    # the printed case's own rows are the report's
+    own = scoring.score({"fig4": results["fig4"]})
+    by_path = {(r.figure, r.quantity): r.verdict for r in report.rows}
+    assert all(by_path[(r.figure, r.quantity)] == r.verdict for r in own)
+
+
+def test_check_fails_when_a_premise_of_the_prose_stops_holding(reproduction):
+    """The Fig. 2 note says the design model keeps |beta| within the paper's bound: a design-model
+    run outside it must fail --check, not leave the sentence silently wrong."""
+    _, _, measured, _ = reproduction
+    changed = {k: dict(v) for k, v in measured.items()}
+    changed["fig2_design"]["beta_peak_abs_deg"] = 0.02
+    drifts = rp.check_expected(changed, rp.expected_path())
+    premise = [d for d in drifts if d.startswith("premise no longer holds")]
+    assert len(premise) == 1 and "cases.fig2_design.beta_peak_abs_deg" in premise[0], drifts

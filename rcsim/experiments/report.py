@@ -1,9 +1,11 @@
 """The reproduction report: the paper's reported numbers next to rcsim's, with verdicts.
 
-Pure logic, no simulation: :func:`build_rows` takes the paper's numbers
-(``rcsim/data/paper_figures.yaml``: the values the paper reports in its Section IV and
-appendix, transcribed from its text) and the measured quantities of each case, and
-returns one :class:`Row` per reported quantity.
+Pure logic, no simulation: the paper's numbers (:func:`load_paper`,
+``rcsim/data/paper_figures.yaml``: the values the paper reports in its Section IV and
+appendix, transcribed from its text), the verdict logic (:class:`Tolerance`), one
+:class:`Row` per reported quantity and the :class:`Report` that renders report.md and
+report.json. Which case measures which quantity, and with which tolerance, is data
+(``rcsim/data/reproduction.yaml``, :mod:`rcsim.experiments.reproduction`).
 Each row's verdict follows a stated :class:`Tolerance`:
 
 - ``abs``: ``|rcsim - paper| <= match`` matches, ``<= close`` is close, else differs;
@@ -17,9 +19,10 @@ Each row's verdict follows a stated :class:`Tolerance`:
 
 from __future__ import annotations
 
+import functools
 import json
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from typing import Any, Literal
@@ -105,28 +108,8 @@ class Row:
     note: str = ""
 
 
-@dataclass(frozen=True)
-class Spec:
-    """How to measure and judge one reported quantity.
-
-    ``path`` is its dotted key in paper_figures.yaml; ``case`` the rcsim case measured;
-    ``measure(measured[case]) -> value`` (a number, or for claims a ``(bool, text)`` pair).
-    """
-
-    path: str
-    case: str
-    tolerance: Tolerance
-    measure: Callable[[Mapping[str, Any]], Any]
-    note: str = ""
-    qualitative: bool = False
-
-
-def value_of(key: str) -> Callable[[Mapping[str, Any]], Any]:
-    """A measurement that reads ``key`` from a case's measured quantities."""
-    return lambda m: m[key]
-
-
-def _lookup(tree: Mapping[str, Any], path: str) -> Any:
+def lookup(tree: Mapping[str, Any], path: str) -> Any:
+    """The entry at dotted ``path`` of a nested mapping (list items by index)."""
     node: Any = tree
     for part in path.split("."):
         node = node[int(part)] if isinstance(node, list) else node[part]
@@ -153,40 +136,23 @@ def paper_leaves(tree: Mapping[str, Any], prefix: str = "") -> list[str]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
+def _paper_text() -> str:
+    return resources.files("rcsim").joinpath("data", "paper_figures.yaml").read_text()
+
+
 def load_paper() -> dict:
     """The paper's reported numbers, transcribed from its text (``rcsim/data/paper_figures.yaml``)."""
-    return yaml.safe_load(resources.files("rcsim").joinpath("data", "paper_figures.yaml").read_text())
+    return yaml.safe_load(_paper_text())
 
 
-def build_row(spec: Spec, paper_tree: Mapping[str, Any], measured: Mapping[str, Mapping[str, Any]]) -> Row:
-    """Measure and judge one quantity."""
-    paper = _lookup(paper_tree, spec.path)
-    value = spec.measure(measured[spec.case])
-    note = spec.note
-    figure, _, quantity = spec.path.partition(".")
-    if spec.tolerance.kind == "claim":
-        ok, text = value
-        verdict = spec.tolerance.verdict(paper, ok)
-        return Row(figure, quantity, paper, text, None, verdict, spec.tolerance.describe(), spec.case,
-                   spec.qualitative, note)
-    diff = None if not isinstance(paper, int | float) else float(value) - float(paper)
-    verdict = spec.tolerance.verdict(float(paper), float(value))
-    return Row(figure, quantity, paper, float(value), diff, verdict, spec.tolerance.describe(), spec.case,
-               spec.qualitative, note)
-
-
-def build_rows(specs: list[Spec], paper_tree: Mapping[str, Any],
-               measured: Mapping[str, Mapping[str, Any]]) -> list[Row]:
-    """All rows; raises ``ValueError`` unless ``specs`` cover every quantity of the paper."""
-    missing = sorted(set(paper_leaves(paper_tree)) - {s.path for s in specs})
-    if missing:
-        raise ValueError(f"no rcsim measurement for reported quantities: {', '.join(missing)}")
-    return [build_row(s, paper_tree, measured) for s in specs]
+APPROXIMATE_DATA = "[docs/model.md, section 3.5](docs/model.md#35-fc2-derived-approximate)"
+"""Where the model documentation says why FC2's data are an approximation."""
 
 
 @dataclass
 class Report:
-    """Everything report.md and report.json say."""
+    """Everything report.md and report.json say (all prose already filled in)."""
 
     rows: list[Row]
     provenance: dict[str, str]
@@ -195,6 +161,12 @@ class Report:
     cases: dict[str, dict[str, Any]] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    readings_title: str = "Readings"
+    readings_paper: str = ""
+    readings_columns: dict[str, str] = field(default_factory=dict)
+    """Paper group -> column heading of the readings table."""
+    case_table: list[dict[str, Any]] = field(default_factory=list)
+    """One entry per case: ``case``, ``config``, ``overrides``, ``title``, ``status``."""
 
     def to_json(self) -> str:
         def clean(v):
@@ -207,7 +179,8 @@ class Report:
             return v
 
         return json.dumps(clean({
-            "meta": self.meta, "provenance": self.provenance, "rows": [asdict(r) for r in self.rows],
+            "meta": self.meta, "provenance": self.provenance, "case_table": self.case_table,
+            "rows": [asdict(r) for r in self.rows],
             "gamma_readings": self.readings, "gamma_reading_verdict": self.reading_verdict,
             "cases": self.cases, "notes": self.notes,
         }), indent=2)
@@ -219,34 +192,47 @@ class Report:
         out += ["", "## Flight-condition data", ""]
         for name, text in self.provenance.items():
             out.append(f"- **{name}**: {text}")
+        if self.case_table:
+            out += ["", "## Cases", "", "| case | config | overrides | what it is | status |",
+                    "|---|---|---|---|---|"]
+            for c in self.case_table:
+                over = ", ".join(f"{k}: {_fmt(v)}" for k, v in c["overrides"].items())
+                out.append(f"| {c['case']} | {c['config']} | {over} | {_fmt(c['title'])} | "
+                           f"{c.get('status', '')} |")
         counts = {v: sum(r.verdict == v for r in self.rows) for v in VERDICTS}
         out += ["", "## Reported quantities", "",
                 f"{len(self.rows)} rows: {counts['matches']} match, {counts['close']} close, "
                 f"{counts['differs']} differ. Rows marked (Q) are FC2: its data are an approximation "
-                "(SPEC 3), so those comparisons are qualitative.", "",
+                f"({APPROXIMATE_DATA}), so those comparisons are qualitative.", "",
                 "| figure | quantity | paper | rcsim | difference | verdict | tolerance | note |",
                 "|---|---|---|---|---|---|---|---|"]
         for r in self.rows:
             q = " (Q)" if r.qualitative else ""
             out.append(f"| {r.figure}{q} | {r.quantity} | {_fmt(r.paper)} | {_fmt(r.rcsim)} | "
-                       f"{_fmt(r.difference)} | {r.verdict} | {r.tolerance} | {r.note} |")
+                       f"{_fmt(r.difference)} | {r.verdict} | {r.tolerance} | {_fmt(r.note)} |")
         if self.readings:
-            out += ["", "## The adaptive law's gamma2: printed 100 or 1.00?", "",
+            heads = list(self.readings_columns.values())
+            out += ["", f"## {self.readings_title}", "",
                     "| reading | gamma | peak abs(beta) (deg) | peak delta a, r, e (deg) | peak p (deg/s) | "
-                    "u_s1 | largest w_a entry | Fig. 4 rows matched |", "|---|---|---|---|---|---|---|---|"]
+                    "u_s1 | largest w_a entry | " + " | ".join(heads) + " |",
+                    "|---|---|---|---|---|---|---|" + "---|" * len(heads)]
             for rd in self.readings:
+                matched = " | ".join(rd["matched"][g] for g in self.readings_columns)
                 out.append(
-                    f"| {rd['reading']} | {tuple(rd['gamma'])} | {rd['beta_peak_abs_deg']:.4g} | "
+                    f"| {rd['reading']} | {_fmt_gamma(rd['gamma'])} | {rd['beta_peak_abs_deg']:.4g} | "
                     f"{rd['delta_a_peak_deg']:.2f}, {rd['delta_r_peak_deg']:.2f}, "
                     f"{rd['delta_e_peak_deg']:.2f} | "
-                    f"{rd['p_peak_degps']:.1f} | {rd['u_s1']:.4f} | {rd['w_a_largest']:.1f} "
-                    f"({rd['w_a_largest_name']}) | {rd['fig4_matches']} |")
-            out += ["", "Paper: peak abs(beta) < 0.08 deg, delta = (-13.5, -3.7, -7.3) deg, p = 150 deg/s; "
-                    "appendix u_s1 = 0.1665, largest w_a entry -1493.4.", "", self.reading_verdict]
+                    f"{rd['p_peak_degps']:.1f} | {rd['u_s1_true']:.4f} | {rd['w_a_largest']:.1f} "
+                    f"({rd['w_a_largest_name']}) | {matched} |")
+            out += ["", self.readings_paper, "", self.reading_verdict]
         if self.notes:
             out += ["", "## Notes on the differences", ""]
             out += [f"- {n}" for n in self.notes]
         return "\n".join(out) + "\n"
+
+
+def _fmt_gamma(gamma: Any) -> str:
+    return "(" + ", ".join(f"{g:g}" for g in gamma) + ")" if gamma is not None else ""
 
 
 def _fmt(v: Any) -> str:

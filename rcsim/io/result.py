@@ -33,7 +33,7 @@ class Status(Enum):
         return {
             Status.COMPLETED: "",
             Status.LEFT_REGION: (
-                "the state left the model's region (SPEC 2); shorten the run, soften the "
+                "the state left the model's region (docs/model.md, section 2.2); shorten the run, soften the "
                 "maneuver, or relax region.theta_max_deg / region.det_G1_min"
             ),
             Status.FAILED: (

@@ -15,8 +15,12 @@ key            alias  contents
 ``w_norm``            ||w_a_hat||, ||w_a|| dashed
 =============  =====  ================================================================
 
-Several results overlay on the same panels (a colour per result, a line style per signal).
-Figures are sized for a journal page (7.0 in wide, 8-pt text) and use the Agg backend.
+Several results overlay on the same panels (a colour per result, a line style per signal):
+each panel's legend, beside it, names the signals by line style, and one legend under the
+title names the results by colour. A single result colours its signals instead.
+Figures are sized for a journal page (7.0 in wide, 8-pt text) and use the Agg backend. The
+layout is fixed, in inches (:data:`LAYOUT_IN`): panel legends sit beside their axes, never
+over a trace, and no layout engine runs (``tight_layout`` cost a third of the drawing time).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
 from ..base.errors import InputError  # noqa: E402
 from ..io.result import Result  # noqa: E402
@@ -46,7 +51,17 @@ STYLE = {
     "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "axes.grid": True,
     "grid.alpha": 0.3,
 }
+PNG_COMPRESS_LEVEL = 1
+"""zlib level of PNG files: level 1 encodes a figure in about half the time of the default
+(measured: 45 against 100 ms for a 1400 x 1020 figure) for files about 12 % larger."""
 SIGNAL_STYLES = ("-", "--", ":")
+OVERLAY_KEY_COLOR = "0.15"
+"""Colour of the line-style keys in an overlay's panel legends (the colours name results)."""
+LAYOUT_IN = {"left": 0.6, "right": 0.04, "legend": 0.82, "bottom": 0.42, "top": 0.5, "row_gap": 0.42,
+             "title": 0.3, "result_row": 0.15}
+"""Fixed layout (inches): margins, the column each panel legend takes beside its axes
+(``legend``: signal names up to ~12 characters), the gap between rows (the panel title),
+the title band and, for overlays, one row per result of the results legend."""
 REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
 LAW_LABEL = {"open_loop": "open loop", "avsc": "adaptive VSC (Eq. 29)", "adaptive": "adaptive (Eq. 35)",
              "backstepping_known": "backstepping, known parameters", "vsc_nominal": "nominal VSC, no SDU",
@@ -61,35 +76,50 @@ def _deg(x: np.ndarray) -> np.ndarray:
     return np.degrees(x)
 
 
+def _key(linestyle, **kw):
+    """A legend key for a line style, in the overlay key colour."""
+    return Line2D([], [], color=OVERLAY_KEY_COLOR, linestyle=linestyle, **kw)
+
+
 def _signal_panel(ax, results, signals, refs, ylabel, title):
+    """One line per signal and result; returns the legend's (handles, labels)."""
     single = len(results) == 1
+    handles, labels, drawn_refs = [], [], set()
     for i, res in enumerate(results):
-        color0 = f"C{i}"
         for j, (key, label) in enumerate(signals):
             if key not in res.signals:
                 continue
             kw = ({"color": f"C{j}", "linestyle": "-"} if single
-                  else {"color": color0, "linestyle": SIGNAL_STYLES[j % 3]})
-            name = label if single else f"{label} ({res.name})"
-            ax.plot(res.t, _deg(res[key]), label=name, **kw)
+                  else {"color": f"C{i}", "linestyle": SIGNAL_STYLES[j % 3]})
+            (line,) = ax.plot(res.t, _deg(res[key]), **kw)
+            if label not in labels:
+                handles.append(line if single else _key(kw["linestyle"]))
+                labels.append(label)
         for key, label in refs:
             if key in res.signals:
-                ax.plot(res.t, _deg(res[key]), label=f"{label} (ref)" if i == 0 else None, **REF_STYLE)
+                (line,) = ax.plot(res.t, _deg(res[key]), **REF_STYLE)
+                if key not in drawn_refs:
+                    drawn_refs.add(key)
+                    handles.append(line)
+                    labels.append(f"{label} (ref)")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
+    return handles, labels
 
 
 def _estimate_panel(ax, results, extract, ylabel, title):
+    single = len(results) == 1
     for i, res in enumerate(results):
         if "w_a_hat" not in res.signals:
             continue
         est, true = extract(res)
-        label = "estimate" if len(results) == 1 else f"estimate ({res.name})"
-        ax.plot(res.t, est, color=f"C{i}", label=label)
-        ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8,
-                   label="true" if len(results) == 1 else f"true ({res.name})")
+        ax.plot(res.t, est, color=f"C{i}")
+        ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8)
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
+    color = "C0" if single else OVERLAY_KEY_COLOR
+    return ([Line2D([], [], color=color), Line2D([], [], color=color, linestyle="--", linewidth=0.8)],
+            ["estimate", "true"])
 
 
 def _w(index):
@@ -117,7 +147,8 @@ PANELS = {
                            float(np.linalg.norm(r.attrs["w_a_true"]))),
         "||w_a|| (mixed units)", "d) norm of w_a_hat"),
 }
-"""Panel key -> function drawing it on an Axes from a list of results."""
+"""Panel key -> function drawing it on an Axes from a list of results; it returns the panel
+legend's ``(handles, labels)``."""
 
 
 def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) -> tuple[str, ...]:
@@ -152,18 +183,27 @@ def describe(result: Result) -> str:
     return f"{result.name}: {LAW_LABEL.get(result.law, result.law)}, {fc}"
 
 
-def figure(results: Sequence[Result], panels: Sequence[str], title: str | None = None) -> Figure:
-    """A figure with ``panels`` in a two-column grid, all results overlaid."""
+def figure(results: Sequence[Result], panels: Sequence[str], title: str | None = None,
+           labels: Sequence[str] | None = None) -> Figure:
+    """A figure with ``panels`` in a two-column grid, all results overlaid. ``labels`` name the
+    results in the overlay legend (default: :func:`describe`); ``title`` defaults to the
+    description of a single result, or to the names of overlaid ones."""
     n = len(panels)
     ncols = 1 if n == 1 else 2
     nrows = (n + ncols - 1) // ncols
+    overlay = len(results) > 1
+    L = LAYOUT_IN
+    width = FIG_WIDTH_IN if ncols == 2 else FIG_WIDTH_IN / 2 + 0.5
+    height = ROW_HEIGHT_IN * nrows + 0.5
+    top = L["top"] + (L["result_row"] * len(results) if overlay else 0.0)
+    axes_w = (width - L["left"] - L["right"] - ncols * L["legend"] - (ncols - 1) * L["left"]) / ncols
+    axes_h = (height - top - L["bottom"] - (nrows - 1) * L["row_gap"]) / nrows
     with plt.rc_context(STYLE):
-        width = FIG_WIDTH_IN if ncols == 2 else FIG_WIDTH_IN / 2 + 0.5
-        fig, axes = plt.subplots(nrows, ncols, figsize=(width, ROW_HEIGHT_IN * nrows + 0.5),
-                                 squeeze=False, sharex=True, dpi=DPI)
-        for ax, key in zip(axes.flat, panels, strict=False):
-            PANELS[key](ax, list(results))
-            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)  # beside the axes: never over a trace
+        fig = Figure(figsize=(width, height), dpi=DPI)
+        axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, gridspec_kw={
+            "left": L["left"] / width, "right": 1 - (L["right"] + L["legend"]) / width,
+            "bottom": L["bottom"] / height, "top": 1 - top / height,
+            "wspace": (L["legend"] + L["left"]) / axes_w, "hspace": L["row_gap"] / axes_h})
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         for ax in axes[-1]:
@@ -171,17 +211,62 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
         if ncols == 2 and n % 2 == 1:
             axes[-2][1].set_xlabel("time (s)")
             axes[-2][1].tick_params(labelbottom=True)
-        fig.suptitle(title or "\n".join(describe(r) for r in results), fontsize=8)
-        fig.tight_layout()
+        _fill(fig, results, panels, title, labels)
+    fig._rcsim_layout = (tuple(panels), len(results))  # what refill() may reuse it for
     return fig
 
 
+def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: str | None = None,
+           labels: Sequence[str] | None = None) -> Figure:
+    """``fig``, made by :func:`figure` for the same panels and number of results, redrawn with
+    other ``results``: lines, legends and titles replaced and the axes rescaled; the axes, their
+    ticks and the layout kept. A quarter cheaper than a new figure; the same picture."""
+    if getattr(fig, "_rcsim_layout", None) != (tuple(panels), len(results)):
+        raise ValueError("refill needs a figure made by figure() for the same panels and number of results")
+    for ax in fig.axes[:len(panels)]:
+        for line in list(ax.lines):
+            line.remove()
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    for legend in list(fig.legends):
+        legend.remove()
+    with plt.rc_context(STYLE):
+        _fill(fig, results, panels, title, labels)
+    return fig
+
+
+def _fill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: str | None,
+          labels: Sequence[str] | None) -> None:
+    """Draw the results on the panels (the first ``len(panels)`` axes, row by row), their
+    legends, the title and, for an overlay, the results legend."""
+    results = list(results)
+    overlay = len(results) > 1
+    height = fig.get_figheight()
+    for ax, key in zip(fig.axes, panels, strict=False):
+        handles, names = PANELS[key](ax, results)
+        ax.relim()
+        ax.autoscale_view()
+        ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False,
+                  borderaxespad=0.3, handlelength=2.2)  # beside the axes: never over a trace
+    if title is None:  # an overlay's legend describes its results
+        title = describe(results[0]) if not overlay else "overlay: " + ", ".join(r.name for r in results)
+    fig.suptitle(title, fontsize=8, y=1 - 0.08 / height, va="top")
+    if overlay:
+        fig.legend([Line2D([], [], color=f"C{i}") for i in range(len(results))],
+                   list(labels) if labels is not None else [describe(r) for r in results],
+                   loc="upper center", bbox_to_anchor=(0.5, 1 - LAYOUT_IN["title"] / height), ncol=1,
+                   frameon=False, borderaxespad=0.0, handlelength=2.2)
+
+
 def save(fig: Figure, path: Path | str, force: bool = True) -> Path:
-    """Write ``fig`` atomically (the format follows the suffix) and close it."""
+    """Write ``fig`` atomically (the format follows the suffix; PNG at compression level
+    :data:`PNG_COMPRESS_LEVEL`) and close it if pyplot manages it (the figures made here are
+    not registered with pyplot, so they can be refilled after saving)."""
     path = Path(path)
     fmt = path.suffix.lstrip(".")
     try:
-        return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI), force=force)
+        extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, **extra), force=force)
     finally:
         plt.close(fig)
 

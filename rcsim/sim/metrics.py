@@ -115,3 +115,201 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
     values = _values(t, x, D, ref, has_ref, float(phi_star_deg or 0.0), float(alpha_star_deg or 0.0),
                      TARGET_BAND_DEG)
     return {k: float(v) for k, v in zip(_ORDER, values, strict=True)}
+
+
+# --- The reproduction report's measurements ------------------------------------------------
+# Everything `rcsim reproduce` reads from a run, by name: the run summary (signed peaks and
+# finals, :meth:`Result.summary`), the :data:`METRICS` above, and the quantities below. Pure
+# functions of a stored result (and, for the elevator trim, of the aircraft it flew).
+
+ESTIMATE_BOUND = (10.0, 1.0)
+"""An estimate counts as bounded when finite and ``max |estimate| < 10 |true| + 1`` (a
+generous envelope: the paper only says its Fig. 5/7 estimates stay bounded)."""
+
+ESTIMATES: dict[str, str] = {
+    "w_a10": "the paper's w_a10, entry s11*z_alpha of w_a (1/s)",
+    "w_a13": "the paper's w_a13, entry s12*y_beta of w_a (1/s)",
+    "u_s1": "u_s1, the off-diagonal entry of Us (-)",
+    "w_norm": "the Euclidean norm of w_a (mixed units)",
+}
+"""The estimate traces of the paper's Figs. 5 and 7 (adaptive law only)."""
+
+MEASUREMENTS: dict[str, str] = {
+    "t_stop_s": "time the run stopped",
+    "phi_final_deg": "phi at the end",
+    "alpha_final_deg": "alpha at the end",
+    "p_peak_degps": "p of largest magnitude (signed)",
+    "q_peak_degps": "q of largest magnitude (signed)",
+    "r_peak_degps": "r of largest magnitude (signed)",
+    "delta_a_peak_deg": "delta_a of largest magnitude (signed)",
+    "delta_r_peak_deg": "delta_r of largest magnitude (signed)",
+    "delta_e_peak_deg": "delta_e of largest magnitude (signed)",
+    **METRICS,
+    "status": "how the run ended (completed, left_region, failed)",
+    "completed": "whether the run completed",
+    "flight_condition": "the flight condition's name (FC1, FC2, ...)",
+    "band_deg": "the band of the time-to-target and settling measurements",
+    "beta_min_deg": "most negative beta",
+    "t_beta_min_s": "when beta is most negative",
+    "extrema_alpha": "number of local extrema of alpha",
+    "extrema_beta": "number of local extrema of beta",
+    "tv_over_peak_delta_a": "total variation of delta_a over its peak magnitude",
+    "tv_over_peak_delta_r": "total variation of delta_r over its peak magnitude",
+    "tv_over_peak_delta_e": "total variation of delta_e over its peak magnitude",
+    # closed loop
+    "phi_star_deg": "the roll target phi*",
+    "alpha_star_deg": "the angle-of-attack target alpha*",
+    "lambda_r": "the command generator's triple pole is at -lambda_r (1/s)",
+    "t_settle_s": "time after which phi and alpha stay within the band of their targets",
+    "t_settle_phi_ref_s": "time after which the command phi_ref stays within the band of phi*",
+    "elevator_trim_deg": "quasi-static elevator for alpha*, -mbar_alpha (alpha* - alpha0) / mbar_de",
+    "gamma": "the SDU design parameters (gamma1, gamma2, gamma3)",
+    "gamma12_ratio": "gamma1 / gamma2",
+    "u_s1_true": "the true u_s1 of the SDU factor Us",
+    "w_a_largest": "the true w_a entry of largest magnitude",
+    "w_a_largest_name": "the name of that entry",
+    # adaptive law
+    **{f"est_{k}_{part}": f"{what}: {desc}" for k, desc in ESTIMATES.items()
+       for part, what in (("final", "final estimate"), ("true", "true value"),
+                          ("range", "range (max - min) of the estimate"),
+                          ("bounded", "estimate bounded (ESTIMATE_BOUND)"))},
+}
+"""Every measurement :func:`measurements` can return, name -> description. Closed-loop,
+analysis and estimate entries are present only for runs that have them."""
+
+
+def settle_time(t: np.ndarray, err: np.ndarray, band: float = TARGET_BAND_DEG) -> float:
+    """First time after which ``|err| <= band`` for the rest of the run (``t[0]`` if always,
+    NaN if the last sample is outside)."""
+    outside = np.flatnonzero(np.abs(err) > band)
+    if outside.size == 0:
+        return float(t[0])
+    return float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else float("nan")
+
+
+def extrema_count(v: np.ndarray, flat: float = 1e-12) -> int:
+    """Local extrema of a sampled signal: sign changes of its increments, ignoring increments
+    of magnitude ``<= flat`` (a constant stretch is not an extremum)."""
+    d = np.diff(v)
+    d = d[np.abs(d) > flat]
+    return int(np.sum(np.sign(d[1:]) != np.sign(d[:-1])))
+
+
+def tv_over_peak(v: np.ndarray) -> float:
+    """Total variation over peak magnitude: 2 for one excursion out and back, large when the
+    signal chatters (0 for a signal that is zero throughout)."""
+    peak = float(np.max(np.abs(v)))
+    return float(np.sum(np.abs(np.diff(v))) / peak) if peak > 0 else 0.0
+
+
+def signal_at_deg(result: Result, signal: str, t_s: float) -> float:
+    """``signal`` (rad or rad/s) at ``t_s``, linearly interpolated, in deg or deg/s."""
+    return float(np.interp(t_s, result.signals["t"], np.degrees(result.signals[signal])))
+
+
+def quasi_static_elevator_deg(mbar_alpha: float, mbar_de: float, alpha0: float, alpha: float) -> float:
+    """The elevator that holds ``alpha`` (rad) against the pitch stiffness alone:
+    ``-mbar_alpha (alpha - alpha0) / mbar_de`` (deg), from the q-equation of Eq. (1) with every
+    rate zero."""
+    return float(np.degrees(-mbar_alpha * (alpha - alpha0) / mbar_de))
+
+
+def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
+    """The estimate trace of :data:`ESTIMATES` ``name`` and its true value (adaptive law)."""
+    from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA
+
+    s, a = result.signals, result.attrs
+    w = np.asarray(a["w_a_true"])
+    if name == "w_a10":
+        return s["w_a_hat"][:, S11_Z_ALPHA], float(w[S11_Z_ALPHA])
+    if name == "w_a13":
+        return s["w_a_hat"][:, S12_Y_BETA], float(w[S12_Y_BETA])
+    if name == "u_s1":
+        return s["u_s1_hat"], float(a["u_s1_true"])
+    if name == "w_norm":
+        return np.linalg.norm(s["w_a_hat"], axis=1), float(np.linalg.norm(w))
+    raise KeyError(name)
+
+
+def estimate_summary(estimate: np.ndarray, true: float) -> dict[str, float | bool]:
+    """Final value, true value, range and boundedness (:data:`ESTIMATE_BOUND`) of a trace."""
+    factor, offset = ESTIMATE_BOUND
+    finite = bool(np.all(np.isfinite(estimate)))
+    return {"final": float(estimate[-1]), "true": float(true), "range": float(np.ptp(estimate)),
+            "bounded": finite and float(np.max(np.abs(estimate))) < factor * abs(true) + offset}
+
+
+def _config_value(result: Result, dotted: str, default):
+    """A value of the run's resolved config, by dotted key."""
+    node = result.config
+    if node is not None:
+        for part in dotted.split("."):
+            node = getattr(node, part, None)
+        return default if node is None else node
+    import yaml
+
+    node = yaml.safe_load(result.config_yaml) or {}
+    for part in dotted.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    return default if node is None else node
+
+
+def _aircraft_of(result: Result):
+    from ..io.config import validate_config
+    from .case import build_case
+
+    cfg = result.config
+    if cfg is None:
+        import yaml
+
+        cfg = validate_config(yaml.safe_load(result.config_yaml), f"{result.name} (stored config)")
+    return build_case(cfg, result.name).aircraft
+
+
+def measurements(result: Result, aircraft=None) -> dict:
+    """Every applicable :data:`MEASUREMENTS` entry of ``result`` (numbers, bools, names;
+    ``gamma`` a list). ``aircraft``: the :class:`~rcsim.model.aircraft.Aircraft` the run flew,
+    for the elevator trim (rebuilt from the stored config if not given)."""
+    m: dict = {**result.summary(), **metrics(result)}
+    s, a = result.signals, result.attrs
+    t, deg = s["t"], np.degrees
+    m["status"] = result.status.value
+    m["completed"] = result.success
+    m["flight_condition"] = str(a.get("flight_condition", ""))
+    m["band_deg"] = TARGET_BAND_DEG
+    k = int(np.argmin(s["beta"]))
+    m["beta_min_deg"], m["t_beta_min_s"] = float(deg(s["beta"][k])), float(t[k])
+    m["extrema_alpha"], m["extrema_beta"] = extrema_count(s["alpha"]), extrema_count(s["beta"])
+    for surface in ("delta_a", "delta_r", "delta_e"):
+        m[f"tv_over_peak_{surface}"] = tv_over_peak(s[surface])
+    if "phi_ref" in s:
+        phi_star, alpha_star = _targets(result)
+        m["phi_star_deg"], m["alpha_star_deg"] = phi_star, alpha_star
+        m["lambda_r"] = float(_config_value(result, "targets.lambda_r", float("nan")))
+        m["t_settle_s"] = max(settle_time(t, deg(s["phi"]) - phi_star),
+                              settle_time(t, deg(s["alpha"]) - alpha_star))
+        m["t_settle_phi_ref_s"] = settle_time(t, deg(s["phi_ref"]) - phi_star)
+        c = (aircraft or _aircraft_of(result)).coefficients
+        m["elevator_trim_deg"] = quasi_static_elevator_deg(c.mbar_alpha, c.mbar_de, c.alpha0,
+                                                           np.radians(alpha_star))
+    if "gamma" in a:
+        gamma = [float(g) for g in np.asarray(a["gamma"])]
+        m["gamma"], m["gamma12_ratio"] = gamma, gamma[0] / gamma[1]
+    if "w_a_true" in a:
+        from ..model.regressor import W_A_NAMES
+
+        w = np.asarray(a["w_a_true"])
+        i = int(np.argmax(np.abs(w)))
+        m["u_s1_true"] = float(a["u_s1_true"])
+        m["w_a_largest"], m["w_a_largest_name"] = float(w[i]), W_A_NAMES[i]
+    if "w_a_hat" in s:
+        for name in ESTIMATES:
+            for part, v in estimate_summary(*estimate_trace(result, name)).items():
+                m[f"est_{name}_{part}"] = v
+    return m
+
+
+PARAMETERISED: dict[str, str] = {
+    "signal_at_deg": "a signal at a time: signal_at_deg(result, signal, t_s)",
+}
+"""Measurements that take arguments besides the run (name -> description)."""

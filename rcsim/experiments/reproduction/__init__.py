@@ -1,0 +1,13 @@
+"""The reproduction of the paper as data and pure functions (``rcsim reproduce`` orchestrates
+them in :mod:`rcsim.experiments.reproduce`):
+
+- :mod:`.tables`: ``rcsim/data/reproduction.yaml`` (cases, figures, reported quantities, prose
+  templates), validated by pydantic with one-line errors;
+- :mod:`.templates`: references, templates and expressions, and the stray-number check that
+  keeps the prose tied to measurements;
+- :mod:`.scoring`: results -> rows with verdicts, the gamma readings, the notes and their
+  premises (:func:`.scoring.score` for any set of results);
+- :mod:`.render`: the figure tasks and the worker processes that draw them.
+
+The measurements themselves are :func:`rcsim.sim.metrics.measurements`.
+"""

@@ -1,0 +1,99 @@
+"""The report's measurements (rcsim.sim.metrics.measurements): the signal functions on
+synthetic signals with known answers, and the named set on real runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import CONFIGS
+
+import rcsim
+from rcsim.model.regressor import S11_Z_ALPHA, S12_Y_BETA
+from rcsim.sim import metrics as mt
+
+
+def test_settle_time():
+    t = np.arange(6.0)
+    assert mt.settle_time(t, np.array([3.0, 0.5, 2.0, 0.5, 0.2, 0.1]), band=1.0) == 3.0
+    assert mt.settle_time(t, np.zeros(6), band=1.0) == 0.0
+    assert np.isnan(mt.settle_time(t, np.array([0.0, 0, 0, 0, 0, 2.0]), band=1.0))
+    # the band is closed: |err| = 1 is inside
+    assert mt.settle_time(t, np.array([-1.5, -1.0, 0.0, 0.0, 0.0, 0.0]), band=1.0) == 1.0
+
+
+def test_extrema_count():
+    t = np.linspace(0.0, 4 * np.pi, 4001)
+    assert mt.extrema_count(np.sin(t)) == 4  # pi/2, 3pi/2, 5pi/2, 7pi/2
+    assert mt.extrema_count(np.ones(10)) == 0
+    assert mt.extrema_count(np.array([0.0, 1.0, 1.0, 1.0, 0.0])) == 1  # a plateau is one extremum
+
+
+def test_total_variation_over_peak():
+    t = np.linspace(0.0, 1.0, 1001)
+    assert mt.tv_over_peak(np.sin(np.pi * t)) == pytest.approx(2.0)  # out and back
+    assert mt.tv_over_peak(np.sin(5 * np.pi * t)) == pytest.approx(10.0, rel=1e-3)
+    assert mt.tv_over_peak(np.zeros(5)) == 0.0
+
+
+def test_quasi_static_elevator_by_hand():
+    """FC1: mbar_alpha = -22.95, mbar_de = -28.37, alpha0 = 1.5 deg; for alpha = 10 deg,
+    -(-22.95)(8.5 deg)/(-28.37) = -6.876 deg (hand arithmetic)."""
+    got = mt.quasi_static_elevator_deg(-22.95, -28.37, np.radians(1.5), np.radians(10.0))
+    assert got == pytest.approx(-22.95 * 8.5 / 28.37, rel=1e-12)
+    assert got == pytest.approx(-6.876, abs=5e-4)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    out = {}
+    for name in ("fc1_adaptive_gamma2_1", "fc1_open_loop", "fc1_avsc"):
+        cfg = rcsim.load_config(CONFIGS / f"{name}.yaml").with_updates({"duration_s": 2.0})
+        out[name] = rcsim.run(cfg)
+    return out
+
+
+def test_measurements_are_the_named_set(runs):
+    adaptive = mt.measurements(runs["fc1_adaptive_gamma2_1"])
+    assert set(adaptive) == set(mt.MEASUREMENTS)  # an adaptive closed loop has every one
+    open_loop = mt.measurements(runs["fc1_open_loop"])
+    assert set(open_loop) < set(mt.MEASUREMENTS)
+    assert not {"t_settle_s", "gamma", "u_s1_true", "est_w_a10_final"} & set(open_loop)
+    avsc = mt.measurements(runs["fc1_avsc"])
+    assert "t_settle_s" in avsc and "est_u_s1_final" not in avsc
+
+
+def test_measurements_reuse_the_summary_and_the_metrics(runs):
+    r = runs["fc1_avsc"]
+    m = mt.measurements(r)
+    for k, v in {**r.summary(), **mt.metrics(r)}.items():
+        assert m[k] == v or (np.isnan(m[k]) and np.isnan(v)), k
+
+
+def test_measurements_from_signals(runs):
+    r = runs["fc1_adaptive_gamma2_1"]
+    m = mt.measurements(r)
+    deg = np.degrees
+    assert m["beta_min_deg"] == pytest.approx(deg(np.min(r["beta"])))
+    assert r.t[0] <= m["t_beta_min_s"] <= r.t[-1]
+    assert m["gamma"] == [1.0, 1.0, 0.2] and m["gamma12_ratio"] == 1.0
+    w = np.asarray(r.attrs["w_a_true"])
+    assert abs(m["w_a_largest"]) == np.max(np.abs(w))
+    assert m["est_w_a10_true"] == w[S11_Z_ALPHA] and m["est_w_a13_true"] == w[S12_Y_BETA]
+    assert m["est_w_a10_final"] == r["w_a_hat"][-1, S11_Z_ALPHA]
+    assert m["est_u_s1_final"] == r["u_s1_hat"][-1] and m["est_u_s1_true"] == m["u_s1_true"]
+    assert m["est_w_norm_true"] == pytest.approx(np.linalg.norm(w))
+    assert m["lambda_r"] == 1.5 and m["phi_star_deg"] == 360.0 and m["band_deg"] == mt.TARGET_BAND_DEG
+    assert mt.signal_at_deg(r, "phi", r.t[10]) == pytest.approx(deg(r["phi"][10]))
+
+
+def test_measurements_of_a_stored_result(runs, tmp_path):
+    """Targets, generator pole and aircraft come back from the stored config."""
+    r = runs["fc1_avsc"]
+    stored = rcsim.read_result(rcsim.write_result(r, tmp_path / "r.h5"))
+    a, b = mt.measurements(r), mt.measurements(stored)
+    assert a.keys() == b.keys()
+    for k in a:
+        if isinstance(a[k], float):
+            assert a[k] == pytest.approx(b[k], rel=1e-12, nan_ok=True), k
+        else:
+            assert a[k] == b[k], k
