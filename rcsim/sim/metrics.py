@@ -308,8 +308,3 @@ def measurements(result: Result, aircraft=None) -> dict:
                 m[f"est_{name}_{part}"] = v
     return m
 
-
-PARAMETERISED: dict[str, str] = {
-    "signal_at_deg": "a signal at a time: signal_at_deg(result, signal, t_s)",
-}
-"""Measurements that take arguments besides the run (name -> description)."""

@@ -95,12 +95,16 @@ def _init_worker() -> None:
 class Workers:
     """Run tasks in ``workers`` forked processes, started at the first :meth:`submit` (so
     they inherit whatever the parent has compiled by then); inline, at submission, when
-    ``workers <= 1`` or where fork is not available."""
+    ``workers <= 1``, where fork is not available, or inside a daemonic pool worker. The parent
+    forks from its main thread, holding no lock the tasks use; another thread it may run (the
+    command line's progress display) writes to the standard streams, which the workers replace
+    with fresh ones. ``workers=1`` avoids forking altogether."""
 
     def __init__(self, workers: int = DEFAULT_WORKERS) -> None:
         self.workers = int(workers)
         self._pool: ProcessPoolExecutor | None = None
-        self._inline = self.workers <= 1 or not sys.platform.startswith("linux")
+        self._inline = (self.workers <= 1 or not sys.platform.startswith("linux")
+                        or multiprocessing.current_process().daemon)  # a pool worker has no children
 
     def __enter__(self) -> Workers:
         return self
