@@ -211,3 +211,25 @@ def test_check_fails_when_a_premise_of_the_prose_stops_holding(reproduction):
     drifts = rp.check_expected(changed, rp.expected_path())
     premise = [d for d in drifts if d.startswith("premise no longer holds")]
     assert len(premise) == 1 and "cases.fig2_design.beta_peak_abs_deg" in premise[0], drifts
+
+
+def _inline_here(_):
+    from rcsim.experiments.reproduction.render import Workers
+
+    return Workers(2)._inline
+
+
+def test_workers_run_inline_where_they_cannot_fork():
+    """A daemonic pool worker may not have children: reproduce() there draws inline."""
+    import multiprocessing
+    import sys
+
+    from rcsim.experiments.reproduction.render import Workers
+
+    assert Workers(1)._inline and Workers(2)._inline is not sys.platform.startswith("linux")
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        assert pool.map(_inline_here, [0]) == [True]
+    fut = Workers(1).submit(divmod, 7, 2)
+    assert fut.result() == (3, 1)
+    with pytest.raises(ZeroDivisionError):
+        Workers(1).submit(divmod, 1, 0).result()
