@@ -21,7 +21,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -38,14 +38,13 @@ from .reproduction.render import (
     DEFAULT_WORKERS,
     FigureTask,
     Workers,
-    by_layout,
     draw_figures,
     steady_rolls_note,
     wait_all,
 )
-from .reproduction.scoring import build_report, case_titles, figure_titles, measure, premise_failures
+from .reproduction.scoring import build_report, figure_titles, measure, premise_failures
 from .reproduction.tables import Tables, load_tables
-from .reproduction.templates import Expr
+from .reproduction.templates import Expr, render
 
 KEY_FIGURES = ("phi_final_deg", "alpha_final_deg", "beta_peak_abs_deg", "p_peak_degps", "q_peak_degps",
                "r_peak_degps", "delta_a_peak_deg", "delta_r_peak_deg", "delta_e_peak_deg",
@@ -102,21 +101,35 @@ def run_cases(configs_dir: Path, out_dir: Path, progress: Callable[[str], None] 
 
 
 def figure_tasks(results: Mapping[str, Result], measured: Mapping[str, Mapping[str, Any]], out_dir: Path,
-                 tables: Tables | None = None, paper: Mapping[str, Any] | None = None) -> list[FigureTask]:
-    """One task per figure of the tables (``out_dir/<figure>.png``)."""
+                 tables: Tables | None = None, paper: Mapping[str, Any] | None = None,
+                 names: Sequence[str] | None = None) -> list[FigureTask]:
+    """One task per figure ``names`` of the tables (default: all), ``out_dir/<figure>.png``."""
     tables = tables or load_tables()
-    titles = figure_titles(measured, tables, paper)
-    case_title = case_titles(measured, tables)
-    return [FigureTask(path=Path(out_dir) / f"{name}.png", results=tuple(results[c] for c in f.cases),
-                       panels=f.panel_keys(), title=titles[name],
-                       labels=tuple(f"{c}: {case_title[c]}" for c in f.cases))
-            for name, f in tables.figures.items()]
+    names = list(tables.figures) if names is None else names
+    titles = figure_titles(measured, tables, paper, names)
+    tasks = []
+    for name in names:
+        f = tables.figures[name]
+        labels = tuple(f"{c}: {render(tables.cases[c].title, measured[c])}" for c in f.cases)
+        tasks.append(FigureTask(path=Path(out_dir) / f"{name}.png", panels=f.panel_keys(), title=titles[name],
+                                results=tuple(results[c] for c in f.cases), labels=labels))
+    return tasks
+
+
+def layout_groups(tables: Tables | None = None) -> list[list[str]]:
+    """The figures grouped by layout (panels, number of cases), in order of first appearance:
+    a worker draws a group on one reused figure."""
+    groups: dict[tuple, list[str]] = {}
+    for name, f in (tables or load_tables()).figures.items():
+        groups.setdefault((f.panel_keys(), len(f.cases)), []).append(name)
+    return list(groups.values())
 
 
 def make_figures(results: Mapping[str, Result], out_dir: Path) -> list[Path]:
     """fig1.png ... fig7.png from the results, in this process."""
-    tasks = figure_tasks(results, measure(results), out_dir)
-    return [path for group in by_layout(tasks) for path in draw_figures(group)]
+    measured = measure(results)
+    return [path for group in layout_groups() for path in
+            draw_figures(figure_tasks(results, measured, out_dir, names=group))]
 
 
 def _meta(results: Mapping[str, Result]) -> dict[str, str]:
@@ -140,23 +153,29 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
     tables, paper = load_tables(), load_paper()
     cases = load_cases(configs_dir, tables)
     rolls = tables.steady_rolls
+    aircraft = {name: case.aircraft for name, case in cases.items()}
+    waiting = layout_groups(tables)
     with Workers(DEFAULT_WORKERS if workers is None else workers) as pool:
         results: dict[str, Result] = {}
-        pending = []
+        measured: dict[str, dict] = {}
+        rolls_note, figures = None, []
         for name, case in cases.items():
             if progress:
                 progress(name)
             results[name] = simulate(case)
+            measured.update(measure({name: results[name]}, aircraft))
             if name == rolls.case:  # the longest task: start it as soon as its run is there
                 beta = float(Expr.parse(rolls.paper_beta_deg).evaluate({"paper": paper}))
-                pending.append(pool.submit(steady_rolls_note, results[name], out_dir / f"{rolls.figure}.png",
-                                           beta))
-        measured = measure(results, {name: case.aircraft for name, case in cases.items()})
-        tasks = figure_tasks(results, measured, out_dir, tables, paper)
-        figures = [pool.submit(draw_figures, group) for group in by_layout(tasks)]
+                rolls_path = out_dir / f"{rolls.figure}.png"
+                rolls_note = pool.submit(steady_rolls_note, results[name], rolls_path, beta)
+            ready = [g for g in waiting if all(c in results for f in g for c in tables.figures[f].cases)]
+            for group in ready:  # every case of these figures has run: draw them meanwhile
+                waiting.remove(group)
+                tasks = figure_tasks(results, measured, out_dir, tables, paper, group)
+                figures.append(pool.submit(draw_figures, tasks))
         for name, result in results.items():
             write_result(result, out_dir / "results" / f"{name}.h5", force=True)
-        analysis = {"steady_rolls": pending[0].result()}
+        analysis = {"steady_rolls": rolls_note.result()}
         wait_all(figures)
     report = build_report(results, measured, analysis, _meta(results), tables, paper)
     atomic_write(out_dir / "report.md", lambda p: p.write_text(report.to_markdown()), force=True)
@@ -204,5 +223,6 @@ def write_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> Pat
     return atomic_write(path, lambda p: p.write_text(json.dumps(data, indent=1) + "\n"), force=True)
 
 
-__all__ = ["KEY_FIGURES", "check_expected", "expected_path", "figure_tasks", "key_figures", "load_cases",
+__all__ = ["KEY_FIGURES", "check_expected", "expected_path", "figure_tasks", "key_figures", "layout_groups",
+           "load_cases",
            "make_figures", "reproduce", "run_cases", "write_expected", "Status"]  # and CASES, SPECS

@@ -61,14 +61,6 @@ def draw_figures(tasks: Sequence[FigureTask]) -> list[Path]:
     return out
 
 
-def by_layout(tasks: Sequence[FigureTask]) -> list[list[FigureTask]]:
-    """The tasks grouped by layout (panels and number of results), in order of first use."""
-    groups: dict[tuple, list[FigureTask]] = {}
-    for t in tasks:
-        groups.setdefault((t.panels, len(t.results)), []).append(t)
-    return list(groups.values())
-
-
 def steady_rolls_note(result: Result, path: Path, paper_beta_deg: float) -> str:
     """The Fig. 1 addendum (a worker task): the run over its steady rolls to ``path`` and the
     note of :func:`rcsim.analysis.fig1.note`, against the paper's sideslip ``paper_beta_deg``."""
@@ -133,5 +125,5 @@ def wait_all(futures: Sequence[Future]) -> list[Any]:
     return [f.result() for f in futures]
 
 
-__all__ = ["DEFAULT_WORKERS", "FigureTask", "Workers", "by_layout", "draw_figure", "draw_figures",
-           "steady_rolls_note", "wait_all"]
+__all__ = ["DEFAULT_WORKERS", "FigureTask", "Workers", "draw_figure", "draw_figures", "steady_rolls_note",
+           "wait_all"]

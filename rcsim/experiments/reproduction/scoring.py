@@ -121,10 +121,13 @@ def case_titles(measured: Mapping[str, Mapping[str, Any]], tables: Tables | None
 
 
 def figure_titles(measured: Mapping[str, Mapping[str, Any]], tables: Tables | None = None,
-                  paper: Mapping[str, Any] | None = None) -> dict[str, str]:
+                  paper: Mapping[str, Any] | None = None,
+                  names: Sequence[str] | None = None) -> dict[str, str]:
+    """The titles of the figures ``names`` (default: all), filled from the measurements."""
     tables = tables or load_tables()
     paper = paper if paper is not None else load_paper()
-    return {name: render(f.title, _scope(measured, paper)) for name, f in tables.figures.items()}
+    names = list(tables.figures) if names is None else names
+    return {name: render(tables.figures[name].title, _scope(measured, paper)) for name in names}
 
 
 # --- the gamma readings --------------------------------------------------------------------
