@@ -7,7 +7,8 @@ them in :mod:`rcsim.experiments.reproduce`):
   keeps the prose tied to measurements;
 - :mod:`.scoring`: results -> rows with verdicts, the gamma readings, the notes and their
   premises (:func:`.scoring.score` for any set of results);
-- :mod:`.render`: the figure tasks and the worker processes that draw them.
+- :mod:`.render`: the figure tasks and the worker processes that draw them; :mod:`.png` writes
+  their files.
 
 The measurements themselves are :func:`rcsim.sim.metrics.measurements`.
 """

@@ -26,7 +26,7 @@ from .png import save_png
 DEFAULT_WORKERS = 2
 """Worker processes for the figures (the parent simulates and writes the results meanwhile).
 Measured on this 2-core machine, warm, when otherwise idle: 2.0-2.9 s with the figures drawn
-inline, 1.2-1.8 s with 2 workers (one takes the Fig. 1 addendum, about 0.7 s of CPU, the other
+inline, 1.2-2.0 s with 2 workers (one takes the Fig. 1 addendum, about 0.7 s of CPU, the other
 the first figures; each figure is about 0.15 s)."""
 
 
