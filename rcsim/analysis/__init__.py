@@ -7,7 +7,8 @@ what they say about the paper's Fig. 1 (docs/rolls.md).
   location (knows nothing of aircraft);
 - :mod:`.rolls`: the aircraft driver, a frozen :class:`~.rolls.SteadyRolls` record;
 - :mod:`.rolls_store`: its HDF5 file (``rcsim-rolls/1``);
-- :mod:`.jump` and :mod:`.fig1`: is an open-loop maneuver a jump between branches?
+- :mod:`.jump`: is an open-loop maneuver a jump between branches? (Fig. 1 read through it:
+  :mod:`rcsim.experiments.reproduction.fig1_rolls`)
 """
 
 from .rolls import Branch, Point, SteadyRolls, merge, roll_diagrams, steady_rolls, with_alpha0

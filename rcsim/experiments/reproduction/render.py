@@ -5,7 +5,7 @@ a few ms to tens of ms per simulation), so they are drawn in worker processes wh
 simulates, measures and writes the HDF5 files. A task takes the results it draws (the same
 objects the parent writes) and writes its files (PNG by :mod:`.png`); figures of one layout are
 drawn on one reused figure (:func:`rcsim.plotting.runs.refill`). Nothing is re-simulated
-except the Fig. 1 steady-roll addendum's own short reruns (:mod:`rcsim.analysis.fig1`).
+except the Fig. 1 steady-roll addendum's own short reruns (:mod:`rcsim.experiments.reproduction.fig1_rolls`).
 """
 
 from __future__ import annotations
@@ -63,10 +63,11 @@ def draw_figures(tasks: Sequence[FigureTask]) -> list[Path]:
 
 def steady_rolls_note(result: Result, path: Path, paper_beta_deg: float) -> str:
     """The Fig. 1 addendum (a worker task): the run over its steady rolls to ``path`` and the
-    note of :func:`rcsim.analysis.fig1.note`, against the paper's sideslip ``paper_beta_deg``."""
-    from ...analysis.fig1 import fig1_rolls, note
+    note of :func:`rcsim.experiments.reproduction.fig1_rolls.note`, against the paper's
+    sideslip ``paper_beta_deg``."""
     from ...plotting.rolls import jump_figure
     from ...plotting.runs import DPI
+    from .fig1_rolls import fig1_rolls, note
 
     f = fig1_rolls(result)
     save_png(jump_figure(f.diagram, result, f.analysis, paper_beta_deg=paper_beta_deg), path, DPI)

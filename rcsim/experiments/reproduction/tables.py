@@ -30,7 +30,8 @@ Schema (unknown keys are errors; every error is one line naming the key):
     ``candidates``), the section's ``title``, ``paper`` and ``text`` templates and the ``when``
     premises of its text.
 ``steady_rolls``
-    ``{case, paper_beta_deg, figure}``: the Fig. 1 addendum (:mod:`rcsim.analysis.fig1`).
+    ``{case, paper_beta_deg, figure}``: the Fig. 1 addendum
+    (:mod:`rcsim.experiments.reproduction.fig1_rolls`).
 ``notes``
     the notes on the differences: ``{text, values, when}``; ``values`` name derived numbers
     (an expression, or ``{signal_at, case, t_s}``: a signal of a case at a time), ``when`` the

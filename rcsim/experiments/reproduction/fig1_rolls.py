@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..io.result import Result
-from . import continuation as cont
-from .jump import JumpAnalysis, analyse_jump, describe
-from .rolls import SteadyRolls, steady_rolls
+from ...analysis import continuation as cont
+from ...analysis.jump import JumpAnalysis, analyse_jump, describe
+from ...analysis.rolls import SteadyRolls, steady_rolls
+from ...io.result import Result
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,7 @@ class Fig1Rolls:
 
 
 def _config(result: Result):
-    from ..io.config import validate_config
+    from ...io.config import validate_config
 
     return validate_config(yaml.safe_load(result.config_yaml), f"{result.name} (stored config)")
 
@@ -39,7 +39,7 @@ def jump_threshold(result: Result, aircraft, diagram: SteadyRolls, step_deg: flo
     """Rerun ``result``'s open-loop config with other aileron settings, stepping away from its
     own by ``step_deg`` until the jump verdict flips, then bisect to ``tol_deg``: the bracket
     (rad), or None if no flip before ``limit_deg``."""
-    from ..api import run
+    from ...api import run
 
     cfg = _config(result)
     da0 = float(np.degrees(result.signals["delta_a"][-1]))
@@ -67,7 +67,7 @@ def jump_threshold(result: Result, aircraft, diagram: SteadyRolls, step_deg: flo
 def fig1_rolls(result: Result, aircraft=None, threshold: bool = True) -> Fig1Rolls:
     """Diagram, jump analysis and (if ``threshold``) jump threshold of an open-loop run."""
     if aircraft is None:
-        from ..api import load_case
+        from ...api import load_case
 
         aircraft = load_case(_config(result)).aircraft
     de, dr = (float(result.signals[k][-1]) for k in ("delta_e", "delta_r"))
@@ -105,7 +105,7 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
 def reproduce_addendum(fig1: Result, out_dir: Path) -> str:
     """For ``rcsim reproduce``: write ``fig1_rolls.png`` (the run over its steady rolls) into
     ``out_dir`` and return the report's note."""
-    from ..plotting.rolls import jump_figure, save_figure
+    from ...plotting.rolls import jump_figure, save_figure
 
     f = fig1_rolls(fig1)
     save_figure(jump_figure(f.diagram, fig1, f.analysis), Path(out_dir) / "fig1_rolls.png")
