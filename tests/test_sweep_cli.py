@@ -133,7 +133,7 @@ def test_bench_runs_small(tmp_path):
     r = _run("bench", "--configs", tmp_path, "--quick", "--no-sweeps", "--repeats", "1",
              "--work-precision", wp)
     assert r.exit_code == 0, r.output
-    assert "fastest plain loop" in r.output and "FC1 AVSC (Fig. 2)" in r.output
+    assert "fastest plain loops" in r.output and "FC1 AVSC (Fig. 2)" in r.output
     assert "target single run FC1 AVSC" in r.output and wp.stat().st_size > 10_000
     bad = _run("bench", "--configs", tmp_path, "--sizes", "x")
     assert bad.exit_code == 2

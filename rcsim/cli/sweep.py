@@ -283,7 +283,7 @@ def bench_command(
     except RcsimError as exc:
         fail(exc)
     out = console if console.is_terminal else Console(width=TABLE_WIDTH, emoji=False)
-    table = Table(title="single runs: rcsim as shipped vs the fastest plain loop at no worse accuracy",
+    table = Table(title="single runs: rcsim as shipped vs the fastest plain loops at no worse accuracy",
                   header_style="bold")
     for col in report.single_columns:
         table.add_column(col, justify="left" if col in ("case", "best plain loop") else "right")
