@@ -172,9 +172,11 @@ def output_bytes(n_samples: int, n_state: int) -> int:
     return 8 * n_samples * (2 * n_state + 16)
 
 
-def build_case(cfg: Config, source: str = "<config>") -> Case:
-    """Resolve ``cfg`` (validated) into a :class:`Case`."""
-    aircraft = resolve_aircraft(cfg).with_coefficients(**cfg.coefficient_overrides)
+def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None = None) -> Case:
+    """Resolve ``cfg`` (validated) into a :class:`Case`. ``aircraft``: fly this airframe
+    instead of the one ``cfg`` names (its coefficient overrides still apply), e.g. one with
+    another ``alpha0`` (``rcsim readings``)."""
+    aircraft = (aircraft or resolve_aircraft(cfg)).with_coefficients(**cfg.coefficient_overrides)
     c = aircraft.coefficients
     law = get_law(cfg.controller.law)
     layout = state_layout(law, cfg.actuators)
