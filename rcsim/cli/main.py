@@ -170,7 +170,9 @@ def _check_expected_file(path: Path) -> None:
 
 @app.command()
 def reproduce(
-    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/reproduce"),
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="output directory (default results/reproduce; with --readings results/readings)",
+        show_default=False)] = None,
     check: Annotated[bool, typer.Option(
         "--check", help="exit 1 if a key figure drifts from the expected values")] = False,
     update_expected: Annotated[bool, typer.Option(
@@ -181,12 +183,24 @@ def reproduce(
         help="directory of the paper configs (default: the configs packaged with rcsim)")] = None,
     force: Annotated[bool, typer.Option(
         "--force", help="overwrite an earlier reproduction in --out")] = False,
+    readings_search: Annotated[bool, typer.Option(
+        "--readings", help="instead: the search over the inferred inputs (as rcsim readings)")] = False,
+    full: Annotated[bool, typer.Option("--full", help="with --readings: the full grid")] = False,
 ) -> None:
     """Run every paper case, write results, fig1-fig7.png, report.md and report.json."""
     from rich.progress import Progress
 
     from ..experiments import reproduce as rp
 
+    if readings_search:
+        if check or update_expected or expected is not None:
+            fail(InputError("--readings", None,
+                            "does not combine with --check, --update-expected or --expected"))
+        readings(out=out or Path("results/readings"), full=full, workers=None, configs=configs, force=force)
+        return
+    if full:
+        fail(InputError("--full", None, "needs --readings"))
+    out = out or Path("results/reproduce")
     exp_path = expected or rp.expected_path()
     try:
         if check:
@@ -220,6 +234,47 @@ def reproduce(
                               markup=False, highlight=False)
             raise typer.Exit(code=1)
         console.print(f"reproduce --check: every key figure within tolerance of {exp_path}", highlight=False)
+
+
+@app.command()
+def readings(
+    out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/readings"),
+    full: Annotated[bool, typer.Option(
+        "--full", help="the full grid (default: the reduced grid CI runs)")] = False,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", "-j", help="worker processes (default 2, or 1 on one core)", show_default=False)] = None,
+    configs: Annotated[Path | None, typer.Option(
+        help="directory of the paper configs (default: the configs packaged with rcsim)")] = None,
+    force: Annotated[bool, typer.Option("--force", help="overwrite an earlier search in --out")] = False,
+) -> None:
+    """Search the inferred inputs of the paper's cases; score every reading against all the
+    paper's numbers; write readings.md, readings.json, readings.csv (docs/readings.md)."""
+    from rich.progress import Progress
+
+    from ..experiments import readings as rd
+
+    try:
+        rd.check_output(out, force)
+        with output_lock(out), Progress(console=err_console, transient=True) as bar:
+            task = bar.add_task("readings", total=None)
+
+            def step(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total, description=f"reading {done} of {total}")
+
+            with interruptible("the readings search"):
+                o = rd.run_search("full" if full else "reduced", workers, configs, progress=step)
+                rd.write_outputs(o, out, force=True)
+    except RcsimError as exc:
+        fail(exc)
+    a = o.analysis
+    console.print(f"{len(o.scored)} readings ({o.grid} grid), {o.runs} runs in {o.wall_s:.1f} s",
+                  highlight=False)
+    for s, cands in a.statements.items():
+        console.print(f"  {s}: explained by {len(cands)} readings"
+                      + (f" (least broken: {len(cands[0].broken)} rows)" if cands else ""), highlight=False)
+    console.print(f"  one reading explains all: {len(a.explains_all)} ({len(a.clear)} breaking nothing); "
+                  f"current readings kept. Wrote {out / 'readings.md'}, readings.json, readings.csv",
+                  highlight=False)
 
 
 @app.command()

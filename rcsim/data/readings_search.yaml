@@ -139,16 +139,21 @@ quantities:
 joint:
   settling:
     statement: settling
-    full: {phi_star: [270.0, 300.0, 330.0], lambda_r: [1.75, 2.0, 2.25, 2.5]}
+    full: {phi_star: [270.0, 300.0, 330.0], lambda_r: [1.75, 2.0, 2.25, 2.5, 3.0], alpha_star: [8.0, 9.0, 11.0, 12.0]}
     reduced: {phi_star: [270.0], lambda_r: [2.0]}
   avsc_gamma50:
     statement: avsc_gamma50
-    full: {eps: [0.03, 0.09, 0.3], alpha_star: [8.0, 12.0], lambda_r: [2.0]}
+    full: {eps: [0.009, 0.03, 0.09, 0.3, 2.7], alpha_star: [8.0, 9.0, 11.0, 12.0], lambda_r: [1.25, 1.75, 2.0],
+           alpha0: [0.0, 3.0]}
   adaptive_100_100_1:
     statement: adaptive_100_100_1
-    full: {C1_adaptive: [2.0, 10.0], C2_adaptive: [10.0, 20.0],
-           K0_adaptive: [[0.5, 0.5, 0.5], [2.0, 2.0, 2.0]]}
+    full: {C1_adaptive: [1.0, 2.0, 8.0, 10.0, 20.0], C2_adaptive: [2.0, 8.0, 10.0, 20.0, 40.0],
+           K0_adaptive: [[0.25, 0.25, 0.25], [0.5, 0.5, 0.5], [2.0, 2.0, 2.0], [4.0, 4.0, 4.0]]}
     reduced: {C1_adaptive: [10.0], C2_adaptive: [20.0]}
+  adaptive_targets:
+    statement: adaptive_100_100_1
+    full: {C2_adaptive: [10.0, 20.0, 40.0], alpha_star: [8.0, 12.0], lambda_r: [1.25, 2.0], alpha0: [0.0, 3.0]}
   fig1_beta:
     statement: fig1_beta
-    full: {alpha0: [0.0, 3.0], fig1_ramp: [0.5], fig1_hold: [1.0, 2.0, 3.0]}
+    full: {alpha0: [0.0, 0.5, 1.0, 2.0, 2.5, 3.0], fig1_ramp: [0.1, 0.25, 0.5, 1.0],
+           fig1_hold: [0.5, 1.0, 1.5, 2.0, 3.0, 5.0]}

@@ -27,7 +27,8 @@ class OpenLoop(Model):
     delta_r_deg: Float = 0.0
     delta_e_deg: Float = 0.0
     ramp_s: NonNegFloat = Field(0.0, description="rise time of the deflections from zero (s; 0: a step)")
-    hold_s: PosFloat | None = Field(None, description="deflections return to zero after this time (s; none: held)")
+    hold_s: PosFloat | None = Field(
+        None, description="deflections return to zero after this time (s; none: held)")
 
 
 class OpenLoopParams(NamedTuple):

@@ -71,7 +71,9 @@ class QuantityDef(_Strict):
         for grid in GRIDS:
             values = getattr(self, grid)
             if any(_same(v, self.current) for v in values):
-                raise ValueError(f"{grid}: lists the current reading {self.current!r} (every grid includes it)")
+                raise ValueError(
+                    f"{grid}: lists the current reading {self.current!r} (every grid includes it)"
+                )
             if len({canonical(v) for v in values}) != len(values):
                 raise ValueError(f"{grid}: a value is listed twice")
         return self
@@ -139,8 +141,12 @@ def search_path() -> Path:
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def parse_search(data: object, source: str = "readings_search.yaml",
-                 case_names: Sequence[str] | None = None, paper_rows: Sequence[str] | None = None) -> SearchDef:
+def parse_search(
+    data: object,
+    source: str = "readings_search.yaml",
+    case_names: Sequence[str] | None = None,
+    paper_rows: Sequence[str] | None = None,
+) -> SearchDef:
     """Validate a parsed table; ``case_names`` and ``paper_rows`` (the reproduction's cases and
     spec paths) check the cross-references. One-line :class:`SearchError` on the first problem."""
     try:
@@ -175,6 +181,7 @@ def load_search() -> SearchDef:
 
 # --- the readings of a grid -----------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Reading:
     """A set of values of some quantities (the rest at their current readings)."""
@@ -193,7 +200,11 @@ class Reading:
 
 def _show(value: Any) -> str:
     if isinstance(value, list | tuple):
-        return _show(value[0]) if len({canonical(v) for v in value}) == 1 else f"({', '.join(map(_show, value))})"
+        return (
+            _show(value[0])
+            if len({canonical(v) for v in value}) == 1
+            else f"({', '.join(map(_show, value))})"
+        )
     if value is None:
         return "none"
     return f"{value:g}" if isinstance(value, float | int) else str(value)
@@ -226,8 +237,13 @@ def plan(search: SearchDef, grid: Grid = "reduced") -> list[Reading]:
         if not axes:
             continue
         names = list(axes)
-        lists = [[search.quantities[n].current, *[v for v in axes[n] if not _same(v, search.quantities[n].current)]]
-                 for n in names]
+        lists = [
+            [
+                search.quantities[n].current,
+                *[v for v in axes[n] if not _same(v, search.quantities[n].current)],
+            ]
+            for n in names
+        ]
         for combo in itertools.product(*lists):
             add(dict(zip(names, combo, strict=True)), f"joint {jname}")
     return out
@@ -239,8 +255,9 @@ def affected_cases(search: SearchDef, quantity: str, laws_by_case: Mapping[str, 
     return [c for c, law in laws_by_case.items() if law in q.laws or c in q.cases]
 
 
-def case_overrides(search: SearchDef, reading: Reading,
-                   laws_by_case: Mapping[str, str]) -> dict[str, dict[str, Any]]:
+def case_overrides(
+    search: SearchDef, reading: Reading, laws_by_case: Mapping[str, str]
+) -> dict[str, dict[str, Any]]:
     """Case -> the keys the reading sets in it (config keys and :data:`ALPHA0_KEY`), for the
     cases it affects only (a quantity at its current reading affects nothing)."""
     out: dict[str, dict[str, Any]] = {}
@@ -251,6 +268,7 @@ def case_overrides(search: SearchDef, reading: Reading,
 
 
 # --- explaining the open statements -----------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Explanation:
@@ -290,8 +308,12 @@ def _order(e: Explanation) -> tuple[int, int, str]:
     return (len(e.broken), -e.matches, e.reading)
 
 
-def analyse(verdicts: Mapping[str, Mapping[str, str]], default: str,
-            statements: Mapping[str, Sequence[str]], explained_by: Sequence[str] = ("matches",)) -> Analysis:
+def analyse(
+    verdicts: Mapping[str, Mapping[str, str]],
+    default: str,
+    statements: Mapping[str, Sequence[str]],
+    explained_by: Sequence[str] = ("matches",),
+) -> Analysis:
     """``verdicts``: reading id -> row path -> verdict (every row of the report); ``default``:
     the id of the current readings; ``statements``: statement -> its rows."""
     base = verdicts[default]
@@ -307,20 +329,25 @@ def analyse(verdicts: Mapping[str, Mapping[str, str]], default: str,
     for s in per:
         per[s].sort(key=_order)
     every.sort(key=_order)
-    return Analysis(per, every, [e for e in every if not e.broken],
-                    {s: explains(base, rows, explained_by) for s, rows in statements.items()})
+    return Analysis(
+        per,
+        every,
+        [e for e in every if not e.broken],
+        {s: explains(base, rows, explained_by) for s, rows in statements.items()},
+    )
 
 
 def combine(analysis: Analysis, readings: Mapping[str, Reading], default_id: str) -> Reading | None:
     """One reading built from the best explanation of each statement the current readings do
-    not explain (fewest broken rows first), skipping candidates whose values contradict those
-    already taken. It is the reading already in ``readings`` when one has the same values, a new
-    one (origin ``combined``) otherwise; None when no reading explains any open statement."""
+    not explain (statements with the fewest explanations first; for each, its explanation with
+    the fewest broken rows that does not contradict the values already taken). It is the
+    reading already in ``readings`` when one has the same values, a new one (origin
+    ``combined``) otherwise; None when no reading explains any open statement."""
     merged: dict[str, Any] = {}
-    for s, cands in analysis.statements.items():
-        if analysis.default_explained.get(s):
-            continue
-        for e in cands:
+    open_ = [s for s in analysis.statements if not analysis.default_explained.get(s)]
+    open_.sort(key=lambda s: len(analysis.statements[s]))  # the most constrained first
+    for s in open_:
+        for e in analysis.statements[s]:
             if e.reading == default_id:
                 continue
             vals = readings[e.reading].values
@@ -336,6 +363,27 @@ def combine(analysis: Analysis, readings: Mapping[str, Reading], default_id: str
     return Reading(f"r{len(readings):04d}", merged, "combined")
 
 
-__all__ = ["ALPHA0_KEY", "GRIDS", "Analysis", "Explanation", "Grid", "JointDef", "QuantityDef", "Reading",
-           "SearchDef", "SearchError", "StatementDef", "affected_cases", "analyse", "canonical", "case_overrides",
-           "combine", "explains", "explanation", "load_search", "parse_search", "plan", "search_path"]
+__all__ = [
+    "ALPHA0_KEY",
+    "GRIDS",
+    "Analysis",
+    "Explanation",
+    "Grid",
+    "JointDef",
+    "QuantityDef",
+    "Reading",
+    "SearchDef",
+    "SearchError",
+    "StatementDef",
+    "affected_cases",
+    "analyse",
+    "canonical",
+    "case_overrides",
+    "combine",
+    "explains",
+    "explanation",
+    "load_search",
+    "parse_search",
+    "plan",
+    "search_path",
+]

@@ -1,0 +1,221 @@
+"""The readings search (issue 13, part 2; docs/readings.md): the table, the plan of readings,
+the analysis (on a synthetic table with a known answer), the reduced grid run end to end
+against the normal reproduction, the report, the CLI's bad input, and the open loop's input
+timing it needs. The full grid is never run here: ``rcsim readings --full`` /
+``benchmarks/readings_full.py``."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from rcsim.base.errors import InputError
+from rcsim.cli import app
+from rcsim.experiments import readings as rd
+from rcsim.experiments.reproduce import load_cases
+from rcsim.experiments.reproduction import readings_search as rs
+from rcsim.experiments.reproduction.scoring import measure, score_measured, tally
+from rcsim.experiments.reproduction.tables import load_tables
+from rcsim.sim.simulate import simulate
+
+GAMMA50 = "sensitivity.avsc_gamma_50_50_50.beta_peak_abs_deg"
+
+
+@pytest.fixture(scope="module")
+def outcome() -> rd.Outcome:
+    return rd.run_search("reduced", workers=1)
+
+
+def _reading(o: rd.Outcome, **values) -> rd.Scored:
+    for x in o.scored.values():
+        if x.reading.values == values:
+            return x
+    raise AssertionError(f"no reading {values}")
+
+
+# --- the table and the plan ------------------------------------------------------------------
+
+
+def test_every_quantity_is_justified_and_affects_a_case():
+    search = rs.load_search()
+    laws = {c: cfg.controller.law for c, cfg in rd.base_configs().items()}
+    for name, q in search.quantities.items():
+        assert q.why.strip(), name
+        assert rs.affected_cases(search, name, laws), name
+    assert rs.affected_cases(search, "fig1_hold", laws) == ["fig1"]
+    assert set(rs.affected_cases(search, "C2_adaptive", laws)) == {
+        c for c, law in laws.items() if law == "adaptive"
+    }
+    assert rs.affected_cases(search, "gamma2", laws) == ["fig4", "fig6", "sens_adaptive_gamma3_50"]
+
+
+def test_plan_default_first_no_duplicates_full_grid_larger():
+    search = rs.load_search()
+    reduced, full = rs.plan(search, "reduced"), rs.plan(search, "full")
+    assert reduced[0].values == {} and reduced[0].origin == "default"
+    keys = [json.dumps(sorted(r.values.items()), default=str) for r in full]
+    assert len(keys) == len(set(keys))
+    assert len(full) > 10 * len(reduced)
+    for name, q in search.quantities.items():  # one at a time: every value of each grid
+        for v in q.reduced:
+            assert any(r.values == {name: v} for r in reduced), (name, v)
+
+
+def test_a_bad_table_is_one_line_naming_the_key():
+    data = yaml.safe_load(rs.search_path().read_text())
+    bad = copy.deepcopy(data)
+    bad["quantities"]["eps"]["full"].append(0.9)  # the current reading listed in a grid
+    with pytest.raises(rs.SearchError, match=r"quantities\.eps: .*current reading"):
+        rs.parse_search(bad)
+    bad = copy.deepcopy(data)
+    bad["joint"]["settling"]["full"]["nope"] = [1.0]
+    with pytest.raises(rs.SearchError, match="unknown quantity 'nope'"):
+        rs.parse_search(bad)
+    bad = copy.deepcopy(data)
+    bad["statements"]["settling"]["rows"] = ["fig2_avsc_fc1.settle_within"]
+    with pytest.raises(rs.SearchError, match="no reported quantity"):
+        rs.parse_search(bad, paper_rows=[s.path for s in load_tables().expanded])
+
+
+def test_a_value_a_config_refuses_is_caught_before_any_run():
+    data = yaml.safe_load(rs.search_path().read_text())
+    data["quantities"]["K0_adaptive"]["reduced"] = [[-1.0, 1.0, 1.0]]
+    search = rs.parse_search(data)
+    with pytest.raises(InputError, match=r"quantities\.K0_adaptive: value .* refused on case"):
+        rd.validate_grid(search, rs.plan(search, "reduced"), rd.base_configs())
+
+
+# --- the analysis on a synthetic table -------------------------------------------------------
+
+
+def test_explains_breaks_and_explains_all_on_a_known_table():
+    statements = {"s1": ["a"], "s2": ["b", "c"]}
+    verdicts = {
+        "d": {"a": "differs", "b": "close", "c": "matches", "x": "matches", "y": "matches"},
+        "r1": {
+            "a": "matches",
+            "b": "close",
+            "c": "matches",
+            "x": "matches",
+            "y": "matches",
+        },  # s1, breaks nothing
+        "r2": {
+            "a": "matches",
+            "b": "matches",
+            "c": "matches",
+            "x": "differs",
+            "y": "matches",
+        },  # both, breaks x
+        "r3": {"a": "close", "b": "matches", "c": "matches", "x": "matches", "y": "close"},  # s2, breaks y
+        "r4": {"a": "matches", "b": "matches", "c": "matches", "x": "matches", "y": "matches"},  # both, clean
+    }
+    a = rs.analyse(verdicts, "d", statements)
+    assert a.default_explained == {"s1": False, "s2": False}
+    assert [e.reading for e in a.statements["s1"]] == ["r4", "r1", "r2"]
+    # r2 and r3 break one row each: more matches first
+    assert [e.reading for e in a.statements["s2"]] == ["r4", "r2", "r3"]
+    assert [e.reading for e in a.explains_all] == ["r4", "r2"]
+    assert [e.reading for e in a.clear] == ["r4"]
+    r2 = next(e for e in a.explains_all if e.reading == "r2")
+    assert r2.broken == ("x",) and set(r2.fixed) == {"a", "b"}
+    # 'close' counts when asked to
+    assert "r3" in [
+        e.reading for e in rs.analyse(verdicts, "d", statements, ("matches", "close")).statements["s1"]
+    ]
+    # without r4, nothing explains both without a cost; the merge takes r1 (s1), then for s2
+    # not r2 (its p contradicts r1's) but r3
+    del verdicts["r4"]
+    a = rs.analyse(verdicts, "d", statements)
+    assert a.clear == [] and [e.reading for e in a.explains_all] == ["r2"]
+    readings = {
+        "d": rs.Reading("d", {}, "default"),
+        "r1": rs.Reading("r1", {"p": 1}, "one at a time"),
+        "r2": rs.Reading("r2", {"p": 2, "q": 2}, "joint"),
+        "r3": rs.Reading("r3", {"q": 3}, "one at a time"),
+    }
+    merged = rs.combine(a, readings, "d")
+    assert merged is not None and merged.origin == "combined" and merged.values == {"p": 1, "q": 3}
+    readings["r5"] = rs.Reading("r5", {"q": 3, "p": 1}, "joint")
+    assert rs.combine(a, readings, "d").id == "r5"  # the same values: the reading already there
+
+
+# --- the reduced grid end to end ------------------------------------------------------------
+
+
+def test_the_default_reading_is_the_normal_reproduction(outcome):
+    cases = load_cases()
+    results = {n: simulate(c) for n, c in cases.items()}
+    rows = score_measured(measure(results, {n: c.aircraft for n, c in cases.items()}))
+    d = outcome.default
+    assert d.reading.values == {} and set(d.cases) == set(cases)
+    assert d.tally == tally(rows)
+    assert d.verdicts == {f"{r.figure}.{r.quantity}": r.verdict for r in rows}
+
+
+def test_a_reading_moves_the_rows_of_the_cases_it_affects_only(outcome):
+    d = outcome.default
+    fast = _reading(outcome, lambda_r=2.0)  # every closed-loop case
+    assert "sens_avsc_gamma50" in fast.cases and "fig1" not in fast.cases
+    assert abs(fast.values[GAMMA50] - d.values[GAMMA50]) > 0.1
+    assert fast.verdicts[GAMMA50] != d.verdicts[GAMMA50]
+    hold = _reading(outcome, fig1_hold=1.0)  # Fig. 1 only
+    assert hold.cases == ("fig1",)
+    assert hold.values[GAMMA50] == d.values[GAMMA50]
+    assert hold.values["fig1_open_loop_fc1.beta_min_deg"] != d.values["fig1_open_loop_fc1.beta_min_deg"]
+    eps = _reading(outcome, eps=0.09)  # the AVSC cases only
+    assert set(eps.cases) == {"fig2", "fig2_design", "fig3", "sens_avsc_gamma50"}
+    assert (
+        eps.verdicts["fig4_adaptive_fc1.settle_within_s"] == d.verdicts["fig4_adaptive_fc1.settle_within_s"]
+    )
+
+
+def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome, tmp_path):
+    paths = rd.write_outputs(outcome, tmp_path)
+    assert [p.name for p in paths] == list(rd.OUTPUTS)
+    md = (tmp_path / "readings.md").read_text()
+    for name in outcome.search.statements:
+        assert rd._statement_text(outcome, name) in md
+    assert "The current readings stay the default." in md
+    data = json.loads((tmp_path / "readings.json").read_text())
+    assert data["findings"]["default_kept"] is True
+    assert set(data["findings"]["statements"]) == set(outcome.search.statements)
+    assert len(data["readings"]) == len(outcome.scored)
+    with (tmp_path / "readings.csv").open() as f:
+        assert len(list(csv.reader(f))) == len(outcome.scored) + 1
+    with pytest.raises(InputError, match="already holds a readings search"):
+        rd.check_output(tmp_path)
+
+
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path):
+    runner = CliRunner()
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = runner.invoke(app, ["readings", "--out", str(blocker)])
+    assert res.exit_code == 2 and res.output.count("error:") == 1
+    res = runner.invoke(app, ["reproduce", "--readings", "--check"])
+    assert res.exit_code == 2 and "does not combine" in res.output
+    res = runner.invoke(app, ["reproduce", "--full"])
+    assert res.exit_code == 2 and "needs --readings" in res.output
+
+
+# --- the open loop's input timing -------------------------------------------------------------
+
+
+def test_open_loop_ramp_and_hold():
+    cfg = rd.base_configs()["fig1"]
+    base = simulate(rd.resolve(cfg, {}, "t"))
+    same = simulate(rd.resolve(cfg, {"controller.ramp_s": 0.0, "controller.hold_s": None}, "t"))
+    np.testing.assert_array_equal(base.signals["delta_a"], same.signals["delta_a"])
+    r = simulate(rd.resolve(cfg, {"controller.ramp_s": 0.5, "controller.hold_s": 2.0}, "t"))
+    t, da = r.t, np.degrees(r.signals["delta_a"])
+    assert da[np.searchsorted(t, 0.25)] == pytest.approx(10.0, abs=1e-6)
+    assert da[np.searchsorted(t, 1.0)] == pytest.approx(20.0, abs=1e-12)
+    assert np.all(da[t > 2.0] == 0.0)
+    low = simulate(rd.resolve(cfg, {rs.ALPHA0_KEY: 0.0}, "t"))
+    assert low.signals["alpha"][0] == 0.0 and base.signals["alpha"][0] == pytest.approx(np.radians(1.5))
