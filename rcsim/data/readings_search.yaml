@@ -86,7 +86,7 @@ quantities:
     full: [1.0, 2.0, 8.0, 10.0, 20.0]
     why: >-
       the adaptive runs' C1 = 4 as read from the OCR text; Fig. 2's C1 = 10 is the other value
-      the paper prints for this gain; 1 to 20
+      the paper prints for this gain; 1 to 20 (a factor 4 below and 5 above)
   C2_adaptive:
     key: controller.C2
     laws: [adaptive]
@@ -94,8 +94,9 @@ quantities:
     reduced: [20.0]
     full: [1.0, 2.0, 8.0, 10.0, 20.0, 40.0]
     why: >-
-      the adaptive runs' C2 = 4 as read from the OCR text; Fig. 2's C2 = 20 is the other value
-      the paper prints for this gain; 1 to 40
+      the adaptive runs' C2 = 4 as read from the OCR text; 40 if a digit was lost (as 1.00 may
+      have become the printed gamma2 = 100); Fig. 2's C2 = 20 is the other value the paper
+      prints for this gain; 1 to 40
   eps:
     key: controller.eps_radps
     laws: [avsc]

@@ -400,6 +400,15 @@ def evidence(o: Outcome) -> str:
         )
     else:
         text += " None matches more reported quantities than the current readings."
+    for st, cands in a.statements.items():
+        free = [e for e in cands if not e.broken]
+        if free and not a.default_explained[st]:
+            x = o.scored[free[0].reading]
+            text += (
+                f" Statement {st} is explained without breaking a matching row by {len(free)} reading(s) "
+                f"(best: {x.reading.label()}, {x.tally['matches']} matches); that explains one statement, "
+                "not all, and is reported as a candidate, not adopted."
+            )
     return text
 
 
