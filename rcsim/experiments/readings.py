@@ -517,8 +517,8 @@ def to_markdown(o: Outcome) -> str:
         )
     L += [
         "",
-        f"A statement is explained when every one of its rows is {' or '.join(s.explained_by)} under the "
-        "report's own tolerance; 'breaks' lists the rows that match at the current readings and no "
+        f"A statement is explained when every one of its rows has the verdict {' or '.join(s.explained_by)} "
+        "under the report's own tolerance; 'breaks' lists the rows that match at the current readings and no "
         "longer do.",
         "",
     ]
@@ -549,7 +549,7 @@ def to_markdown(o: Outcome) -> str:
             if len(cands) > 10:
                 L.append(f"| ... {len(cands) - 10} more in readings.json | | | |")
         else:
-            best = min(o.scored.values(), key=lambda x: _distance(x, s.statements[st].rows, d))
+            best = min(o.scored.values(), key=lambda x: _distance(x, s.statements[st].rows))
             L.append(
                 f" Nearest: {best.reading.label()} ("
                 + ", ".join(
@@ -631,7 +631,7 @@ def _range(o: Outcome, row: str) -> str:
     )
 
 
-def _distance(x: Scored, rows: Sequence[str], d: Scored) -> float:
+def _distance(x: Scored, rows: Sequence[str]) -> float:
     rank = {"matches": 0, "close": 1, "differs": 2}
     return sum(rank.get(x.verdicts.get(r, "differs"), 2) for r in rows)
 
