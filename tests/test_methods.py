@@ -93,7 +93,7 @@ def test_a_fresh_process_loads_the_bound_solvers_from_numba_cache():
         "for f in (cl.advance_radau5, cl.advance_dopri5, cl.stiffness, cl.outputs):\n"
         "    print(f.__name__, sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600,
+    out = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=600,
                          check=True)
     for line in out.stdout.splitlines():
         name, hits, misses = line.split()

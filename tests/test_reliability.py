@@ -52,7 +52,7 @@ def _git_state():
     return git_state
 
 runner = CliRunner()
-RCSIM = [sys.executable, "-c", "from rcsim.cli import main; main()"]
+RCSIM = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()"]
 AVSC = (CONFIGS / "fc1_avsc.yaml").read_text()
 
 
@@ -350,7 +350,7 @@ def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
 @pytest.fixture
 def live_pid():
     """A live process of this host, not this one."""
-    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    proc = subprocess.Popen([sys.executable, "-P", "-c", "import time; time.sleep(60)"])
     yield proc.pid
     proc.kill()
     proc.wait()
@@ -382,7 +382,7 @@ def test_lock_owners_alive_dead_and_on_other_hosts(tmp_path, live_pid):
     _fake_lock(out, live_pid)
     with pytest.raises(rcsim.OutputLockedError, match=f"in use by pid {live_pid}"), output_lock(out):
         pass
-    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead = subprocess.Popen([sys.executable, "-P", "-c", "pass"])
     dead.wait()
     _fake_lock(out, dead.pid)
     with output_lock(out) as lock:  # stale: taken over

@@ -25,8 +25,9 @@ LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: dopri5, max_s
 def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     cfg, out = tmp_path / "long.yaml", tmp_path / "long.h5"
     cfg.write_text(LONG)
-    proc = subprocess.Popen([sys.executable, "-c", "from rcsim.cli import main; main()", "run", str(cfg),
-                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    cmd = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()", "run", str(cfg), "--out",
+           str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     return proc, out
 
 
@@ -61,7 +62,7 @@ def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, cod
 
 def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):
     target = tmp_path / "r.h5"
-    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead = subprocess.Popen([sys.executable, "-P", "-c", "pass"])
     dead.wait()
     stale = tmp_path / f".r.h5.{dead.pid}.abcd1234.tmp"
     stale.write_bytes(b"x" * 1000)
@@ -107,7 +108,7 @@ def test_sweep_workers_exit_when_their_parent_is_killed(tmp_path):
     """SIGKILL runs no cleanup in the parent: the workers must notice on their own."""
     cfg = tmp_path / "long.yaml"
     cfg.write_text(LONG)
-    cmd = [sys.executable, "-c", "from rcsim.cli import main; main()", "sweep", "gamma", str(cfg),
+    cmd = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()", "sweep", "gamma", str(cfg),
            "--gamma1", "0.5,0.6,0.7,0.8", "-j", "2", "--out", str(tmp_path / "s.h5")]
     parent = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120

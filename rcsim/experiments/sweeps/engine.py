@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...base.errors import SweepError
+from ...base.errors import InputError, SweepError
 from ...io.config import Config
 from ...io.lock import output_lock
 from ...io.result import Status
@@ -62,11 +62,25 @@ def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
     return [run_point(i, cfg, keep) for i, cfg, keep in tasks]
 
 
-def warm_up(cfg: Config) -> None:
-    """Compile (or load from the cache) the closed loop by running ``cfg`` for one sample, so
-    that forked workers inherit the machine code."""
-    short = cfg.with_updates({"duration_s": cfg.solver.output_dt_s})
-    simulate(build_case(short, "<warm-up>"))
+def warm_up(configs: Sequence[Config]) -> None:
+    """Compile (or load from numba's cache) the closed loop of every law among ``configs``,
+    with each compiled method, by running each for one output sample in this process.
+
+    Forked workers then inherit the machine code, and no two processes compile at once: numba
+    rewrites a cached function's index (one per function, every compiled type in it) without a
+    lock, so workers compiling different laws concurrently can drop each other's entries and
+    leave the next process to compile again."""
+    seen: set[type] = set()
+    for cfg in configs:
+        if type(cfg.controller) in seen:
+            continue
+        seen.add(type(cfg.controller))
+        for method in ("auto", "radau5", "dopri5"):
+            try:
+                short = cfg.with_updates({"duration_s": cfg.solver.output_dt_s, "solver.method": method})
+                simulate(build_case(short, "<warm-up>"))
+            except InputError:  # a method this config refuses (sgn without a sample rate: radau5)
+                continue
 
 
 @dataclass(frozen=True)
@@ -141,7 +155,7 @@ def _run_locked(plan: Plan, out: Path, executor: Executor | None, resume: bool, 
     keep = set(plan.histories)
     executor = executor if executor is not None else LocalExecutor()
     if todo:
-        warm_up(plan.base)
+        warm_up(plan.configs)
     with executor:
         # Only once the executor is up (a scheduler may be unreachable) is anything written.
         if done is None:
