@@ -233,3 +233,14 @@ def test_workers_run_inline_where_they_cannot_fork():
     assert fut.result() == (3, 1)
     with pytest.raises(ZeroDivisionError):
         Workers(1).submit(divmod, 1, 0).result()
+
+
+def test_the_report_records_the_code_that_wrote_it(reproduction):
+    """As every file rcsim writes: the version, and commit and dirty flag only from a source
+    checkout (an installed copy has neither; no "unknown" placeholder)."""
+    from rcsim.io.store import code_provenance
+
+    meta = json.loads((reproduction[0] / "report.json").read_text())["meta"]
+    keys = ("rcsim_version", "git_commit", "git_dirty")
+    assert {k: meta.get(k) for k in keys} == {k: code_provenance().get(k) for k in keys}
+    assert meta.get("git_commit") != "unknown"

@@ -30,7 +30,7 @@ from ..api import load_case
 from ..base.errors import InputError
 from ..io.config import load_config, packaged_configs_dir
 from ..io.result import Result, Status
-from ..io.store import atomic_write, git_commit, rcsim_version, write_result
+from ..io.store import atomic_write, code_provenance, write_result
 from ..sim.case import Case
 from ..sim.simulate import simulate
 from .report import Report, load_paper
@@ -132,8 +132,8 @@ def make_figures(results: Mapping[str, Result], out_dir: Path) -> list[Path]:
             draw_figures(figure_tasks(results, measured, out_dir, names=group))]
 
 
-def _meta(results: Mapping[str, Result]) -> dict[str, str]:
-    return {"rcsim_version": rcsim_version(), "git_commit": git_commit() or "unknown",
+def _meta(results: Mapping[str, Result]) -> dict[str, Any]:
+    return {**code_provenance(),
             "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "cases": ", ".join(f"{k} ({v.status.value})" for k, v in results.items())}
 
@@ -216,8 +216,7 @@ def check_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> lis
 
 
 def write_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> Path:
-    data = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, "rcsim_version": rcsim_version(),
-            "git_commit": git_commit() or "unknown",
+    data = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **code_provenance(),
             "updated": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "cases": key_figures(measured)}
     return atomic_write(path, lambda p: p.write_text(json.dumps(data, indent=1) + "\n"), force=True)

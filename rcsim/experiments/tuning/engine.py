@@ -19,7 +19,7 @@ import numpy as np
 from ...base.clock import utc_now_iso
 from ...base.errors import SweepError
 from ...io.result import Status
-from ...io.store import atomic_write, check_writable, git_commit, rcsim_version
+from ...io.store import atomic_write, check_writable, code_provenance
 from ...plotting.tuning import GridAxis, Panel, landscape_figure
 from ..sweeps.engine import SweepOutcome, run_point, run_sweep
 from ..sweeps.journal import Journal
@@ -180,8 +180,7 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
         results[law.label] = LawResult(law, path, land, sel, shipped, matched)
 
     created = utc_now_iso()
-    stamp = {"created": created, "rcsim_version": rcsim_version(), "git_commit": git_commit() or "unknown",
-             "command": command}
+    stamp = {"created": created, **code_provenance(), "command": command}
     written: dict[str, Path] = {}
     tuned: dict[str, Any] = {}
     for label, res in results.items():

@@ -97,7 +97,7 @@ def config_header(res: LawResult, kind: str, sel: Selection, procedure: Procedur
               f"Held at the base config's values: {fixed_text(res)}."]
     wrapped = [line for text in lines for line in _wrap(text)]
     return [*wrapped, f"Command: {stamp.get('command') or '(the Python API)'}",  # one line: copy and paste it
-            f"Date: {stamp['created']}; rcsim {stamp['rcsim_version']}, git {str(stamp['git_commit'])[:12]}."]
+            f"Date: {stamp['created']}; rcsim {stamp['rcsim_version']}, {_commit(stamp)}."]
 
 
 def _objective(procedure: Procedure, values: Mapping[str, float]) -> float:
@@ -223,7 +223,7 @@ def report_markdown(spec: TuningSpec, procedure: Procedure, results: Mapping[str
     fixed = f" (fixed: {dict(spec.fixed)})" if spec.fixed else ""
     lines = [f"# Tuning {spec.name or ''}", "", spec.description, "",
              f"Command: `{stamp.get('command') or '(the Python API)'}`; {stamp['created']}; rcsim "
-             f"{stamp['rcsim_version']}, git {str(stamp['git_commit'])[:12]}; tuning file: "
+             f"{stamp['rcsim_version']}, {_commit(stamp)}; tuning file: "
              f"{source or '-'}.", "",
              "## Procedure (the same for every law)", "",
              "Each law's free gains are swept on the grid below through the sweep engine, one run per point "
@@ -242,3 +242,11 @@ def report_markdown(spec: TuningSpec, procedure: Procedure, results: Mapping[str
 
 __all__ = ["config_header", "finite", "fixed_text", "gains_text", "procedure_text", "report_data",
            "report_markdown", "same_as_tuned", "shipped", "tuned_description"]
+
+
+def _commit(stamp: dict[str, Any]) -> str:
+    """"git <commit>[ (dirty)]" from a source checkout, "an installed copy" otherwise."""
+    if "git_commit" not in stamp:
+        return "an installed copy"
+    dirty = " (uncommitted changes)" if stamp.get("git_dirty") else ""
+    return f"git {str(stamp['git_commit'])[:12]}{dirty}"
