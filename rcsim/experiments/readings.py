@@ -35,7 +35,7 @@ from typing import Any
 
 from ..base.errors import InputError, RcsimError
 from ..io.config import Config, load_config, packaged_configs_dir
-from ..io.store import atomic_write, check_writable, git_commit, rcsim_version
+from ..io.store import atomic_write, check_writable, code_provenance
 from ..model.aircraft import Aircraft, resolve_aircraft
 from ..sim.case import build_case
 from ..sim.simulate import simulate
@@ -176,7 +176,8 @@ class Outcome:
     wall_s: float
     runs: int
     workers: int
-    meta: dict[str, str]
+    meta: dict[str, Any]
+    """The code that ran it (:func:`rcsim.io.store.code_provenance`) and when."""
 
     @property
     def default(self) -> Scored:
@@ -278,8 +279,7 @@ def run_search(
             {rid: s.verdicts for rid, s in scored.items()}, default.id, statements, search.explained_by
         )
     meta = {
-        "rcsim_version": rcsim_version(),
-        "git_commit": git_commit() or "unknown",
+        **code_provenance(),
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
     return Outcome(
@@ -499,7 +499,7 @@ def to_markdown(o: Outcome) -> str:
     L: list[str] = [f"# Readings search ({o.grid} grid)", ""]
     L.append(
         f"{len(o.scored)} readings, {o.runs} runs, {o.wall_s:.1f} s with {o.workers} worker(s); "
-        f"rcsim {o.meta['rcsim_version']}, commit {o.meta['git_commit']}, {o.meta['created']}. "
+        f"rcsim {o.meta['rcsim_version']}, {_code(o.meta)}, {o.meta['created']}. "
         "Procedure and grids: docs/readings.md."
     )
     L += ["", "## Verdict", "", evidence(o), ""]
@@ -613,6 +613,13 @@ def to_markdown(o: Outcome) -> str:
             "(a run that left the model's region is measured up to where it stopped; see readings.json).",
         ]
     return "\n".join(L) + "\n"
+
+
+def _code(meta: Mapping[str, Any]) -> str:
+    """``git <commit>[ (uncommitted changes)]`` from a source checkout, else an installed copy."""
+    if "git_commit" not in meta:
+        return "an installed copy"
+    return f"git {str(meta['git_commit'])[:12]}" + (" (uncommitted changes)" if meta.get("git_dirty") else "")
 
 
 def _range(o: Outcome, row: str) -> str:
