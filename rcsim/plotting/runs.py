@@ -18,6 +18,11 @@ key            alias  contents
 Several results overlay on the same panels (a colour per result, a line style per signal):
 each panel's legend, beside it, names the signals by line style, and one legend under the
 title names the results by colour. A single result colours its signals instead.
+A run that did not complete (``left_region``, ``failed``) is marked where it stopped: a
+dash-dot vertical line at ``t_stop`` on every panel and an x at the last sample of each of its
+traces, and its status (:func:`status_text`) is written under the title (a single result) or in
+its entry of the results legend (an overlay); a run without samples says so inside each panel
+instead of leaving it blank. Completed runs are drawn as before.
 Figures are sized for a journal page (7.0 in wide, 8-pt text) and use the Agg backend. The
 layout is fixed, in inches (:data:`LAYOUT_IN`): panel legends sit beside their axes, never
 over a trace, and no layout engine runs (``tight_layout`` cost a third of the drawing time).
@@ -64,6 +69,15 @@ LAYOUT_IN = {"left": 0.6, "right": 0.04, "legend": 0.82, "bottom": 0.42, "top": 
 (``legend``: signal names up to ~12 characters), the gap between rows (the panel title),
 the title band and, for overlays, one row per result of the results legend."""
 REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
+STOP_STYLE = {"linestyle": "-.", "linewidth": 0.9}
+"""The vertical line at ``t_stop`` of a run that did not complete (in the run's colour; black
+for a single result)."""
+END_STYLE = {"marker": "x", "markersize": 5, "markeredgewidth": 1.2, "linestyle": "none", "zorder": 5}
+"""The x at the last sample of each trace of a run that did not complete."""
+STATUS_WORDS = {"left_region": "left region", "failed": "failed"}
+STATUS_MAX_CHARS = 110
+"""A status detail longer than this is cut (with an ellipsis) in figures; the full text is in
+the result file and the command's output."""
 
 RESPONSE = ("rates", "angles", "attitude", "deflections")
 ESTIMATES = ("w_a10", "w_a13", "u_s1", "w_norm")
@@ -79,6 +93,62 @@ def _key(linestyle, **kw):
     return Line2D([], [], color=OVERLAY_KEY_COLOR, linestyle=linestyle, **kw)
 
 
+def stopped(result: Result) -> bool:
+    """Whether ``result`` ended before its end time (``left_region`` or ``failed``)."""
+    return not result.success
+
+
+def status_text(result: Result, max_chars: int = STATUS_MAX_CHARS) -> str:
+    """How a run that did not complete ended, for a figure: ``left region at t = 3.21 s:
+    <detail>`` or ``failed at t = ...: <detail>`` (the detail cut at ``max_chars``); ``""`` for
+    a completed run."""
+    if result.success:
+        return ""
+    word = STATUS_WORDS.get(result.status.value, result.status.value)
+    detail = " ".join(str(result.status_detail).split())
+    if len(detail) > max_chars:
+        detail = detail[:max_chars - 3].rstrip() + "..."
+    text = f"{word} at t = {float(result.t_stop):.4g} s"
+    if len(result.t) == 0:
+        text += " (no samples)"
+    return f"{text}: {detail}" if detail else text
+
+
+def _stop_color(i: int, single: bool) -> str:
+    return "k" if single else f"C{i}"
+
+
+def _end_mark(ax, res: Result, line) -> None:
+    """An x at the last sample of ``line`` (a trace of ``res``) if ``res`` stopped early."""
+    if stopped(res):
+        x, y = line.get_data()
+        if len(x):
+            ax.plot(x[-1:], y[-1:], color=line.get_color(), **END_STYLE)
+
+
+def _stop_key(single: bool) -> Line2D:
+    return Line2D([], [], color="k" if single else OVERLAY_KEY_COLOR, marker="x", markersize=4,
+                  **{k: v for k, v in STOP_STYLE.items()})
+
+
+def _mark_stops(ax, results) -> list[tuple[Line2D, str]]:
+    """The stop line of every result that stopped early (and, for one without samples, its
+    status inside the axes); returns the legend entry for them, if any."""
+    single = len(results) == 1
+    out = []
+    for i, res in enumerate(results):
+        if not stopped(res):
+            continue
+        ax.axvline(float(res.t_stop), color=_stop_color(i, single), **STOP_STYLE)
+        if len(res.t) == 0:
+            ax.text(0.5, 0.5 - 0.12 * i, status_text(res, 60).replace(": ", ":\n", 1), transform=ax.transAxes,
+                    ha="center", va="center", fontsize=7, color="C3",
+                    bbox={"facecolor": "white", "edgecolor": "C3", "linewidth": 0.6, "pad": 2.0})
+        if not out:
+            out.append((_stop_key(single), "run stopped"))
+    return out
+
+
 def _signal_panel(ax, results, signals, refs, ylabel, title):
     """One line per signal and result; returns the legend's (handles, labels)."""
     single = len(results) == 1
@@ -90,6 +160,7 @@ def _signal_panel(ax, results, signals, refs, ylabel, title):
             kw = ({"color": f"C{j}", "linestyle": "-"} if single
                   else {"color": f"C{i}", "linestyle": SIGNAL_STYLES[j % 3]})
             (line,) = ax.plot(res.t, _deg(res[key]), **kw)
+            _end_mark(ax, res, line)
             if label not in labels:
                 handles.append(line if single else _key(kw["linestyle"]))
                 labels.append(label)
@@ -111,7 +182,8 @@ def _estimate_panel(ax, results, extract, ylabel, title):
         if "w_a_hat" not in res.signals:
             continue
         est, true = extract(res)
-        ax.plot(res.t, est, color=f"C{i}")
+        (line,) = ax.plot(res.t, est, color=f"C{i}")
+        _end_mark(ax, res, line)
         ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8)
     ax.set_ylabel(ylabel)
     ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
@@ -189,6 +261,17 @@ def law_label(name: str) -> str:
         return name
 
 
+def _legend_rows(results: Sequence[Result]) -> int:
+    """Rows of the legend under the title: one per result of an overlay, one per run that
+    stopped early (its status)."""
+    return (len(results) if len(results) > 1 else 0) + sum(stopped(r) for r in results)
+
+
+def layout_key(results: Sequence[Result], panels: Sequence[str]) -> tuple:
+    """What a figure's layout depends on: :func:`refill` reuses a figure for the same key."""
+    return (tuple(panels), len(results), _legend_rows(results))
+
+
 def figure(results: Sequence[Result], panels: Sequence[str], title: str | None = None,
            labels: Sequence[str] | None = None) -> Figure:
     """A figure with ``panels`` in a two-column grid, all results overlaid. ``labels`` name the
@@ -197,11 +280,11 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
     n = len(panels)
     ncols = 1 if n == 1 else 2
     nrows = (n + ncols - 1) // ncols
-    overlay = len(results) > 1
     L = LAYOUT_IN
     width = FIG_WIDTH_IN if ncols == 2 else FIG_WIDTH_IN / 2 + 0.5
-    height = ROW_HEIGHT_IN * nrows + 0.5
-    top = L["top"] + (L["result_row"] * len(results) if overlay else 0.0)
+    rows = _legend_rows(results)
+    height = ROW_HEIGHT_IN * nrows + 0.5 + L["result_row"] * rows
+    top = L["top"] + L["result_row"] * rows
     axes_w = (width - L["left"] - L["right"] - ncols * L["legend"] - (ncols - 1) * L["left"]) / ncols
     axes_h = (height - top - L["bottom"] - (nrows - 1) * L["row_gap"]) / nrows
     with plt.rc_context(STYLE):
@@ -218,20 +301,22 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
             axes[-2][1].set_xlabel("time (s)")
             axes[-2][1].tick_params(labelbottom=True)
         _fill(fig, results, panels, title, labels)
-    fig._rcsim_layout = (tuple(panels), len(results))  # what refill() may reuse it for
+    fig._rcsim_layout = layout_key(results, panels)  # what refill() may reuse it for
     return fig
 
 
 def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: str | None = None,
            labels: Sequence[str] | None = None) -> Figure:
-    """``fig``, made by :func:`figure` for the same panels and number of results, redrawn with
-    other ``results``: lines, legends and titles replaced and the axes rescaled; the axes, their
-    ticks and the layout kept. A quarter cheaper than a new figure; the same picture."""
-    if getattr(fig, "_rcsim_layout", None) != (tuple(panels), len(results)):
-        raise ValueError("refill needs a figure made by figure() for the same panels and number of results")
+    """``fig``, made by :func:`figure` for the same :func:`layout_key` (panels, number of
+    results, legend rows), redrawn with other ``results``: lines, texts, legends and titles
+    replaced and the axes rescaled; the axes, their ticks and the layout kept. A quarter cheaper
+    than a new figure; the same picture."""
+    if getattr(fig, "_rcsim_layout", None) != layout_key(results, panels):
+        raise ValueError("refill needs a figure made by figure() for the same panels and number of results "
+                         "(and of runs that stopped early)")
     for ax in fig.axes[:len(panels)]:
-        for line in list(ax.lines):
-            line.remove()
+        for artist in [*ax.lines, *ax.texts]:
+            artist.remove()
         if ax.get_legend() is not None:
             ax.get_legend().remove()
     for legend in list(fig.legends):
@@ -244,24 +329,40 @@ def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title:
 def _fill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: str | None,
           labels: Sequence[str] | None) -> None:
     """Draw the results on the panels (the first ``len(panels)`` axes, row by row), their
-    legends, the title and, for an overlay, the results legend."""
+    legends, the title and the legend under it (an overlay's results, the status of every run
+    that stopped early)."""
     results = list(results)
     overlay = len(results) > 1
     height = fig.get_figheight()
     for ax, key in zip(fig.axes, panels, strict=False):
         handles, names = PANELS[key](ax, results)
+        for handle, name in _mark_stops(ax, results):
+            handles.append(handle)
+            names.append(name)
         ax.relim()
         ax.autoscale_view()
+        if not any(len(r.t) for r in results):  # nothing to scale to: the run's time span
+            ax.set_xlim(0.0, max(1.0, 1.05 * max(float(r.t_stop) for r in results)))
         ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False,
                   borderaxespad=0.3, handlelength=2.2)  # beside the axes: never over a trace
     if title is None:  # an overlay's legend describes its results
         title = describe(results[0]) if not overlay else "overlay: " + ", ".join(r.name for r in results)
     fig.suptitle(title, fontsize=8, y=1 - 0.08 / height, va="top")
+    handles, names = [], []
     if overlay:
-        fig.legend([Line2D([], [], color=f"C{i}") for i in range(len(results))],
-                   list(labels) if labels is not None else [describe(r) for r in results],
-                   loc="upper center", bbox_to_anchor=(0.5, 1 - LAYOUT_IN["title"] / height), ncol=1,
-                   frameon=False, borderaxespad=0.0, handlelength=2.2)
+        handles += [Line2D([], [], color=f"C{i}") for i in range(len(results))]
+        names += list(labels) if labels is not None else [describe(r) for r in results]
+    for i, res in enumerate(results):
+        if stopped(res):
+            color = _stop_color(i, not overlay)
+            handles.append(Line2D([], [], color=color, marker="x", markersize=4, **STOP_STYLE))
+            names.append(status_text(res))
+    if handles:
+        legend = fig.legend(handles, names, loc="upper center",
+                            bbox_to_anchor=(0.5, 1 - LAYOUT_IN["title"] / height), ncol=1,
+                            frameon=False, borderaxespad=0.0, handlelength=2.2)
+        for text in legend.get_texts()[len(results) if overlay else 0:]:
+            text.set_color("C3")  # the status of a run that stopped early
 
 
 def save(fig: Figure, path: Path | str, force: bool = True) -> Path:

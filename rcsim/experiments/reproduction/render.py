@@ -48,12 +48,13 @@ def draw_figure(task: FigureTask) -> Path:
 
 def draw_figures(tasks: Sequence[FigureTask]) -> list[Path]:
     """Draw and write figures of one layout (same panels, same number of results), reusing
-    one figure (:func:`rcsim.plotting.runs.refill`: the same pictures, a quarter cheaper)."""
-    from ...plotting.runs import DPI, figure, refill
+    one figure (:func:`rcsim.plotting.runs.refill`: the same pictures, a quarter cheaper); a
+    task whose layout differs (a case that stopped early adds a status row) gets a new figure."""
+    from ...plotting.runs import DPI, figure, layout_key, refill
 
     fig, out = None, []
     for t in tasks:
-        if fig is None:
+        if fig is None or fig._rcsim_layout != layout_key(t.results, t.panels):
             fig = figure(t.results, t.panels, title=t.title, labels=t.labels)
         else:
             refill(fig, t.results, t.panels, title=t.title, labels=t.labels)
