@@ -60,14 +60,38 @@ def visible_texts(texts: Sequence[Text]) -> list[Text]:
 
 
 def overlapping_pairs(texts: Sequence[Text], renderer, pad: float = 0.0) -> list[tuple[str, str]]:
-    """The pairs of visible, non-empty texts whose window extents overlap (by more than ``pad``
-    pixels)."""
-    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in visible_texts(texts)]
-    out = []
-    for (a, ba), (b, bb) in itertools.combinations(boxes, 2):
-        if ba.x0 + pad < bb.x1 and bb.x0 + pad < ba.x1 and ba.y0 + pad < bb.y1 and bb.y0 + pad < ba.y1:
-            out.append((a, b))
-    return out
+    """The pairs of visible, non-empty texts whose window extents overlap by more than ``pad``
+    pixels; a negative ``pad`` asks for a gap: texts closer than ``-pad`` pixels count too
+    (labels that touch read as one: '8.4112.6')."""
+    shown = visible_texts(texts)
+    if len(shown) < 2:
+        return []
+    b = np.array([t.get_window_extent(renderer).extents for t in shown])  # x0, y0, x1, y1
+    x0, y0, x1, y1 = (b[:, k] for k in range(4))
+    hit = ((x0[:, None] + pad < x1[None, :]) & (x0[None, :] + pad < x1[:, None])
+           & (y0[:, None] + pad < y1[None, :]) & (y0[None, :] + pad < y1[:, None]))
+    i, j = np.nonzero(np.triu(hit, 1))
+    return [(shown[a].get_text(), shown[c].get_text()) for a, c in zip(i, j, strict=True)]
+
+
+def all_texts(fig: Figure) -> list[Text]:
+    """Every text ``fig`` draws (non-empty, visible): the titles, axis labels, tick labels
+    inside the view, offset texts, notes and legends of its visible axes (colour bars
+    included), and the figure's own texts, title and legends."""
+    out: list[Text] = [fig._suptitle] if fig._suptitle is not None else []
+    out += list(fig.texts)
+    for legend in fig.legends:
+        out += list(legend.get_texts())
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        out += [ax.title, ax._left_title, ax._right_title, *ax.texts]
+        for axis in (ax.xaxis, ax.yaxis):
+            out += [axis.label, axis.get_offset_text(), *tick_labels(axis)]
+        if ax.get_legend() is not None:
+            out += list(ax.get_legend().get_texts())
+    unique = list({id(t): t for t in out}.values())
+    return visible_texts(unique)
 
 
 def tick_labels(axis) -> list[Text]:

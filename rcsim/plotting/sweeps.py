@@ -10,7 +10,13 @@ What is drawn depends on how many keys actually vary (axes with more than one va
   middle value (stated in the title).
 
 Heatmap cells are evenly spaced by index with the values on the ticks (so log-spaced values
-look log-scaled), NaN cells are grey, and cells of runs that did not complete carry an x.
+look log-scaled); the ticks label every k-th cell (k 1, 2, 5, 10, ... so that the labels, in a
+compact ``.3g`` format, fit the axis: checked after the layout and thinned further if two
+labels still touch). NaN cells are grey and cells of runs that did not complete carry an x, both
+explained in a note under the panels. Colour bars carry the metric's name and unit, tick
+labels without an offset, and a metric constant up to solver noise says so in its label
+(``constant: 7.155 (spread 2e-06)``) instead of colouring the noise. Panel titles wrap to the
+panel; legends sit outside the axes (never over data).
 Every figure's title names the sweep, the law, the flight condition (FC2 is marked
 approximate) and the base config; axes carry the units of the metric names' suffixes.
 Figures are made with matplotlib's object API on the Agg canvas (no pyplot, no global state).
@@ -20,6 +26,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import textwrap
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -27,6 +34,8 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter
 
 from ..base.errors import InputError
 from ..io.store import atomic_write
@@ -41,6 +50,27 @@ MAX_TICKS = 10
 """Most tick labels on a heatmap axis."""
 CMAP = colormaps["viridis"].with_extremes(bad="0.8")
 """Heatmap colours; NaN cells (no result) grey."""
+TICK_FONT_PT = 7
+TITLE_FONT_PT = 8
+TITLE_CHARS = 40
+"""Panel titles wrap at this many characters (about the width of a heatmap and its colour bar
+at 8 pt)."""
+TICK_STEPS = (1, 2, 5)
+"""Tick steps (in cells) are these times powers of ten."""
+NOISE_REL = 1e-5
+"""A metric whose spread over the panel is at most this fraction of its magnitude is constant
+up to solver noise (the default tolerances are rtol 1e-9): its colour bar says so."""
+BAD_MARK = {"marker": "x", "color": "C3", "linestyle": "none"}
+
+
+def metric_label(name: str) -> str:
+    """``name (unit)``, e.g. ``switch_rate_hz (Hz)``."""
+    unit = metric_units(name)
+    return f"{name} ({unit})" if unit else name
+
+
+def _wrap(text: str, width: int = TITLE_CHARS) -> str:
+    return "\n".join(textwrap.wrap(text, width)) or text
 
 
 def _title(sf: SweepFile) -> str:
@@ -80,24 +110,108 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
         y = np.asarray(sf.metrics[name], dtype=float)
         ax.plot(x[order], y[order], marker="o", markersize=3)
         if bad.any():
-            ax.plot(x[bad], y[bad], "x", color="C3", markersize=8, label="not completed")
+            ax.plot(x[bad], y[bad], markersize=8, **BAD_MARK)
         if log:
             ax.set_xscale("log")
-        ax.set_title(METRICS[name], fontsize=9)
+        ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
         ax.set_xlabel(xlabel)
-        ax.set_ylabel(f"{name} [{metric_units(name)}]", fontsize=8)
+        ax.set_ylabel(metric_label(name), fontsize=8)
+        ax.yaxis.get_major_formatter().set_useOffset(False)
         ax.grid(True, alpha=0.3)
-    if bad.any():
-        fig.axes[0].legend(fontsize=8)
+    if bad.any():  # outside the axes: never over a point
+        fig.legend([Line2D([], [], markersize=8, **BAD_MARK)],
+                   [f"run did not complete ({int(bad.sum())} of {sf.n_runs})"],
+                   loc="outside lower center", frameon=False, fontsize=8)
     fig.suptitle(_title(sf))
     return fig
 
 
-def _ticks(values: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    step = max(1, math.ceil(len(values) / MAX_TICKS))
+def _nice_step(n: int, fit: int) -> int:
+    """The smallest step of :data:`TICK_STEPS` x 10^k that labels at most ``fit`` of ``n`` cells."""
+    fit = max(1, fit)
+    for decade in itertools.count():
+        for m in TICK_STEPS:
+            step = m * 10 ** decade
+            if math.ceil(n / step) <= fit or step >= n:
+                return step
+    raise AssertionError  # pragma: no cover
+
+
+def _labels(values: np.ndarray) -> list[str]:
+    return [f"{v:.3g}" if values.dtype.kind in "fi" else str(v) for v in values]
+
+
+def _ticks(values: np.ndarray, length_in: float, across: bool) -> tuple[np.ndarray, list[str]]:
+    """Every k-th cell of an axis ``length_in`` inches long: k such that the labels fit side by
+    side (``across``: the x axis, by their estimated widths) or one above another."""
+    labels = _labels(values)
+    char_in = 0.62 * TICK_FONT_PT / 72
+    size = (max(map(len, labels), default=1) * char_in + 0.12) if across else (1.6 * TICK_FONT_PT / 72)
+    step = _nice_step(len(values), min(MAX_TICKS, math.floor(length_in / size)))
     idx = np.arange(0, len(values), step)
-    labels = [f"{values[i]:.3g}" if values.dtype.kind in "fi" else str(values[i]) for i in idx]
-    return idx, labels
+    return idx, [labels[i] for i in idx]
+
+
+def _touching(labels, renderer, gap_px: float) -> bool:
+    boxes = [t.get_window_extent(renderer) for t in labels if t.get_visible() and t.get_text()]
+    return any(a.x0 - gap_px < b.x1 and b.x0 - gap_px < a.x1 and a.y0 - gap_px < b.y1 and b.y0 - gap_px < a.y1
+               for a, b in itertools.combinations(boxes, 2))
+
+
+def _declutter(fig: Figure, axes_ticks: list[tuple], gap_px: float = 3.0, rounds: int = 4) -> None:
+    """After the layout: thin the ticks of every heatmap axis whose labels still touch (the
+    estimate of :func:`_ticks` missed: long category names, a small figure)."""
+    for _ in range(rounds):
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        changed = False
+        for ax, axis, values, idx in axes_ticks:
+            labels = [t.label1 for t in axis.get_major_ticks()]
+            if len(idx) > 1 and _touching(labels, renderer, gap_px):
+                step = _nice_step(len(values), len(idx) - 1)
+                idx[:] = [np.arange(0, len(values), step)]
+                all_labels = _labels(values)
+                (ax.set_xticks if axis is ax.xaxis else ax.set_yticks)(
+                    idx[0] + 0.5, [all_labels[i] for i in idx[0]], fontsize=TICK_FONT_PT)
+                changed = True
+        if not changed:
+            return
+
+
+def _compact(lo: float, hi: float) -> FuncFormatter:
+    """Tick labels of a colour bar over ``[lo, hi]``: fixed-point with as many decimals as the
+    tick spacing (about an eighth of the range) needs, ``.3g``-like for very large or small
+    magnitudes; never an offset."""
+    step = (hi - lo) / 8 if hi > lo else abs(hi) or 1.0
+    mag = max(abs(lo), abs(hi)) or 1.0
+    if 1e-3 <= mag < 1e6:
+        decimals = int(np.clip(-math.floor(math.log10(step)), 0, 8))
+        return FuncFormatter(lambda v, _pos: f"{v:.{decimals}f}")
+    digits = int(np.clip(math.ceil(math.log10(mag / step)) + 1, 2, 6))
+    return FuncFormatter(lambda v, _pos: f"{v:.{digits}g}")
+
+
+def _colorbar(fig: Figure, ax, mesh, z: np.ndarray, name: str) -> None:
+    finite = z[np.isfinite(z)]
+    label = metric_label(name)
+    if finite.size:
+        lo, hi = float(finite.min()), float(finite.max())
+        mag = max(abs(lo), abs(hi))
+        if finite.size > 1 and hi - lo <= NOISE_REL * mag:  # constant up to solver noise
+            mid = 0.5 * (lo + hi)
+            half = max(abs(mid) * 1e-3, 1e-12)
+            mesh.set_clim(mid - half, mid + half)
+            cb = fig.colorbar(mesh, ax=ax, ticks=[mid], format=FuncFormatter(lambda v, _p: f"{v:.4g}"))
+            cb.set_label(f"{label}\nconstant: {mid:.4g} (spread {hi - lo:.1g})", fontsize=7)
+            cb.ax.tick_params(labelsize=TICK_FONT_PT)
+            return
+        cb = fig.colorbar(mesh, ax=ax, format=_compact(lo, hi))
+    else:
+        cb = fig.colorbar(mesh, ax=ax)
+        label += "\n(no values)"
+    cb.set_label(label, fontsize=7)
+    cb.ax.tick_params(labelsize=TICK_FONT_PT)
+    cb.ax.yaxis.get_offset_text().set_visible(False)
 
 
 def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
@@ -112,20 +226,39 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
     status = np.asarray(sf.runs["status"]).reshape(sf.shape)[tuple(index)]
     bad = np.argwhere(status != "completed")
     yv, xv = sf.axis_values(sf.axes[i]), sf.axis_values(sf.axes[j])
+    axes_w, axes_h = PANEL_IN[0] - 1.6, PANEL_IN[1] - 1.1  # less tick labels, axis labels, colour bar
+    cell_pt = 72 * min(axes_w / max(1, len(xv)), axes_h / max(1, len(yv)))
+    mark = float(np.clip(0.9 * cell_pt, 4.0, 6.0))
+    any_nan = False
+    axes_ticks = []
     for ax, name in zip(fig.axes, names, strict=False):
         z = np.asarray(sf.metrics[name], dtype=float).reshape(sf.shape)[tuple(index)]
+        any_nan |= bool(np.isnan(z).any())
         mesh = ax.pcolormesh(np.ma.masked_invalid(z), cmap=CMAP, shading="flat")
         if bad.size:
-            ax.plot(bad[:, 1] + 0.5, bad[:, 0] + 0.5, "x", color="C3", markersize=6)
-        fig.colorbar(mesh, ax=ax, label=metric_units(name))
-        for setter, values in ((ax.set_yticks, yv), (ax.set_xticks, xv)):
-            idx, labels = _ticks(values)
-            setter(idx + 0.5, labels, fontsize=7)
+            ax.plot(bad[:, 1] + 0.5, bad[:, 0] + 0.5, markersize=mark, markeredgewidth=1.0, **BAD_MARK)
+        _colorbar(fig, ax, mesh, z, name)
+        for axis, setter, values, length, across in ((ax.yaxis, ax.set_yticks, yv, axes_h, False),
+                                                      (ax.xaxis, ax.set_xticks, xv, axes_w, True)):
+            idx, labels = _ticks(np.asarray(values), length, across)
+            setter(idx + 0.5, labels, fontsize=TICK_FONT_PT)
+            axes_ticks.append((ax, axis, np.asarray(values), [idx]))
         ax.set_ylabel(sf.label(sf.axes[i]))
         ax.set_xlabel(sf.label(sf.axes[j]))
-        ax.set_title(METRICS[name], fontsize=9)
+        ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
+    notes = []
+    if bad.size:
+        notes.append((Line2D([], [], markersize=6, **BAD_MARK),
+                      f"run did not complete ({len(bad)} of {status.size} cells)"))
+    if any_nan:
+        grey = Line2D([], [], marker="s", markersize=7, color="0.8", linestyle="none")
+        notes.append((grey, "no value (NaN)"))
+    if notes:  # outside the axes: never over a cell
+        fig.legend(*zip(*notes, strict=True), loc="outside lower center", ncol=len(notes), frameon=False,
+                   fontsize=8)
     suffix = f" ({', '.join(fixed)})" if fixed else ""
     fig.suptitle(_title(sf) + suffix)
+    _declutter(fig, [(ax, axis, v, idx) for ax, axis, v, idx in axes_ticks])
     return fig
 
 
