@@ -63,6 +63,7 @@ from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from ..model.plant import B_ENTRIES
 from ..plotting.sweeps import campaign_figures
 from ..sim.case import resolve_aircraft
+from ..sim.metrics import METRICS
 from .sweeps.engine import run_sweep
 from .sweeps.plan import MAX_RUNS, PROGRESS_EVERY, Axis, Plan, PlanProgress, points_of, too_many_runs
 from .sweeps.records import RunRecord
@@ -344,8 +345,15 @@ def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force
     campaign_figures({label: 100 * float(np.mean([succeeded(r, spec.success) for r in rs]))
                       for label, rs in by.items()},
                      {label: _peaks(rs, TRACKING) for label, rs in by.items()},
-                     {label: _peaks(rs, DEFLECTIONS) for label, rs in by.items()}, spec.draws, out_dir)
+                     {label: _peaks(rs, DEFLECTIONS) for label, rs in by.items()}, spec.draws, out_dir,
+                     name=plan.name, tracking_label=_largest_of(TRACKING),
+                     deflection_label=_largest_of(DEFLECTIONS))
     return summary
+
+
+def _largest_of(keys: Sequence[str]) -> str:
+    """What :func:`_peaks` of ``keys`` is, in words: 'largest of peak |phi - phi_ref|, ...'."""
+    return "largest of " + ", ".join(METRICS[k] for k in keys)
 
 
 def _peaks(records: Sequence[RunRecord], keys: Sequence[str]) -> np.ndarray:

@@ -100,6 +100,12 @@ def run_cases(configs_dir: Path, out_dir: Path, progress: Callable[[str], None] 
     return results
 
 
+def case_label(case: str, measured: Mapping[str, Any], tables: Tables | None = None) -> str:
+    """A case's readable name in figure legends: its title from the tables, rendered with its
+    measurements ('adaptive law, FC1, printed gamma (1, 1, 50)'), not its id."""
+    return render((tables or load_tables()).cases[case].title, measured)
+
+
 def figure_tasks(results: Mapping[str, Result], measured: Mapping[str, Mapping[str, Any]], out_dir: Path,
                  tables: Tables | None = None, paper: Mapping[str, Any] | None = None,
                  names: Sequence[str] | None = None) -> list[FigureTask]:
@@ -110,7 +116,7 @@ def figure_tasks(results: Mapping[str, Result], measured: Mapping[str, Mapping[s
     tasks = []
     for name in names:
         f = tables.figures[name]
-        labels = tuple(f"{c}: {render(tables.cases[c].title, measured[c])}" for c in f.cases)
+        labels = tuple(case_label(c, measured[c], tables) for c in f.cases)
         tasks.append(FigureTask(path=Path(out_dir) / f"{name}.png", panels=f.panel_keys(), title=titles[name],
                                 results=tuple(results[c] for c in f.cases), labels=labels))
     return tasks

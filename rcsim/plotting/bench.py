@@ -43,7 +43,14 @@ def work_precision_figure(curves: Mapping[str, Sequence[Any]], cases: Sequence[s
         ax.set_ylabel("integration wall time [ms]")
         ax.set_title(case)
         ax.grid(True, which="both", linewidth=0.3, alpha=0.5)
-        ax.legend(fontsize=8, loc="upper right")
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    if entries:  # one legend for every panel, under them: never over a curve
+        fig.legend(list(entries.values()), list(entries), loc="outside lower center",
+                   ncol=min(len(entries), 8),
+                   fontsize=8, frameon=False)
     fig.suptitle("Work-precision: rcsim's compiled solvers vs plain loops over rcsim.sim.closedloop.rhs "
                  "(rtol 1e-4..1e-10, atol = rtol/100)", fontsize=10)
     return fig

@@ -94,8 +94,12 @@ def _handles(rolls: SteadyRolls) -> list[Line2D]:
                       Line2D([], [], color="0.2", label="Hopf", **HOPF_STYLE)]
 
 
-def _legend(ax, rolls: SteadyRolls) -> None:
-    ax.legend(handles=_handles(rolls), loc="best", frameon=False, fontsize=6)
+def _legend_below(fig: Figure, handles: Sequence[Line2D], ncol: int) -> float:
+    """One legend under the panels (never over a branch or a trace); returns the fraction of
+    the figure's height it takes (for ``tight_layout``'s ``rect``)."""
+    fig.legend(handles=list(handles), loc="lower center", ncol=ncol, frameon=False, fontsize=6)
+    rows = -(-len(handles) // ncol)
+    return (0.08 + 0.13 * rows) / fig.get_figheight()
 
 
 def _title(rolls: SteadyRolls) -> str:
@@ -112,9 +116,9 @@ def diagram_figure(rolls: SteadyRolls, title: str | None = None) -> Figure:
         FigureCanvasAgg(fig)
         axes = fig.subplots(3, 1, sharex=True)
         draw_diagram(axes, rolls)
-        _legend(axes[0], rolls)
+        bottom = _legend_below(fig, _handles(rolls), ncol=3)
         fig.suptitle(title or _title(rolls), fontsize=7)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, bottom, 1, 1))
     return fig
 
 
@@ -142,8 +146,6 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
                     markersize=7, zorder=6, label="run, late mean")
         diag[1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8,
                         label=f"paper: beta -> {paper_beta_deg:g} deg")
-        diag[1].legend(loc="lower left", frameon=False, fontsize=6)
-        _legend(diag[0], rolls)
         for ax, (state, label), k in ((axes[0][1], STATES[0], 2), (axes[1][1], STATES[2], 1)):
             ax.plot(s["t"], np.degrees(s[state]), color="0.3", label="Fig. 1 run")
             for st in analysis.steady:
@@ -153,15 +155,20 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
             ax.set_ylabel(label)
             ax.set_xlabel("time (s)")
         axes[1][1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8)
-        axes[0][1].legend(handles=[Line2D([], [], color="0.3", label="Fig. 1 run (full model)"),
-                                   Line2D([], [], color="C0", label="stable steady roll"),
-                                   Line2D([], [], color="C1", linestyle="--", label="unstable steady roll")],
-                          loc="best", frameon=False, fontsize=6)
+        handles = [*_handles(rolls),
+                   Line2D([], [], color="0.55", linewidth=0.5, label="Fig. 1 run (full model)"),
+                   Line2D([], [], color="C3", marker="*", markersize=7, linestyle="none",
+                          label="run, late mean"),
+                   Line2D([], [], color="C3", linestyle=":", linewidth=0.8,
+                          label=f"paper: beta -> {paper_beta_deg:g} deg"),
+                   Line2D([], [], color="C0", label="stable steady roll (right)"),
+                   Line2D([], [], color="C1", linestyle="--", label="unstable steady roll (right)")]
+        bottom = _legend_below(fig, handles, ncol=4)
         verdict = "a jump between branches" if analysis.jump else "not a jump: it stays on the trim branch"
         fig.suptitle(f"Fig. 1 (open loop, delta_a {np.degrees(analysis.delta[0]):g} deg, delta_e "
                      f"{np.degrees(analysis.delta[2]):.3g} deg) over the steady rolls of {rolls.label}: "
                      f"{verdict}", fontsize=7)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, bottom, 1, 1))
     return fig
 
 

@@ -299,39 +299,66 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
     return written
 
 
-def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
-                     deflection_deg: Mapping[str, np.ndarray], n_draws: int,
-                     out_dir: str | Path) -> list[Path]:
-    """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
-    each controller's peak tracking errors and peak deflections per run, deg) of a campaign;
-    the campaign (:mod:`rcsim.experiments.campaign`) decides what success is."""
-    out_dir = Path(out_dir)
+def campaign_success_figure(success_rate_pct: Mapping[str, float], n_draws: int, name: str = "") -> Figure:
+    """The success rate per controller (%) of a campaign."""
     labels = list(success_rate_pct)
     fig = Figure(figsize=(max(3.5, 0.5 * len(labels) + 1.0), 2.4 + 0.08 * max(map(len, labels), default=0)),
                  layout="constrained")
+    FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     ax.bar(labels, [success_rate_pct[k] for k in labels], color=[f"C{i}" for i in range(len(labels))])
     for i, k in enumerate(labels):
         ax.text(i, success_rate_pct[k] + 1.5, f"{success_rate_pct[k]:.0f}", ha="center", fontsize=6)
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 108)
-    ax.set_title(f"{n_draws} parameter sets", fontsize=8)
+    ax.set_title(_wrap(f"{'campaign ' + name + ': ' if name else ''}{n_draws} parameter sets"), fontsize=8)
     ax.tick_params(axis="x", labelsize=7)
     ax.set_xticks(range(len(labels)), labels, rotation=35, ha="right")
-    written = [atomic_write(out_dir / "success.png", lambda p: fig.savefig(p, format="png", dpi=200),
-                            force=True)]
-    fig = Figure(figsize=(7.0, 2.6), layout="constrained")
-    for j, (title, values) in enumerate((("peak tracking error", tracking_deg),
-                                         ("peak deflection", deflection_deg))):
+    return fig
+
+
+def campaign_metrics_figure(tracking_deg: Mapping[str, np.ndarray], deflection_deg: Mapping[str, np.ndarray],
+                            n_draws: int, name: str = "", tracking_label: str = "peak tracking error",
+                            deflection_label: str = "peak deflection") -> Figure:
+    """Box plots per controller of each run's tracking error and deflection (deg), titled with
+    the campaign and saying which quantities they are (``tracking_label``, e.g. 'largest of
+    peak |phi - phi_ref|, peak |alpha - alpha_ref|, peak |beta|')."""
+    labels = list(tracking_deg)
+    fig = Figure(figsize=(7.0, 3.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    for j, (quantity, what, values) in enumerate((("tracking error", tracking_label, tracking_deg),
+                                                  ("deflection", deflection_label, deflection_deg))):
         ax = fig.add_subplot(1, 2, j + 1)
         data = [np.asarray(values[k], dtype=float) for k in labels]
         ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=labels)
         ax.set_yscale("log")
-        ax.set_ylabel(f"{title} (deg)")
+        ax.set_title(_wrap(what, 56), fontsize=7)
+        ax.set_ylabel(f"{quantity} per run (deg)", fontsize=8)
+        ax.set_xlabel("controller", fontsize=8)
         ax.tick_params(axis="x", labelsize=7, rotation=20)
-    written.append(atomic_write(out_dir / "metrics.png", lambda p: fig.savefig(p, format="png", dpi=200),
-                                force=True))
+    runs = sum(len(np.asarray(v)) for v in tracking_deg.values())
+    fig.suptitle(f"{'Campaign ' + name + ': t' if name else 'T'}racking error and deflection per run "
+                 f"({n_draws} parameter sets per controller, {runs} runs with a result)", fontsize=8)
+    return fig
+
+
+def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
+                     deflection_deg: Mapping[str, np.ndarray], n_draws: int,
+                     out_dir: str | Path, name: str = "", tracking_label: str = "peak tracking error",
+                     deflection_label: str = "peak deflection") -> list[Path]:
+    """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
+    each controller's peak tracking errors and peak deflections per run, deg) of a campaign
+    ``name``; the campaign (:mod:`rcsim.experiments.campaign`) decides what success is and
+    which errors count (``tracking_label``, ``deflection_label`` say so on the figure)."""
+    out_dir = Path(out_dir)
+    written = []
+    for file, fig in (("success.png", campaign_success_figure(success_rate_pct, n_draws, name)),
+                      ("metrics.png", campaign_metrics_figure(tracking_deg, deflection_deg, n_draws, name,
+                                                              tracking_label, deflection_label))):
+        written.append(atomic_write(out_dir / file, lambda p, fig=fig: fig.savefig(p, format="png", dpi=200),
+                                    force=True))
     return written
 
 
-__all__ = ["campaign_figures", "plot_sweep"]
+__all__ = ["campaign_figures", "campaign_metrics_figure", "campaign_success_figure", "metric_label",
+           "plot_sweep"]

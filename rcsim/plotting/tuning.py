@@ -112,7 +112,6 @@ def _line(fig: Figure, ax, p: Panel) -> None:
         tw.plot(xs, p.sliced(p.stiffness), "--", color="0.45", lw=1.0, label="z2-loop bandwidth")
         tw.set_yscale("log")
         tw.set_ylabel("stiffness_per_s (1/s), dashed", color="0.35", fontsize=8)
-    ax.legend(fontsize=7, loc="best")
 
 
 def _ticks(values: np.ndarray) -> tuple[np.ndarray, list[str]]:
@@ -141,12 +140,10 @@ def _heatmap(fig: Figure, ax, p: Panel) -> None:
         setter(idx + 0.5, labels, fontsize=7)
     ax.set_ylabel(p.axes[i].label)
     ax.set_xlabel(p.axes[j].label)
-    ax.legend(fontsize=7, loc="upper left", framealpha=0.7)
 
 
-def landscape_figure(panels: Sequence[Panel], path: str | Path, suptitle: str = "", ncols: int | None = None
-                     ) -> Path:
-    """Draw ``panels`` side by side (``ncols`` per row) into the PNG ``path``."""
+def draw_landscape(panels: Sequence[Panel], suptitle: str = "", ncols: int | None = None) -> Figure:
+    """``panels`` side by side (``ncols`` per row); one legend for all panels sits under them."""
     n = len(panels)
     ncols = min(n, ncols or n)
     nrows = math.ceil(n / ncols)
@@ -159,9 +156,24 @@ def landscape_figure(panels: Sequence[Panel], path: str | Path, suptitle: str = 
     for ax, p in zip(axes, panels, strict=False):
         (_line if len(p.keep) == 1 else _heatmap)(fig, ax, p)
         ax.set_title(p.title + p.fixed_text(), fontsize=8)
+    entries: dict[str, object] = {}
+    for ax in fig.axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    if entries:  # one legend for every panel, under them: never over a point or a cell
+        fig.legend(list(entries.values()), list(entries), loc="outside lower center",
+                   ncol=min(len(entries), 6),
+                   fontsize=7, frameon=False)
     if suptitle:
         fig.suptitle(suptitle, fontsize=9)
+    return fig
+
+
+def landscape_figure(panels: Sequence[Panel], path: str | Path, suptitle: str = "", ncols: int | None = None
+                     ) -> Path:
+    """Draw ``panels`` (:func:`draw_landscape`) into the PNG ``path``."""
+    fig = draw_landscape(panels, suptitle, ncols)
     return atomic_write(path, lambda t: fig.savefig(t, format="png", dpi=110), force=True)
 
 
-__all__ = ["GridAxis", "Panel", "landscape_figure"]
+__all__ = ["GridAxis", "Panel", "draw_landscape", "landscape_figure"]
