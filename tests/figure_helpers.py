@@ -9,8 +9,10 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import QuadMesh
 from matplotlib.figure import Figure
 from matplotlib.text import Text
+from matplotlib.transforms import Bbox
 
 from rcsim.io.sweep_file import Param, write_sweep_file
 from rcsim.sim.metrics import METRICS
@@ -19,10 +21,12 @@ NOISE_METRIC = "beta_peak_abs_deg"
 """The metric :func:`synthetic_sweep` makes constant up to solver noise (7.155 +- 1e-6)."""
 
 
-def synthetic_sweep(path: Path, ny: int, nx: int, *, failed: Sequence[int] = (), seed: int = 0) -> Path:
+def synthetic_sweep(path: Path, ny: int, nx: int, *, failed: Sequence[int] = (), seed: int = 0,
+                    scattered: bool = False) -> Path:
     """A grid sweep file of ``ny`` x ``nx`` runs over log-spaced gamma1 (down) and linear C1
     (across), every metric filled with smooth synthetic values (:data:`NOISE_METRIC` constant
-    up to solver noise); runs ``failed`` are marked ``failed`` with NaN metrics."""
+    up to solver noise; ``scattered``: uniform random values instead, a zigzag that fills a line
+    plot's axes); runs ``failed`` are marked ``failed`` with NaN metrics."""
     rng = np.random.default_rng(seed)
     g1 = np.geomspace(0.01234, 987.6, ny)
     c1 = np.linspace(0.1, 37.5, nx)
@@ -34,7 +38,9 @@ def synthetic_sweep(path: Path, ny: int, nx: int, *, failed: Sequence[int] = (),
     metrics = {}
     for k, name in enumerate(METRICS):
         values = np.array([(1 + k) * np.log10(a) * b + 1000.0 * k for a, b in points], dtype=float)
-        if name == NOISE_METRIC:
+        if scattered:
+            values = rng.uniform(0.0, 10.0, n)
+        elif name == NOISE_METRIC:
             values = 7.155 + 1e-6 * rng.standard_normal(n)
         values[list(failed)] = np.nan
         metrics[name] = (values, METRICS[name])
@@ -111,7 +117,8 @@ def outside_figure(texts: Sequence[Text], fig: Figure, renderer, tol: float = 0.
 
 def legends_over_data(fig: Figure, renderer) -> list[str]:
     """Legends (of axes and of the figure) whose box covers a drawn data point of a line in
-    any axes: one entry per (legend, line) that collide, ``'<axes title>: <line label>'``."""
+    any axes, or a heatmap's cells: one entry per (legend, line or mesh) that collide,
+    ``'<axes title>: <line label>'``."""
     legends = [(ax.get_legend(), ax) for ax in fig.axes if ax.get_legend() is not None]
     legends += [(lg, None) for lg in fig.legends]
     out = []
@@ -135,6 +142,13 @@ def legends_over_data(fig: Figure, renderer) -> list[str]:
                                 & (xy[:, 1] >= box.y0) & (xy[:, 1] <= box.y1)).any():
                     owner_name = owner.get_title() if owner is not None else "figure"
                     out.append(f"{owner_name}: {line.get_label()}")
+            for mesh in ax.collections:
+                if isinstance(mesh, QuadMesh) and mesh.get_visible():
+                    cells = mesh.get_window_extent(renderer)
+                    cells = Bbox.intersection(cells, frame)
+                    if cells is not None and box.overlaps(cells):
+                        owner_name = owner.get_title() if owner is not None else "figure"
+                        out.append(f"{owner_name}: heatmap of {ax.get_title()!r}")
     return out
 
 

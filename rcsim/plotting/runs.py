@@ -145,7 +145,7 @@ def _mark_stops(ax, results) -> list[tuple[Line2D, str]]:
                     ha="center", va="center", fontsize=7, color="C3",
                     bbox={"facecolor": "white", "edgecolor": "C3", "linewidth": 0.6, "pad": 2.0})
         if not out:
-            out.append((_stop_key(single), "run stopped"))
+            out.append((_stop_key(single), "stopped"))
     return out
 
 
