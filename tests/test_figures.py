@@ -183,7 +183,7 @@ def _bench_figure():
 
 
 def _sweep_lines_figure(tmp_path):
-    path = synthetic_sweep(tmp_path / "line.h5", 1, 60, failed=(5, 30, 55), scattered=True)
+    path = synthetic_sweep(tmp_path / "line.h5", 1, 240, failed=(5, 30, 55, 200), scattered=True)
     return sweeps._lines(read_sweep(path), "controller.C1", list(sweeps.METRICS)[:4])
 
 
