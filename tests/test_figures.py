@@ -148,7 +148,7 @@ def test_failed_cells_are_marked_and_explained(heatmap):
     for ax in heat:
         (marks,) = [line for line in ax.get_lines() if line.get_marker() == "x"]
         cells = sorted(zip(marks.get_ydata() - 0.5, marks.get_xdata() - 0.5, strict=True))
-        nx = len(ax.get_xticks()) and int(ax.collections[0].get_array().shape[1])
+        nx = int(ax.collections[0].get_array().shape[1])
         assert cells == sorted((i // nx, i % nx) for i in (3, 17))
     notes = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
     assert any("did not complete (2 of" in n for n in notes)
@@ -237,3 +237,17 @@ def test_campaign_metrics_figure_says_which_campaign_and_which_error(tmp_path):
     written = campaign_figures({"avsc": 80.0, "adaptive": 60.0}, tracking, deflection, 30, tmp_path,
                                name="robust", tracking_label=_largest_of(TRACKING))
     assert [Path(p).name for p in written] == ["success.png", "metrics.png"]
+
+
+def test_sweep_lines_mark_failed_runs_that_have_no_value(tmp_path):
+    path = synthetic_sweep(tmp_path / "line.h5", 1, 30, failed=(5, 20))
+    fig = sweeps._lines(read_sweep(path), "controller.C1", ["switch_rate_hz"])
+    renderer_of(fig)
+    ax = fig.axes[0]
+    c1 = np.linspace(0.1, 37.5, 30)
+    marks = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    drawn = [(x, y) for line in marks for x, y in zip(line.get_xdata(), line.get_ydata(), strict=True)
+             if np.isfinite(y)]  # NaN metrics are not drawn: such a mark sits on the axis
+    assert sorted(x for x, _ in drawn) == pytest.approx(c1[[5, 20]])
+    assert ax.get_ylabel() == "switch_rate_hz (Hz)"
+    assert any("did not complete (2 of 30)" in t.get_text() for lg in fig.legends for t in lg.get_texts())

@@ -109,8 +109,11 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
     for ax, name in zip(fig.axes, names, strict=False):
         y = np.asarray(sf.metrics[name], dtype=float)
         ax.plot(x[order], y[order], marker="o", markersize=3)
-        if bad.any():
-            ax.plot(x[bad], y[bad], markersize=8, **BAD_MARK)
+        if bad.any():  # at their value, or (no value: NaN) on the axis
+            has = bad & np.isfinite(y)
+            ax.plot(x[has], y[has], markersize=8, **BAD_MARK)
+            ax.plot(x[bad & ~has], np.full(int((bad & ~has).sum()), 0.04), markersize=8,
+                    transform=ax.get_xaxis_transform(), clip_on=False, **BAD_MARK)
         if log:
             ax.set_xscale("log")
         ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
@@ -160,19 +163,19 @@ def _touching(labels, renderer, gap_px: float) -> bool:
 
 def _declutter(fig: Figure, axes_ticks: list[tuple], gap_px: float = 3.0, rounds: int = 4) -> None:
     """After the layout: thin the ticks of every heatmap axis whose labels still touch (the
-    estimate of :func:`_ticks` missed: long category names, a small figure)."""
+    estimate of :func:`_ticks` missed: long category names, a small figure). ``axes_ticks``
+    holds ``(ax, axis, values)``."""
     for _ in range(rounds):
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
         changed = False
-        for ax, axis, values, idx in axes_ticks:
-            labels = [t.label1 for t in axis.get_major_ticks()]
-            if len(idx) > 1 and _touching(labels, renderer, gap_px):
-                step = _nice_step(len(values), len(idx) - 1)
-                idx[:] = [np.arange(0, len(values), step)]
-                all_labels = _labels(values)
+        for ax, axis, values in axes_ticks:
+            ticks = [t for t in axis.get_major_ticks() if t.label1.get_text()]
+            if len(ticks) > 1 and _touching([t.label1 for t in ticks], renderer, gap_px):
+                idx = np.arange(0, len(values), _nice_step(len(values), len(ticks) - 1))
+                labels = _labels(values)
                 (ax.set_xticks if axis is ax.xaxis else ax.set_yticks)(
-                    idx[0] + 0.5, [all_labels[i] for i in idx[0]], fontsize=TICK_FONT_PT)
+                    idx + 0.5, [labels[i] for i in idx], fontsize=TICK_FONT_PT)
                 changed = True
         if not changed:
             return
@@ -242,7 +245,7 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
                                                       (ax.xaxis, ax.set_xticks, xv, axes_w, True)):
             idx, labels = _ticks(np.asarray(values), length, across)
             setter(idx + 0.5, labels, fontsize=TICK_FONT_PT)
-            axes_ticks.append((ax, axis, np.asarray(values), [idx]))
+            axes_ticks.append((ax, axis, np.asarray(values)))
         ax.set_ylabel(sf.label(sf.axes[i]))
         ax.set_xlabel(sf.label(sf.axes[j]))
         ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
@@ -258,7 +261,7 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
                    fontsize=8)
     suffix = f" ({', '.join(fixed)})" if fixed else ""
     fig.suptitle(_title(sf) + suffix)
-    _declutter(fig, [(ax, axis, v, idx) for ax, axis, v, idx in axes_ticks])
+    _declutter(fig, axes_ticks)
     return fig
 
 
