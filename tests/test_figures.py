@@ -251,3 +251,17 @@ def test_sweep_lines_mark_failed_runs_that_have_no_value(tmp_path):
     assert sorted(x for x, _ in drawn) == pytest.approx(c1[[5, 20]])
     assert ax.get_ylabel() == "switch_rate_hz (Hz)"
     assert any("did not complete (2 of 30)" in t.get_text() for lg in fig.legends for t in lg.get_texts())
+
+
+def test_steady_roll_diagram_legend_is_off_the_branches():
+    import math
+
+    import rcsim
+    from rcsim.analysis.rolls import steady_rolls
+    from rcsim.plotting.rolls import comparison_figure, diagram_figure
+
+    rolls = steady_rolls(rcsim.flight_condition("fc1"), delta_e=math.radians(-3.1))  # about a second
+    for fig in (diagram_figure(rolls), comparison_figure([rolls, rolls], ["a", "b"])):
+        renderer = renderer_of(fig)
+        assert fig.legends and legends_over_data(fig, renderer) == []
+        assert outside_figure(all_texts(fig), fig, renderer) == []
