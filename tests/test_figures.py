@@ -265,3 +265,17 @@ def test_steady_roll_diagram_legend_is_off_the_branches():
         renderer = renderer_of(fig)
         assert fig.legends and legends_over_data(fig, renderer) == []
         assert outside_figure(all_texts(fig), fig, renderer) == []
+
+
+def test_tuning_heatmap_tick_labels_do_not_touch():
+    from rcsim.plotting.tuning import GridAxis, Panel, draw_landscape
+
+    g = GridAxis("gamma1", np.geomspace(0.01234, 987.6, 40), log=True)
+    c = GridAxis("C1", np.geomspace(0.001234, 37.5, 40), log=True)
+    obj = np.random.default_rng(5).uniform(0.5, 40.0, 1600)
+    fig = draw_landscape([Panel("avsc", (g, c), (40, 40), obj, obj > 5, keep=(0, 1), at=0)])
+    renderer = renderer_of(fig)
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            assert overlapping_pairs(tick_labels(axis), renderer, pad=-3) == []
+    assert outside_figure(all_texts(fig), fig, renderer) == []

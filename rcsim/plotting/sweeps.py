@@ -41,6 +41,7 @@ from ..base.errors import InputError
 from ..io.store import atomic_write
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
+from .ticks import cell_ticks, declutter, set_cell_ticks
 
 NCOLS = 4
 """Small multiples per row."""
@@ -55,8 +56,6 @@ TITLE_FONT_PT = 8
 TITLE_CHARS = 40
 """Panel titles wrap at this many characters (about the width of a heatmap and its colour bar
 at 8 pt)."""
-TICK_STEPS = (1, 2, 5)
-"""Tick steps (in cells) are these times powers of ten."""
 NOISE_REL = 1e-5
 """A metric whose spread over the panel is at most this fraction of its magnitude is constant
 up to solver noise (the default tolerances are rtol 1e-9): its colour bar says so."""
@@ -129,58 +128,6 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
     return fig
 
 
-def _nice_step(n: int, fit: int) -> int:
-    """The smallest step of :data:`TICK_STEPS` x 10^k that labels at most ``fit`` of ``n`` cells."""
-    fit = max(1, fit)
-    for decade in itertools.count():
-        for m in TICK_STEPS:
-            step = m * 10 ** decade
-            if math.ceil(n / step) <= fit or step >= n:
-                return step
-    raise AssertionError  # pragma: no cover
-
-
-def _labels(values: np.ndarray) -> list[str]:
-    return [f"{v:.3g}" if values.dtype.kind in "fi" else str(v) for v in values]
-
-
-def _ticks(values: np.ndarray, length_in: float, across: bool) -> tuple[np.ndarray, list[str]]:
-    """Every k-th cell of an axis ``length_in`` inches long: k such that the labels fit side by
-    side (``across``: the x axis, by their estimated widths) or one above another."""
-    labels = _labels(values)
-    char_in = 0.62 * TICK_FONT_PT / 72
-    size = (max(map(len, labels), default=1) * char_in + 0.12) if across else (1.6 * TICK_FONT_PT / 72)
-    step = _nice_step(len(values), min(MAX_TICKS, math.floor(length_in / size)))
-    idx = np.arange(0, len(values), step)
-    return idx, [labels[i] for i in idx]
-
-
-def _touching(labels, renderer, gap_px: float) -> bool:
-    boxes = [t.get_window_extent(renderer) for t in labels if t.get_visible() and t.get_text()]
-    return any(a.x0 - gap_px < b.x1 and b.x0 - gap_px < a.x1 and a.y0 - gap_px < b.y1 and b.y0 - gap_px < a.y1
-               for a, b in itertools.combinations(boxes, 2))
-
-
-def _declutter(fig: Figure, axes_ticks: list[tuple], gap_px: float = 3.0, rounds: int = 4) -> None:
-    """After the layout: thin the ticks of every heatmap axis whose labels still touch (the
-    estimate of :func:`_ticks` missed: long category names, a small figure). ``axes_ticks``
-    holds ``(ax, axis, values)``."""
-    for _ in range(rounds):
-        fig.canvas.draw()
-        renderer = fig.canvas.get_renderer()
-        changed = False
-        for ax, axis, values in axes_ticks:
-            ticks = [t for t in axis.get_major_ticks() if t.label1.get_text()]
-            if len(ticks) > 1 and _touching([t.label1 for t in ticks], renderer, gap_px):
-                idx = np.arange(0, len(values), _nice_step(len(values), len(ticks) - 1))
-                labels = _labels(values)
-                (ax.set_xticks if axis is ax.xaxis else ax.set_yticks)(
-                    idx + 0.5, [labels[i] for i in idx], fontsize=TICK_FONT_PT)
-                changed = True
-        if not changed:
-            return
-
-
 def _compact(lo: float, hi: float) -> FuncFormatter:
     """Tick labels of a colour bar over ``[lo, hi]``: fixed-point with as many decimals as the
     tick spacing (about an eighth of the range) needs, ``.3g``-like for very large or small
@@ -241,10 +188,9 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
         if bad.size:
             ax.plot(bad[:, 1] + 0.5, bad[:, 0] + 0.5, markersize=mark, markeredgewidth=1.0, **BAD_MARK)
         _colorbar(fig, ax, mesh, z, name)
-        for axis, setter, values, length, across in ((ax.yaxis, ax.set_yticks, yv, axes_h, False),
-                                                      (ax.xaxis, ax.set_xticks, xv, axes_w, True)):
-            idx, labels = _ticks(np.asarray(values), length, across)
-            setter(idx + 0.5, labels, fontsize=TICK_FONT_PT)
+        for axis, values, length, across in ((ax.yaxis, yv, axes_h, False), (ax.xaxis, xv, axes_w, True)):
+            idx, _ = cell_ticks(np.asarray(values), length, across, TICK_FONT_PT, MAX_TICKS)
+            set_cell_ticks(ax, axis, np.asarray(values), idx, TICK_FONT_PT)
             axes_ticks.append((ax, axis, np.asarray(values)))
         ax.set_ylabel(sf.label(sf.axes[i]))
         ax.set_xlabel(sf.label(sf.axes[j]))
@@ -261,7 +207,7 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
                    fontsize=8)
     suffix = f" ({', '.join(fixed)})" if fixed else ""
     fig.suptitle(_title(sf) + suffix)
-    _declutter(fig, axes_ticks)
+    declutter(fig, axes_ticks, TICK_FONT_PT)
     return fig
 
 

@@ -23,12 +23,14 @@ from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from ..io.store import atomic_write
+from .ticks import cell_ticks, declutter, set_cell_ticks
 
 CMAP = colormaps["viridis_r"].with_extremes(bad="0.8")
 MARKS = {"chosen": ("*", "gold", 16), "runner-up": ("o", "white", 8), "matched": ("D", "C1", 9)}
 """Label -> (marker, face colour, size)."""
 PANEL_IN = (4.6, 3.5)
 MAX_TICKS = 8
+TICK_FONT_PT = 7
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ def _fmt(v) -> str:
     return f"{v:.3g}" if isinstance(v, float | np.floating) else str(v)
 
 
-def _line(fig: Figure, ax, p: Panel) -> None:
+def _line(fig: Figure, ax, p: Panel) -> list[tuple]:
     a = p.axes[p.keep[0]]
     x = np.asarray(a.values)
     numeric = x.dtype.kind in "fi"
@@ -112,15 +114,12 @@ def _line(fig: Figure, ax, p: Panel) -> None:
         tw.plot(xs, p.sliced(p.stiffness), "--", color="0.45", lw=1.0, label="z2-loop bandwidth")
         tw.set_yscale("log")
         tw.set_ylabel("stiffness_per_s (1/s), dashed", color="0.35", fontsize=8)
+    return []
 
 
-def _ticks(values: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    step = max(1, math.ceil(len(values) / MAX_TICKS))
-    idx = np.arange(0, len(values), step)
-    return idx, [_fmt(values[i]) for i in idx]
-
-
-def _heatmap(fig: Figure, ax, p: Panel) -> None:
+def _heatmap(fig: Figure, ax, p: Panel) -> list[tuple]:
+    """Draw the heatmap; returns its ``(ax, axis, values)`` of cell ticks (for
+    :func:`~rcsim.plotting.ticks.declutter`)."""
     i, j = p.keep
     z = p.sliced(p.objective)
     ok = p.sliced(p.feasible).astype(bool)
@@ -135,11 +134,15 @@ def _heatmap(fig: Figure, ax, p: Panel) -> None:
         marker, colour, size = MARKS[label]
         ax.plot([c + 0.5], [r + 0.5], marker, mfc=colour, mec="k", ms=size, label=label, zorder=5)
     fig.colorbar(mesh, ax=ax, label=p.objective_label)
-    for setter, a in ((ax.set_yticks, p.axes[i]), (ax.set_xticks, p.axes[j])):
-        idx, labels = _ticks(np.asarray(a.values))
-        setter(idx + 0.5, labels, fontsize=7)
+    cells: list[tuple] = []
+    for axis, a, length, across in ((ax.yaxis, p.axes[i], PANEL_IN[1] - 1.2, False),
+                                    (ax.xaxis, p.axes[j], PANEL_IN[0] - 1.9, True)):
+        idx, _ = cell_ticks(np.asarray(a.values), length, across, TICK_FONT_PT, MAX_TICKS)
+        set_cell_ticks(ax, axis, np.asarray(a.values), idx, TICK_FONT_PT)
+        cells.append((ax, axis, np.asarray(a.values)))
     ax.set_ylabel(p.axes[i].label)
     ax.set_xlabel(p.axes[j].label)
+    return cells
 
 
 def draw_landscape(panels: Sequence[Panel], suptitle: str = "", ncols: int | None = None) -> Figure:
@@ -153,8 +156,9 @@ def draw_landscape(panels: Sequence[Panel], suptitle: str = "", ncols: int | Non
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for ax in axes[n:]:
         ax.set_visible(False)
+    cells: list[tuple] = []  # (ax, axis, values) of the heatmaps' cell ticks
     for ax, p in zip(axes, panels, strict=False):
-        (_line if len(p.keep) == 1 else _heatmap)(fig, ax, p)
+        cells += (_line if len(p.keep) == 1 else _heatmap)(fig, ax, p)
         ax.set_title(p.title + p.fixed_text(), fontsize=8)
     entries: dict[str, object] = {}
     for ax in fig.axes:
@@ -166,6 +170,8 @@ def draw_landscape(panels: Sequence[Panel], suptitle: str = "", ncols: int | Non
                    fontsize=7, frameon=False)
     if suptitle:
         fig.suptitle(suptitle, fontsize=9)
+    if cells:  # heatmap tick labels that still touch after the layout are thinned
+        declutter(fig, cells, TICK_FONT_PT)
     return fig
 
 
