@@ -279,3 +279,17 @@ def test_tuning_heatmap_tick_labels_do_not_touch():
         for axis in (ax.xaxis, ax.yaxis):
             assert overlapping_pairs(tick_labels(axis), renderer, pad=-3) == []
     assert outside_figure(all_texts(fig), fig, renderer) == []
+
+
+def test_an_overlay_of_stored_runs_tells_them_apart_by_their_gains():
+    import dataclasses
+
+    a = dataclasses.replace(synthetic_result("fig4"), config_text="controller:\n  gamma: [1.0, 100.0, 0.2]\n")
+    b = dataclasses.replace(synthetic_result("fig4_appendix", scale=0.5),
+                            config_text="controller:\n  gamma: [100.0, 1.0, 0.2]\n")
+    fig = runs.figure([a, b], runs.RESPONSE)
+    renderer = renderer_of(fig)
+    (legend,) = fig.legends
+    names = [t.get_text() for t in legend.get_texts()]
+    assert names[0].endswith("gamma (1, 100, 0.2)") and names[1].endswith("gamma (100, 1, 0.2)")
+    assert legends_over_data(fig, renderer) == []

@@ -248,9 +248,28 @@ def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) ->
 
 
 def describe(result: Result) -> str:
-    """``name: law, flight condition`` (FC2 marked approximate)."""
+    """``name: law, flight condition, gamma (...)`` (FC2 marked approximate; the adaptation
+    gains from the run's config, which is what tells runs of one law apart)."""
     fc = result.attrs.get("flight_condition_label", result.attrs.get("flight_condition", "?"))
-    return f"{result.name}: {law_label(result.law)}, {fc}"
+    gamma = _gamma(result)
+    return f"{result.name}: {law_label(result.law)}, {fc}" + (f", gamma {gamma}" if gamma else "")
+
+
+def _gamma(result: Result) -> str:
+    """``(1, 100, 0.2)``: the run's ``controller.gamma``, or ``""``."""
+    controller = getattr(result.config, "controller", None)
+    gamma = getattr(controller, "gamma", None)
+    if gamma is None and result.config is None and result.config_text:
+        import yaml
+
+        try:
+            gamma = ((yaml.safe_load(result.config_text) or {}).get("controller") or {}).get("gamma")
+        except yaml.YAMLError:
+            gamma = None
+    try:
+        return "(" + ", ".join(f"{float(g):g}" for g in gamma) + ")" if gamma is not None else ""
+    except (TypeError, ValueError):
+        return ""
 
 
 def law_label(name: str) -> str:
