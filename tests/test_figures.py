@@ -61,7 +61,7 @@ def test_a_run_that_left_the_region_is_marked_where_it_stopped_and_says_so(overl
                       labels=["printed gamma", "gamma2 reading"] if overlay else None)
     renderer = renderer_of(fig)
     status = [t for t in _texts(fig) if t.startswith("left region at t = 3.21 s")]
-    assert status and LEFT in status[0]
+    assert status == ["left region at t = 3.21 s: |det G1| fell to region.det_G1_min = 0.05"]
     for ax in [a for a in fig.axes if a.get_visible()]:
         assert _vertical_lines_at(ax, 3.21), ax.get_title()  # the stop on every panel
         assert not _vertical_lines_at(ax, 5.0)  # the completed run has none

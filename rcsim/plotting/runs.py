@@ -30,6 +30,7 @@ over a trace, and no layout engine runs (``tight_layout`` cost a third of the dr
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -106,6 +107,7 @@ def status_text(result: Result, max_chars: int = STATUS_MAX_CHARS) -> str:
         return ""
     word = STATUS_WORDS.get(result.status.value, result.status.value)
     detail = " ".join(str(result.status_detail).split())
+    detail = re.sub(r"\s*\bat t = [-+0-9.eE]+ s\b", "", detail, count=1)  # the time is said first
     if len(detail) > max_chars:
         detail = detail[:max_chars - 3].rstrip() + "..."
     text = f"{word} at t = {float(result.t_stop):.4g} s"
