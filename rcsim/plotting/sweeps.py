@@ -10,7 +10,13 @@ What is drawn depends on how many keys actually vary (axes with more than one va
   middle value (stated in the title).
 
 Heatmap cells are evenly spaced by index with the values on the ticks (so log-spaced values
-look log-scaled), NaN cells are grey, and cells of runs that did not complete carry an x.
+look log-scaled); the ticks label every k-th cell (k 1, 2, 5, 10, ... so that the labels, in a
+compact ``.3g`` format, fit the axis: checked after the layout and thinned further if two
+labels still touch). NaN cells are grey and cells of runs that did not complete carry an x, both
+explained in a note under the panels. Colour bars carry the metric's name and unit, tick
+labels without an offset, and a metric constant up to solver noise says so in its label
+(``constant: 7.155 (spread 2e-06)``) instead of colouring the noise. Panel titles wrap to the
+panel; legends sit outside the axes (never over data).
 Every figure's title names the sweep, the law, the flight condition (FC2 is marked
 approximate) and the base config; axes carry the units of the metric names' suffixes.
 Figures are made with matplotlib's object API on the Agg canvas (no pyplot, no global state).
@@ -20,6 +26,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import textwrap
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -27,11 +34,14 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter
 
 from ..base.errors import InputError
 from ..io.store import atomic_write
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
+from .ticks import cell_ticks, declutter, set_cell_ticks
 
 NCOLS = 4
 """Small multiples per row."""
@@ -41,6 +51,25 @@ MAX_TICKS = 10
 """Most tick labels on a heatmap axis."""
 CMAP = colormaps["viridis"].with_extremes(bad="0.8")
 """Heatmap colours; NaN cells (no result) grey."""
+TICK_FONT_PT = 7
+TITLE_FONT_PT = 8
+TITLE_CHARS = 40
+"""Panel titles wrap at this many characters (about the width of a heatmap and its colour bar
+at 8 pt)."""
+NOISE_REL = 1e-5
+"""A metric whose spread over the panel is at most this fraction of its magnitude is constant
+up to solver noise (the default tolerances are rtol 1e-9): its colour bar says so."""
+BAD_MARK = {"marker": "x", "color": "C3", "linestyle": "none"}
+
+
+def metric_label(name: str) -> str:
+    """``name (unit)``, e.g. ``switch_rate_hz (Hz)``."""
+    unit = metric_units(name)
+    return f"{name} ({unit})" if unit else name
+
+
+def _wrap(text: str, width: int = TITLE_CHARS) -> str:
+    return "\n".join(textwrap.wrap(text, width)) or text
 
 
 def _title(sf: SweepFile) -> str:
@@ -79,25 +108,60 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
     for ax, name in zip(fig.axes, names, strict=False):
         y = np.asarray(sf.metrics[name], dtype=float)
         ax.plot(x[order], y[order], marker="o", markersize=3)
-        if bad.any():
-            ax.plot(x[bad], y[bad], "x", color="C3", markersize=8, label="not completed")
+        if bad.any():  # at their value, or (no value: NaN) on the axis
+            has = bad & np.isfinite(y)
+            ax.plot(x[has], y[has], markersize=8, **BAD_MARK)
+            ax.plot(x[bad & ~has], np.full(int((bad & ~has).sum()), 0.04), markersize=8,
+                    transform=ax.get_xaxis_transform(), clip_on=False, **BAD_MARK)
         if log:
             ax.set_xscale("log")
-        ax.set_title(METRICS[name], fontsize=9)
+        ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
         ax.set_xlabel(xlabel)
-        ax.set_ylabel(f"{name} [{metric_units(name)}]", fontsize=8)
+        ax.set_ylabel(metric_label(name), fontsize=8)
+        ax.yaxis.get_major_formatter().set_useOffset(False)
         ax.grid(True, alpha=0.3)
-    if bad.any():
-        fig.axes[0].legend(fontsize=8)
+    if bad.any():  # outside the axes: never over a point
+        fig.legend([Line2D([], [], markersize=8, **BAD_MARK)],
+                   [f"run did not complete ({int(bad.sum())} of {sf.n_runs})"],
+                   loc="outside lower center", frameon=False, fontsize=8)
     fig.suptitle(_title(sf))
     return fig
 
 
-def _ticks(values: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    step = max(1, math.ceil(len(values) / MAX_TICKS))
-    idx = np.arange(0, len(values), step)
-    labels = [f"{values[i]:.3g}" if values.dtype.kind in "fi" else str(values[i]) for i in idx]
-    return idx, labels
+def _compact(lo: float, hi: float) -> FuncFormatter:
+    """Tick labels of a colour bar over ``[lo, hi]``: fixed-point with as many decimals as the
+    tick spacing (about an eighth of the range) needs, ``.3g``-like for very large or small
+    magnitudes; never an offset."""
+    step = (hi - lo) / 8 if hi > lo else abs(hi) or 1.0
+    mag = max(abs(lo), abs(hi)) or 1.0
+    if 1e-3 <= mag < 1e6:
+        decimals = int(np.clip(-math.floor(math.log10(step)), 0, 8))
+        return FuncFormatter(lambda v, _pos: f"{v:.{decimals}f}")
+    digits = int(np.clip(math.ceil(math.log10(mag / step)) + 1, 2, 6))
+    return FuncFormatter(lambda v, _pos: f"{v:.{digits}g}")
+
+
+def _colorbar(fig: Figure, ax, mesh, z: np.ndarray, name: str) -> None:
+    finite = z[np.isfinite(z)]
+    label = metric_label(name)
+    if finite.size:
+        lo, hi = float(finite.min()), float(finite.max())
+        mag = max(abs(lo), abs(hi))
+        if finite.size > 1 and hi - lo <= NOISE_REL * mag:  # constant up to solver noise
+            mid = 0.5 * (lo + hi)
+            half = max(abs(mid) * 1e-3, 1e-12)
+            mesh.set_clim(mid - half, mid + half)
+            cb = fig.colorbar(mesh, ax=ax, ticks=[mid], format=FuncFormatter(lambda v, _p: f"{v:.4g}"))
+            cb.set_label(f"{label}\nconstant: {mid:.4g} (spread {hi - lo:.1g})", fontsize=7)
+            cb.ax.tick_params(labelsize=TICK_FONT_PT)
+            return
+        cb = fig.colorbar(mesh, ax=ax, format=_compact(lo, hi))
+    else:
+        cb = fig.colorbar(mesh, ax=ax)
+        label += "\n(no values)"
+    cb.set_label(label, fontsize=7)
+    cb.ax.tick_params(labelsize=TICK_FONT_PT)
+    cb.ax.yaxis.get_offset_text().set_visible(False)
 
 
 def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
@@ -112,20 +176,38 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
     status = np.asarray(sf.runs["status"]).reshape(sf.shape)[tuple(index)]
     bad = np.argwhere(status != "completed")
     yv, xv = sf.axis_values(sf.axes[i]), sf.axis_values(sf.axes[j])
+    axes_w, axes_h = PANEL_IN[0] - 1.6, PANEL_IN[1] - 1.1  # less tick labels, axis labels, colour bar
+    cell_pt = 72 * min(axes_w / max(1, len(xv)), axes_h / max(1, len(yv)))
+    mark = float(np.clip(0.9 * cell_pt, 4.0, 6.0))
+    any_nan = False
+    axes_ticks = []
     for ax, name in zip(fig.axes, names, strict=False):
         z = np.asarray(sf.metrics[name], dtype=float).reshape(sf.shape)[tuple(index)]
+        any_nan |= bool(np.isnan(z).any())
         mesh = ax.pcolormesh(np.ma.masked_invalid(z), cmap=CMAP, shading="flat")
         if bad.size:
-            ax.plot(bad[:, 1] + 0.5, bad[:, 0] + 0.5, "x", color="C3", markersize=6)
-        fig.colorbar(mesh, ax=ax, label=metric_units(name))
-        for setter, values in ((ax.set_yticks, yv), (ax.set_xticks, xv)):
-            idx, labels = _ticks(values)
-            setter(idx + 0.5, labels, fontsize=7)
+            ax.plot(bad[:, 1] + 0.5, bad[:, 0] + 0.5, markersize=mark, markeredgewidth=1.0, **BAD_MARK)
+        _colorbar(fig, ax, mesh, z, name)
+        for axis, values, length, across in ((ax.yaxis, yv, axes_h, False), (ax.xaxis, xv, axes_w, True)):
+            idx, _ = cell_ticks(np.asarray(values), length, across, TICK_FONT_PT, MAX_TICKS)
+            set_cell_ticks(ax, axis, np.asarray(values), idx, TICK_FONT_PT)
+            axes_ticks.append((ax, axis, np.asarray(values)))
         ax.set_ylabel(sf.label(sf.axes[i]))
         ax.set_xlabel(sf.label(sf.axes[j]))
-        ax.set_title(METRICS[name], fontsize=9)
+        ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
+    notes = []
+    if bad.size:
+        notes.append((Line2D([], [], markersize=6, **BAD_MARK),
+                      f"run did not complete ({len(bad)} of {status.size} cells)"))
+    if any_nan:
+        grey = Line2D([], [], marker="s", markersize=7, color="0.8", linestyle="none")
+        notes.append((grey, "no value (NaN)"))
+    if notes:  # outside the axes: never over a cell
+        fig.legend(*zip(*notes, strict=True), loc="outside lower center", ncol=len(notes), frameon=False,
+                   fontsize=8)
     suffix = f" ({', '.join(fixed)})" if fixed else ""
     fig.suptitle(_title(sf) + suffix)
+    declutter(fig, axes_ticks, TICK_FONT_PT)
     return fig
 
 
@@ -166,39 +248,66 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
     return written
 
 
-def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
-                     deflection_deg: Mapping[str, np.ndarray], n_draws: int,
-                     out_dir: str | Path) -> list[Path]:
-    """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
-    each controller's peak tracking errors and peak deflections per run, deg) of a campaign;
-    the campaign (:mod:`rcsim.experiments.campaign`) decides what success is."""
-    out_dir = Path(out_dir)
+def campaign_success_figure(success_rate_pct: Mapping[str, float], n_draws: int, name: str = "") -> Figure:
+    """The success rate per controller (%) of a campaign."""
     labels = list(success_rate_pct)
     fig = Figure(figsize=(max(3.5, 0.5 * len(labels) + 1.0), 2.4 + 0.08 * max(map(len, labels), default=0)),
                  layout="constrained")
+    FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     ax.bar(labels, [success_rate_pct[k] for k in labels], color=[f"C{i}" for i in range(len(labels))])
     for i, k in enumerate(labels):
         ax.text(i, success_rate_pct[k] + 1.5, f"{success_rate_pct[k]:.0f}", ha="center", fontsize=6)
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 108)
-    ax.set_title(f"{n_draws} parameter sets", fontsize=8)
+    ax.set_title(_wrap(f"{'campaign ' + name + ': ' if name else ''}{n_draws} parameter sets"), fontsize=8)
     ax.tick_params(axis="x", labelsize=7)
     ax.set_xticks(range(len(labels)), labels, rotation=35, ha="right")
-    written = [atomic_write(out_dir / "success.png", lambda p: fig.savefig(p, format="png", dpi=200),
-                            force=True)]
-    fig = Figure(figsize=(7.0, 2.6), layout="constrained")
-    for j, (title, values) in enumerate((("peak tracking error", tracking_deg),
-                                         ("peak deflection", deflection_deg))):
+    return fig
+
+
+def campaign_metrics_figure(tracking_deg: Mapping[str, np.ndarray], deflection_deg: Mapping[str, np.ndarray],
+                            n_draws: int, name: str = "", tracking_label: str = "peak tracking error",
+                            deflection_label: str = "peak deflection") -> Figure:
+    """Box plots per controller of each run's tracking error and deflection (deg), titled with
+    the campaign and saying which quantities they are (``tracking_label``, e.g. 'largest of
+    peak |phi - phi_ref|, peak |alpha - alpha_ref|, peak |beta|')."""
+    labels = list(tracking_deg)
+    fig = Figure(figsize=(7.0, 3.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    for j, (quantity, what, values) in enumerate((("tracking error", tracking_label, tracking_deg),
+                                                  ("deflection", deflection_label, deflection_deg))):
         ax = fig.add_subplot(1, 2, j + 1)
         data = [np.asarray(values[k], dtype=float) for k in labels]
         ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=labels)
         ax.set_yscale("log")
-        ax.set_ylabel(f"{title} (deg)")
+        ax.set_title(_wrap(what, 56), fontsize=7)
+        ax.set_ylabel(f"{quantity} per run (deg)", fontsize=8)
+        ax.set_xlabel("controller", fontsize=8)
         ax.tick_params(axis="x", labelsize=7, rotation=20)
-    written.append(atomic_write(out_dir / "metrics.png", lambda p: fig.savefig(p, format="png", dpi=200),
-                                force=True))
+    runs = sum(len(np.asarray(v)) for v in tracking_deg.values())
+    fig.suptitle(f"{'Campaign ' + name + ': t' if name else 'T'}racking error and deflection per run "
+                 f"({n_draws} parameter sets per controller, {runs} runs with a result)", fontsize=8)
+    return fig
+
+
+def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
+                     deflection_deg: Mapping[str, np.ndarray], n_draws: int,
+                     out_dir: str | Path, name: str = "", tracking_label: str = "peak tracking error",
+                     deflection_label: str = "peak deflection") -> list[Path]:
+    """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
+    each controller's peak tracking errors and peak deflections per run, deg) of a campaign
+    ``name``; the campaign (:mod:`rcsim.experiments.campaign`) decides what success is and
+    which errors count (``tracking_label``, ``deflection_label`` say so on the figure)."""
+    out_dir = Path(out_dir)
+    written = []
+    for file, fig in (("success.png", campaign_success_figure(success_rate_pct, n_draws, name)),
+                      ("metrics.png", campaign_metrics_figure(tracking_deg, deflection_deg, n_draws, name,
+                                                              tracking_label, deflection_label))):
+        written.append(atomic_write(out_dir / file, lambda p, fig=fig: fig.savefig(p, format="png", dpi=200),
+                                    force=True))
     return written
 
 
-__all__ = ["campaign_figures", "plot_sweep"]
+__all__ = ["campaign_figures", "campaign_metrics_figure", "campaign_success_figure", "metric_label",
+           "plot_sweep"]
