@@ -52,7 +52,8 @@ def main() -> None:
                 for g in itertools.product(GRID, GRID, GRID)]
         refs = []
         for cfg in cfgs:
-            r = rcsim.run(cfg.with_updates({"solver.method": "dopri5", "solver.rtol": 1e-11, "solver.atol": 1e-13}))
+            tight = {"solver.method": "dopri5", "solver.rtol": 1e-11, "solver.atol": 1e-13}
+            r = rcsim.run(cfg.with_updates(tight))
             refs.append((r.status, metrics(r)))
         for rtol in RTOLS:
             n_out, worst, worst_key, radau, wall = 0, 0.0, "", 0, 0.0
@@ -68,8 +69,9 @@ def main() -> None:
                 n_out += miss
                 if score > worst:
                     worst, worst_key = score, key
-            print(f"{name:13s} rtol {rtol:g}: {n_out} of {len(cfgs)} outside the bound; worst {worst_key} at "
-                  f"{worst:.3f} x its bound; radau5 chosen in {radau} runs; serial time {wall:.2f} s", flush=True)
+            print(f"{name:13s} rtol {rtol:g}: {n_out} of {len(cfgs)} outside the bound; worst {worst_key} "
+                  f"at {worst:.3f} x its bound; radau5 chosen in {radau} runs; serial time {wall:.2f} s",
+                  flush=True)
 
 
 if __name__ == "__main__":

@@ -41,6 +41,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -206,8 +207,9 @@ def _error(case: Case, t: np.ndarray, Y: np.ndarray, ref: np.ndarray) -> float:
     n = min(len(t), len(ref))
     if n < len(ref):
         return math.inf  # stopped early
-    obs = _observed(case, t[:n], Y[:n])
-    return float(np.max(np.abs(obs - ref[:n])))
+    with np.errstate(over="ignore", invalid="ignore"):  # a loop that diverged: inf, not a warning
+        dev = np.abs(_observed(case, t[:n], Y[:n]) - ref[:n])
+    return float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf
 
 
 def _observed(case: Case, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
@@ -218,7 +220,16 @@ def _observed(case: Case, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
 
 
 def _plain(method: str, case: Case, rtol: float, atol: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """One plain loop over the compiled ``closedloop.rhs``: ``(t, Y, evaluations)``."""
+    """One plain loop over the compiled ``closedloop.rhs``: ``(t, Y, evaluations)``. A loop
+    that struggles at a loose tolerance is a point of the benchmark (its error says how it did),
+    so the solvers' numerical warnings are silenced here."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        with np.errstate(all="ignore"):
+            return _plain_loop(method, case, rtol, atol)
+
+
+def _plain_loop(method: str, case: Case, rtol: float, atol: float) -> tuple[np.ndarray, np.ndarray, int]:
     loop, d, rhs = case.loop, case.d0(), case.functions.rhs
     span = (case.t_out[0], case.t_out[-1])
     count = [0]
