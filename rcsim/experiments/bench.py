@@ -367,7 +367,7 @@ def cold_start(config: Path) -> tuple[float, float]:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         for _ in range(2):
             res = subprocess.run(
-                [sys.executable, "-c", code, str(config)],
+                [sys.executable, "-P", "-c", code, str(config)],
                 capture_output=True,
                 text=True,
                 env=env,
