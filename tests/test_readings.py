@@ -19,6 +19,7 @@ from rcsim.base.errors import InputError
 from rcsim.cli import app
 from rcsim.experiments import readings as rd
 from rcsim.experiments.reproduce import load_cases
+from rcsim.experiments.reproduction import readings_report
 from rcsim.experiments.reproduction import readings_search as rs
 from rcsim.experiments.reproduction.scoring import measure, score_measured, tally
 from rcsim.experiments.reproduction.tables import load_tables
@@ -180,7 +181,7 @@ def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome
     assert [p.name for p in paths] == list(rd.OUTPUTS)
     md = (tmp_path / "readings.md").read_text()
     for name in outcome.search.statements:
-        assert rd._statement_text(outcome, name) in md
+        assert readings_report._statement_text(outcome, name) in md
     assert "The current readings stay the default." in md
     data = json.loads((tmp_path / "readings.json").read_text())
     assert data["findings"]["default_kept"] is True
