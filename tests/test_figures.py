@@ -293,3 +293,19 @@ def test_an_overlay_of_stored_runs_tells_them_apart_by_their_gains():
     names = [t.get_text() for t in legend.get_texts()]
     assert names[0].endswith("gamma (1, 100, 0.2)") and names[1].endswith("gamma (100, 1, 0.2)")
     assert legends_over_data(fig, renderer) == []
+
+
+def test_fig1_jump_figure_legend_is_off_the_data():
+    """The Fig. 1 addendum (the open-loop run over its steady-roll diagram) keeps its legend
+    off the branches, the trajectory and the time histories, and no text leaves the figure."""
+    import rcsim
+    from rcsim.experiments.reproduction.fig1_rolls import fig1_rolls
+    from rcsim.io.config import packaged_configs_dir
+    from rcsim.plotting.rolls import jump_figure
+
+    result = rcsim.run(packaged_configs_dir() / "fc1_open_loop.yaml")
+    f = fig1_rolls(result, threshold=False)
+    fig = jump_figure(f.diagram, result, f.analysis)
+    renderer = renderer_of(fig)
+    assert fig.legends and legends_over_data(fig, renderer) == []
+    assert outside_figure(all_texts(fig), fig, renderer) == []
