@@ -32,13 +32,14 @@ from pathlib import Path
 from typing import Any
 
 from ..base.errors import InputError, RcsimError
-from ..io.config import Config, load_config, packaged_configs_dir
+from ..io.config import Config
 from ..io.store import atomic_write, check_writable, code_provenance
 from ..model.aircraft import Aircraft, resolve_aircraft
 from ..sim.case import build_case
 from ..sim.simulate import simulate
 from .executors import LocalExecutor, available_cores
 from .report import Row, load_paper
+from .reproduce import case_configs
 from .reproduction.readings_report import Outcome, Scored, evidence, summary, to_csv, to_json, to_markdown
 from .reproduction.readings_search import (
     ALPHA0_KEY,
@@ -63,16 +64,7 @@ OUTPUTS = ("readings.md", "readings.json", "readings.csv")
 
 def base_configs(tables: Tables | None = None, configs_dir: Path | None = None) -> dict[str, Config]:
     """Every case of the reproduction tables as its validated config (tables' overrides applied)."""
-    tables = tables or load_tables()
-    configs_dir = Path(configs_dir) if configs_dir is not None else packaged_configs_dir()
-    out = {}
-    for name, cd in tables.cases.items():
-        path = configs_dir / cd.config
-        cfg = load_config(path)
-        if cd.overrides:
-            cfg = cfg.with_updates(dict(cd.overrides), str(path))
-        out[name] = cfg.model_copy(update={"name": name})
-    return out
+    return {name: cfg for name, (cfg, _) in case_configs(configs_dir, tables).items()}
 
 
 def _with_alpha0(aircraft: Aircraft, alpha0_deg: float) -> Aircraft:

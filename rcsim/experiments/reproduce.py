@@ -28,7 +28,7 @@ from typing import Any
 
 from ..api import load_case
 from ..base.errors import InputError
-from ..io.config import load_config, packaged_configs_dir
+from ..io.config import Config, load_config, packaged_configs_dir
 from ..io.result import Result, Status
 from ..io.store import atomic_write, code_provenance, write_result
 from ..sim.case import Case
@@ -74,18 +74,26 @@ def expected_path() -> Path:
     return Path(str(resources.files("rcsim").joinpath("data", "expected.json")))
 
 
-def load_cases(configs_dir: Path | None = None, tables: Tables | None = None) -> dict[str, Case]:
-    """Every case of the tables, validated and resolved (config, overrides, name) before any runs."""
+def case_configs(configs_dir: Path | None = None,
+                 tables: Tables | None = None) -> dict[str, tuple[Config, Path]]:
+    """Every case of the tables as its validated config (the tables' overrides applied, named
+    after the case), with the file it came from."""
     tables = tables or load_tables()
     configs_dir = Path(configs_dir) if configs_dir is not None else default_configs_dir()
-    cases = {}
+    out = {}
     for name, cd in tables.cases.items():
         path = configs_dir / cd.config
         cfg = load_config(path)
         if cd.overrides:
             cfg = cfg.with_updates(dict(cd.overrides), str(path))
-        cases[name] = load_case(cfg.model_copy(update={"name": name}), str(path))
-    return cases
+        out[name] = (cfg.model_copy(update={"name": name}), path)
+    return out
+
+
+def load_cases(configs_dir: Path | None = None, tables: Tables | None = None) -> dict[str, Case]:
+    """Every case of the tables, validated and resolved (config, overrides, name) before any runs."""
+    configs = case_configs(configs_dir, tables)
+    return {name: load_case(cfg, str(path)) for name, (cfg, path) in configs.items()}
 
 
 def run_cases(configs_dir: Path, out_dir: Path, progress: Callable[[str], None] | None = None,
