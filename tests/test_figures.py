@@ -309,3 +309,29 @@ def test_fig1_jump_figure_legend_is_off_the_data():
     renderer = renderer_of(fig)
     assert fig.legends and legends_over_data(fig, renderer) == []
     assert outside_figure(all_texts(fig), fig, renderer) == []
+
+
+def test_campaign_figures_are_the_pixels_savefig_draws(tmp_path):
+    """The campaign's PNGs go through rcsim's faster writer (rcsim.plotting.png): the same
+    pixels and resolution as matplotlib's own savefig."""
+    import io
+
+    from PIL import Image
+
+    from rcsim.plotting.sweeps import CAMPAIGN_DPI, campaign_figures, campaign_metrics_figure
+
+    rng = np.random.default_rng(3)
+    laws = ("adaptive", "avsc", "adaptive_inverse", "vsc_nominal")
+    tracking = {k: rng.uniform(0.0, 5.0, 100) for k in laws}
+    deflection = {k: rng.uniform(0.0, 30.0, 100) for k in laws}
+    paths = campaign_figures({k: 50.0 for k in laws}, tracking, deflection, 100, tmp_path, name="c",
+                             tracking_label="a", deflection_label="b")
+    ours = Image.open(tmp_path / "metrics.png")
+    buf = io.BytesIO()
+    campaign_metrics_figure(tracking, deflection, 100, "c", "a", "b").savefig(buf, format="png",
+                                                                             dpi=CAMPAIGN_DPI)
+    theirs = Image.open(buf)
+    assert [p.name for p in paths] == ["success.png", "metrics.png"]
+    assert ours.size == theirs.size
+    assert np.array_equal(np.asarray(ours.convert("RGBA")), np.asarray(theirs.convert("RGBA")))
+    assert ours.info["dpi"] == pytest.approx((CAMPAIGN_DPI, CAMPAIGN_DPI), abs=1e-3)

@@ -62,7 +62,7 @@ def test_the_reproduction_png_writer_keeps_every_pixel(results, tmp_path):
 
     from PIL import Image
 
-    from rcsim.experiments.reproduction.png import png_bytes, save_png
+    from rcsim.plotting.png import png_bytes, save_png
 
     fig = runs.figure([results["fc1_avsc"]], runs.RESPONSE, title="t")
     runs.save(fig, tmp_path / "matplotlib.png")

@@ -38,10 +38,14 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter
 
 from ..base.errors import InputError
-from ..io.store import atomic_write
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
+from .png import save_png
 from .ticks import cell_ticks, declutter, set_cell_ticks
+
+CAMPAIGN_DPI = 200
+"""Resolution of a campaign's ``success.png`` and ``metrics.png`` (written by
+:func:`rcsim.plotting.png.save_png`: the pixels ``savefig`` would draw, encoded faster)."""
 
 NCOLS = 4
 """Small multiples per row."""
@@ -304,8 +308,7 @@ def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mappin
     for file, fig in (("success.png", campaign_success_figure(success_rate_pct, n_draws, name)),
                       ("metrics.png", campaign_metrics_figure(tracking_deg, deflection_deg, n_draws, name,
                                                               tracking_label, deflection_label))):
-        written.append(atomic_write(out_dir / file, lambda p, fig=fig: fig.savefig(p, format="png", dpi=200),
-                                    force=True))
+        written.append(save_png(fig, out_dir / file, CAMPAIGN_DPI))
     return written
 
 

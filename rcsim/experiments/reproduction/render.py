@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from ...io.result import Result
-from .png import save_png
+from ...plotting.png import save_png
 
 DEFAULT_WORKERS = 2
 """Worker processes for the figures (the parent simulates and writes the results meanwhile).

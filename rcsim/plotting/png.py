@@ -1,5 +1,5 @@
-"""A PNG writer for the reproduction's figures: the rendered RGBA buffer, rows unfiltered,
-zlib level 1.
+"""A PNG writer for rcsim's figures (the reproduction's and the campaign's): the rendered RGBA
+buffer, rows unfiltered, zlib level 1.
 
 Pillow (matplotlib's PNG path) picks a filter per row by trying all five, which is most of
 its encoding time: for a 1400 x 1020 figure it took 70 ms at compression level 1, this takes
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...io.store import atomic_write
+from ..io.store import atomic_write
 
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _INCH_PER_M = 39.37007874015748
