@@ -27,14 +27,14 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from ..analysis.rolls import with_alpha0
 from ..base.errors import InputError, RcsimError
 from ..io.config import Config
 from ..io.store import atomic_write, check_writable, code_provenance
-from ..model.aircraft import Aircraft, resolve_aircraft
+from ..model.aircraft import resolve_aircraft
 from ..sim.case import build_case
 from ..sim.simulate import simulate
 from .executors import LocalExecutor, available_cores
@@ -67,13 +67,6 @@ def base_configs(tables: Tables | None = None, configs_dir: Path | None = None) 
     return {name: cfg for name, (cfg, _) in case_configs(configs_dir, tables).items()}
 
 
-def _with_alpha0(aircraft: Aircraft, alpha0_deg: float) -> Aircraft:
-    c = aircraft.coefficients._replace(alpha0=math.radians(alpha0_deg))
-    return replace(
-        aircraft, coefficients=c, provenance=aircraft.provenance + f"; alpha0 set to {alpha0_deg:g} deg"
-    )
-
-
 def resolve(cfg: Config, overrides: Mapping[str, Any], source: str):
     """The case of ``cfg`` with a reading's keys set (:data:`ALPHA0_KEY` changes the airframe)."""
     keys = {k: v for k, v in overrides.items() if k != ALPHA0_KEY}
@@ -83,7 +76,7 @@ def resolve(cfg: Config, overrides: Mapping[str, Any], source: str):
         value = overrides[ALPHA0_KEY]
         if not isinstance(value, int | float) or not math.isfinite(value):
             raise InputError(source, ALPHA0_KEY, f"must be a finite number of degrees, got {value!r}")
-        aircraft = _with_alpha0(resolve_aircraft(cfg), float(value))
+        aircraft = with_alpha0(resolve_aircraft(cfg), math.radians(float(value)))
     return build_case(cfg, source, aircraft=aircraft)
 
 

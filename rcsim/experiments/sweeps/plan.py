@@ -34,7 +34,7 @@ import yaml
 from pydantic import Field, field_validator
 
 from ...base.dotted import split_key
-from ...base.errors import ConfigError, SweepError
+from ...base.errors import ConfigError, InputError, SweepError
 from ...base.schema import Model
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
@@ -168,12 +168,16 @@ def kept_histories(requested: Sequence[int] | Literal["all"], n_runs: int, sourc
     return tuple(sorted(set(requested)))
 
 
-def _fix(base: Config, fixed: Mapping[str, Any], source: str, prefix: str) -> Config:
+def apply_fixed(base: Config, fixed: Mapping[str, Any], source: str, prefix: str,
+                error: type[InputError] = SweepError) -> Config:
+    """``base`` with every ``key: value`` of ``fixed`` set, one at a time, so that a refused
+    value is reported as ``error`` naming ``source`` and ``<prefix><key>`` (a spec's ``fixed``,
+    ``--set``)."""
     for key, value in fixed.items():
         try:
             base = base.with_updates({key: value}, source)
         except ConfigError as exc:
-            raise SweepError(source, f"{prefix}{key}", exc.reason) from None
+            raise error(source, f"{prefix}{key}", exc.reason) from None
     return base
 
 
@@ -221,9 +225,9 @@ def _build(spec: SweepSpec, source: str, base_path: Path,
     origins = dict(origins or {})
     if not base_path.is_file():
         raise SweepError(source, "base", f"base config not found: {base_path}")
-    base = _fix(load_config(base_path), spec.fixed, source, "fixed.")
+    base = apply_fixed(load_config(base_path), spec.fixed, source, "fixed.")
     if overrides:
-        base = _fix(base, overrides, "--set", "")
+        base = apply_fixed(base, overrides, "--set", "")
         spec = spec.model_copy(update={"fixed": {**spec.fixed, **overrides}})
     axes = [_axis(base, key, raw, *origins.get(key, (source, f"vary.{key}")), limit=max_runs)
             for key, raw in spec.vary.items()]
@@ -297,5 +301,5 @@ def default_sweep_output(plan: Plan, results_dir: str | Path = "results") -> Pat
     return Path(results_dir) / f"sweep_{plan.name}.h5"
 
 
-__all__ = ["MAX_RUNS", "MODES", "Axis", "Plan", "PlanProgress", "SweepSpec", "check_size",
+__all__ = ["MAX_RUNS", "MODES", "Axis", "Plan", "apply_fixed", "PlanProgress", "SweepSpec", "check_size",
            "default_sweep_output", "gamma_plan", "kept_histories", "load_spec", "points_of", "too_many_runs"]

@@ -18,7 +18,7 @@ from ...base.errors import ConfigError
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config, load_config
-from ..sweeps.plan import Axis, Plan, points_of
+from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
 from ..sweeps.values import axis_values
 from .spec import LABEL, LawTuning, Match, TuningError, TuningSpec
 
@@ -95,15 +95,6 @@ def _plan(name: str, label: str, source: str, base_path: Path, base: Config, spe
                       configs=configs)
 
 
-def _fix(base: Config, fixed: Mapping[str, Any], source: str) -> Config:
-    for key, value in fixed.items():
-        try:
-            base = base.with_updates({key: value}, source)
-        except ConfigError as exc:
-            raise TuningError(source, f"fixed.{key}", exc.reason) from None
-    return base
-
-
 def plan_tuning(spec: TuningSpec, source: str, here: Path, overrides: Mapping[str, Any] | None = None
                 ) -> tuple[LawPlan, ...]:
     """Every law's plans; base configs relative to ``here``; ``overrides`` (``--set``) after
@@ -119,9 +110,9 @@ def plan_tuning(spec: TuningSpec, source: str, here: Path, overrides: Mapping[st
             base = load_config(base_path)
         except ConfigError as exc:
             raise TuningError(source, f"laws.{label}.base", str(exc)) from None
-        base = _fix(base, spec.fixed, source)
+        base = apply_fixed(base, spec.fixed, source, "fixed.", TuningError)
         if overrides:
-            base = _fix(base, overrides, "--set")
+            base = apply_fixed(base, overrides, "--set", "fixed.", TuningError)
         free = tuple(_axis(base, k, raw, source, f"laws.{label}.free.{k}") for k, raw in law.free.items())
         plan = _plan(f"{name}_{label}", label, source, base_path, base, law, free)
         matched = None
