@@ -48,6 +48,11 @@ class CampaignError(InputError):
     """An invalid campaign file."""
 
 
+class LawError(InputError):
+    """A law whose code fails when its closed loop is built (the source is the law's file, the
+    reason names the line), or that breaks its own declarations."""
+
+
 class MissingExtraError(RcsimError, ImportError):
     """An optional dependency is not installed; the message names the extra that provides it."""
 

@@ -47,6 +47,9 @@ class Targets(Model):
 
 
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+CASADI_METHODS = ("cvodes", "idas")
+REMOVED_METHODS = {"auto": "cvodes", "radau5": "cvodes", "dopri5": "cvodes"}
+"""Methods of rcsim's former numba core -> what replaces them."""
 
 MAX_OUTPUT_SAMPLES = 10_000_000
 """Most output samples of a run (``duration_s / solver.output_dt_s + 1``): checked when a config
@@ -60,23 +63,32 @@ def output_samples(duration_s: float, output_dt_s: float) -> float:
     return max(1, round(ratio)) + 1 if math.isfinite(ratio) else math.inf
 
 
-COMPILED_METHODS = ("auto", "radau5", "dopri5")
-
-
 class Solver(Model):
-    """Integrator settings. ``auto`` (default), ``radau5`` and ``dopri5`` are rcsim's compiled
-    solvers (:mod:`rcsim.solvers`: ``auto`` picks the stiff Radau IIA or the explicit
-    Dormand-Prince method per run and records which and why); the others are
-    ``scipy.integrate.solve_ivp`` methods."""
+    """Integrator settings (docs/solvers.md). ``cvodes`` (default) and ``idas`` are SUNDIALS'
+    BDF integrators through CasADi, with exact Jacobians; the others are
+    ``scipy.integrate.solve_ivp`` methods over the same compiled functions (cross-checks).
+    ``rtol`` and ``atol`` are SUNDIALS' ``reltol`` and ``abstol``. ``max_steps``: most steps
+    per output interval. ``jit``: compile the closed loop to machine code (``auto``: when a C
+    compiler is found; cached on disk)."""
 
-    method: Literal["auto", "radau5", "dopri5", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "auto"
-    # rtol 1e-9 keeps every metric of a run within 1e-3 deg of a 1e-11 run across the gamma
-    # range (docs/sweeps.md).
-    rtol: PositiveFloat = 1e-9
-    atol: PositiveFloat = 1e-11
+    method: Literal["cvodes", "idas", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "cvodes"
+    # rtol 1e-8, atol 1e-10 keep every metric of a run within 1e-3 deg of a 1e-11 run across
+    # the gamma range (docs/solvers.md).
+    rtol: PositiveFloat = 1e-8
+    atol: PositiveFloat = 1e-10
     max_step_s: PositiveFloat | None = None
     output_dt_s: PositiveFloat = 0.005
-    max_steps: PositiveInt = 5_000_000
+    max_steps: PositiveInt = 50_000
+    jit: Literal["auto", "on", "off"] = "auto"
+
+    @model_validator(mode="before")
+    @classmethod
+    def _removed(cls, data: Any) -> Any:
+        method = data.get("method") if isinstance(data, dict) else None
+        if isinstance(method, str) and method in REMOVED_METHODS:
+            raise ValueError(f"method {method!r} was rcsim's own solver before version 0.2; use "
+                             f"{REMOVED_METHODS[method]!r} (SUNDIALS), or drop the key")
+        return data
 
 
 class Noise(Model):
@@ -161,17 +173,15 @@ class Config(Model):
                 f"{self.solver.output_dt_s:g} s would need {need} {MAX_OUTPUT_SAMPLES}; use output_dt_s >= "
                 f"{self.duration_s / (MAX_OUTPUT_SAMPLES - 1):.3g} s or a shorter duration_s")
         a = self.actuators
-        if (getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None
-                and self.solver.method in ("auto", "radau5")):
+        if getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None:
             raise ValueError(
                 "controller.switching: sgn without actuators.sample_rate_hz makes the right-hand side "
                 "discontinuous on the sliding surface (ideal sliding mode); no adaptive integrator can "
-                "follow it: use switching: sat (the paper's boundary layer), add actuators.sample_rate_hz, "
-                "or set solver.method: dopri5 to watch it chatter until solver.max_steps")
+                "follow it: use switching: sat (the paper's boundary layer) or add actuators.sample_rate_hz")
         sampled = a.sample_rate_hz is not None or a.noise is not None
-        if sampled and self.solver.method not in COMPILED_METHODS:
-            raise ValueError("solver.method: actuators.sample_rate_hz and noise need a compiled method "
-                             f"({', '.join(COMPILED_METHODS)})")
+        if sampled and self.solver.method not in CASADI_METHODS:
+            raise ValueError("solver.method: actuators.sample_rate_hz and noise need a SUNDIALS method "
+                             f"({', '.join(CASADI_METHODS)})")
         return self
 
     def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:

@@ -1,10 +1,12 @@
 """The result of one simulation: a frozen record of named, unit-tagged time histories.
 
 Like python-control's ``TimeResponseData``, it states its array layout: every signal is an
-array whose first axis is time (``N`` samples at ``t``); vectors have a second axis
-(``z1``, ``z2``, ``x2d`` (N, 3); ``lambda_hat`` (N, 2); ``w_a_hat`` (N, 42)). Angles are in
-rad, rates in rad/s. Results do not plot and do not write themselves: see
-:mod:`rcsim.io.store` and :mod:`rcsim.plotting.runs`.
+array whose first axis is time (``N`` samples at ``t``); a signal of several columns has a
+second axis, its columns named in :attr:`Result.columns`. Each signal carries its
+:class:`~rcsim.model.layout.SignalSpec` (units, :class:`~rcsim.model.layout.Role`, what it
+refers to), so that plots and metrics choose signals by role, not by name. Angles are in rad,
+rates in rad/s. Results do not plot and do not write themselves: see :mod:`rcsim.io.store`
+and :mod:`rcsim.plotting.runs`.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.layout import PLANT_ENTRIES
+from ..model.layout import Role, SignalSpec
 from .config import config_to_yaml
 
 
@@ -45,34 +47,11 @@ class Status(Enum):
         }[self]
 
 
-COLUMNS: dict[str, tuple[str, ...]] = {
-    "z1": ("phi", "alpha", "beta"),
-    "z2": ("p", "r", "q"),
-    "x2d": ("p", "r", "q"),
-    "delta_cmd": ("delta_a", "delta_r", "delta_e"),
-    "noise": PLANT_ENTRIES,
-}
-"""Column names of the (N, k) signals every run of a law has (x1 = (phi, alpha, beta),
-x2 = (p, r, q), the plant state in its layout order); a law's blocks bring their entries."""
-
-UNITS: dict[str, str] = {
-    "t": "s",
-    "phi": "rad", "alpha": "rad", "beta": "rad", "theta": "rad",
-    "p": "rad/s", "q": "rad/s", "r": "rad/s",
-    "delta_a": "rad", "delta_r": "rad", "delta_e": "rad",
-    "phi_ref": "rad", "alpha_ref": "rad", "beta_ref": "rad",
-    "z1": "rad", "z2": "rad/s", "x2d": "rad/s",
-    "delta_cmd": "rad", "noise": "rad, rad/s (plant-state order)",
-}
-"""Units of the signals every run of a law has; the law's own blocks bring theirs
-(:class:`rcsim.model.layout.BlockSpec`), and :attr:`Result.units` holds both."""
-
-
 @dataclass(frozen=True)
 class Result:
     """One run: signals, how it ended, the resolved config and true analysis values.
 
-    ``signals`` maps names (keys of :data:`UNITS`) to arrays (N,) or (N, k);
+    ``signals`` maps names to arrays (N,) or (N, k) (``t`` the times);
     ``status``/``status_detail`` say how and when the run ended (``t_stop``);
     ``attrs`` holds run metadata and the true analysis values (``w_a_true``, ``u_s1_true``,
     ``S``, ``Ds``, ``Us``); ``stats`` solver statistics (``nfev``, ``naccept``, ``nreject``,
@@ -93,9 +72,26 @@ class Result:
     units: Mapping[str, str] = field(default_factory=dict)
     """Unit of each signal."""
     columns: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
-    """The names of the columns of each (N, k) signal, e.g. ``z1``: ``(phi, alpha, beta)``,
-    ``delta_cmd``: ``(delta_a, delta_r, delta_e)``, a law's block: its entries
-    (:attr:`rcsim.model.layout.BlockSpec.entries`)."""
+    """The names of the columns of each (N, k) signal, e.g. ``delta_cmd``:
+    ``(delta_a, delta_r, delta_e)``."""
+    specs: Mapping[str, SignalSpec] = field(default_factory=dict)
+    """What each signal is (:class:`~rcsim.model.layout.SignalSpec`, with its role)."""
+    true_values: Mapping[str, Any] = field(default_factory=dict)
+    """The true value of each estimate signal that has one (a number or an array of its
+    columns)."""
+
+    def with_role(self, role: Role) -> list[SignalSpec]:
+        """The specs of the signals of ``role``, in recording order."""
+        return [s for s in self.specs.values() if s.role is role]
+
+    def reference_of(self, name: str) -> np.ndarray | None:
+        """The reference signal of the plant signal ``name`` (a column of the signal of role
+        reference whose ``of`` names it), or None."""
+        for s in self.with_role(Role.REFERENCE):
+            if name in s.of:
+                v = np.asarray(self.signals[s.name])
+                return v if v.ndim == 1 else v[:, s.of.index(name)]
+        return None
 
     @functools.cached_property
     def config_yaml(self) -> str:

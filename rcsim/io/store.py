@@ -11,10 +11,16 @@ Layout (format ``rcsim-run/1``)::
                                   gamma, S, Ds, Us, L, Dstar, U, minors, w_a_true, u_s1_true
                                   (and w_a_names for the adaptive law)
     /signals/<name>        one dataset per signal, first axis time, gzip-compressed,
-                           attr units (rad, rad/s, s, ...); ``t`` is a dimension scale
-                           attached to every signal's first axis; (N, k) signals carry
-                           ``columns`` (the names of their k columns)
-    /solver                attrs: nfev, naccept, nreject, wall_s
+                           attrs units (rad, rad/s, s, ...), role (a
+                           :class:`~rcsim.model.layout.Role`: state, deflection, command,
+                           reference, tracking_error, estimate, internal,
+                           measurement_error), ``of`` (the plant signals a reference or
+                           error refers to), ``highlight`` (an estimate's columns worth a
+                           panel), ``true_value`` (an estimate's true value, when known);
+                           ``t`` is a dimension scale attached to every signal's first
+                           axis; (N, k) signals carry ``columns`` (their k columns' names)
+    /solver                attrs: method, nsteps, nfev, njev, nlinsetups, ... integration_s,
+                           build_s, wall_s (:mod:`rcsim.sim.integrate`)
 
 A file is written under a temporary name in the target directory and renamed into place,
 so a crash never leaves a half-written file under the final name.
@@ -38,9 +44,12 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import OutputExistsError, OutputPathError, ResultFileError
-from .result import COLUMNS, UNITS, Result, Status
+from ..model.layout import PLANT_ENTRIES, SURFACES, Role, SignalSpec
+from .result import Result, Status
 
-FORMAT = "rcsim-run/1"
+FORMAT = "rcsim-run/2"
+LEGACY_FORMATS = ("rcsim-run/1",)
+"""Older run files :func:`read_result` still reads (without signal roles, see :func:`_legacy_spec`)."""
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 """The first 8 bytes of an HDF5 file (without a user block)."""
 
@@ -248,10 +257,18 @@ def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
             g = f.create_group("signals")
             for name, arr in result.signals.items():
                 ds = g.create_dataset(name, data=np.asarray(arr), compression="gzip", shuffle=True)
-                ds.attrs["units"] = result.units.get(name, UNITS.get(name, ""))
-                columns = result.columns.get(name, COLUMNS.get(name))
+                ds.attrs["units"] = result.units.get(name, "")
+                columns = result.columns.get(name)
                 if columns is not None and ds.ndim == 2 and ds.shape[1] == len(columns):
                     ds.attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
+                spec = result.specs.get(name)
+                if spec is not None:
+                    ds.attrs["role"] = spec.role.value
+                    for key in ("of", "highlight"):
+                        if getattr(spec, key):
+                            ds.attrs[key] = np.array(getattr(spec, key), dtype=h5py.string_dtype())
+                if name in result.true_values:
+                    ds.attrs["true_value"] = np.asarray(result.true_values[name], dtype=float)
             attach_time_scale(g)
             s = f.create_group("solver")
             for k, v in result.stats.items():
@@ -299,7 +316,7 @@ _CORE = {"format", "name", "config", "rcsim_version", "git_commit", "git_dirty",
          "t_stop", "created"}
 
 
-def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
+def open_rcsim_file(path: Path | str, fmt: str | tuple[str, ...], what: str) -> h5py.File:
     """Open an rcsim HDF5 file of format ``fmt`` for reading (the caller closes it); a missing,
     non-HDF5 or foreign file is a :class:`~rcsim.base.errors.ResultFileError` naming the reason."""
     path = Path(path)
@@ -313,10 +330,11 @@ def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
         reason = "a truncated or damaged HDF5 file" if head == HDF5_SIGNATURE else "not an HDF5 file"
         raise ResultFileError(path, None, reason) from None
     found = attr_value(f.attrs.get("format", ""))
-    if found != fmt:
+    accepted = (fmt,) if isinstance(fmt, str) else fmt
+    if found not in accepted:
         f.close()
         got = f"format {found!r}" if found else "no 'format' attribute"
-        raise ResultFileError(path, "format", f"not an rcsim {what} file ({got}; expected {fmt!r})")
+        raise ResultFileError(path, "format", f"not an rcsim {what} file ({got}; expected {accepted[0]!r})")
     return f
 
 
@@ -324,7 +342,7 @@ def read_result(path: Path | str) -> Result:
     """Read a run written by :func:`write_result`; a missing or foreign file is a
     :class:`~rcsim.base.errors.ResultFileError`."""
     path = Path(path)
-    with open_rcsim_file(path, FORMAT, "run") as f:
+    with open_rcsim_file(path, (FORMAT, *LEGACY_FORMATS), "run") as f:
         if "signals" not in f or "t" not in f["signals"]:
             raise ResultFileError(path, "signals/t", "missing")
         try:
@@ -335,6 +353,11 @@ def read_result(path: Path | str) -> Result:
         units = {name: attr_value(ds.attrs.get("units", "")) for name, ds in f["signals"].items()}
         columns = {name: tuple(attr_value(ds.attrs["columns"])) for name, ds in f["signals"].items()
                    if "columns" in ds.attrs}
+        legacy = attr_value(f.attrs["format"]) in LEGACY_FORMATS
+        specs = {name: _spec(name, ds, columns.get(name, (name,)), units[name], legacy)
+                 for name, ds in f["signals"].items() if name != "t"}
+        true_values = {name: _true_value(ds.attrs["true_value"]) for name, ds in f["signals"].items()
+                       if "true_value" in ds.attrs}
         attrs = {k: attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
         attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "git_dirty",
                                                             "created") if k in f.attrs})
@@ -350,4 +373,41 @@ def read_result(path: Path | str) -> Result:
             stats=stats,
             units=units,
             columns=columns,
+            specs=specs,
+            true_values=true_values,
         )
+
+
+def _true_value(v):
+    v = np.asarray(v, dtype=float)
+    return float(v) if v.ndim == 0 else v
+
+
+def _spec(name: str, ds: h5py.Dataset, columns: tuple[str, ...], units: str, legacy: bool) -> SignalSpec:
+    """A stored signal's :class:`~rcsim.model.layout.SignalSpec` from its attributes."""
+    if "role" not in ds.attrs:
+        return _legacy_spec(name, columns, units) if legacy else SignalSpec(name, columns, units, Role.INTERNAL)
+    try:
+        role = Role(attr_value(ds.attrs["role"]))
+    except ValueError:
+        role = Role.INTERNAL
+    return SignalSpec(name, columns, units, role, tuple(attr_value(ds.attrs.get("of", []))),
+                      tuple(attr_value(ds.attrs.get("highlight", []))))
+
+
+_LEGACY_ROLES = {"phi_ref": (Role.REFERENCE, ("phi",)), "alpha_ref": (Role.REFERENCE, ("alpha",)),
+                 "beta_ref": (Role.REFERENCE, ("beta",)), "delta_cmd": (Role.COMMAND, SURFACES),
+                 "noise": (Role.MEASUREMENT_ERROR, ()), "z1": (Role.TRACKING_ERROR, ("phi", "alpha", "beta")),
+                 "z2": (Role.TRACKING_ERROR, ("p", "r", "q")), "lambda_hat": (Role.ESTIMATE, ()),
+                 "u_s1_hat": (Role.ESTIMATE, ()), "w_a_hat": (Role.ESTIMATE, ()), "w_hat": (Role.ESTIMATE, ()),
+                 "B_hat": (Role.ESTIMATE, ()), "lambda2_hat": (Role.ESTIMATE, ())}
+"""The roles of the signals rcsim 0.1 wrote (format ``rcsim-run/1``, before signals had roles)."""
+
+
+def _legacy_spec(name: str, columns: tuple[str, ...], units: str) -> SignalSpec:
+    if name in PLANT_ENTRIES:
+        return SignalSpec(name, columns, units, Role.STATE)
+    if name in SURFACES:
+        return SignalSpec(name, columns, units, Role.DEFLECTION)
+    role, of = _LEGACY_ROLES.get(name, (Role.INTERNAL, ()))
+    return SignalSpec(name, columns, units, role, of)

@@ -2,28 +2,31 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, NamedTuple
+from typing import Annotated, Literal
 
-import numpy as np
+import casadi as ca
 from pydantic import Field
 
-from ..base.jit import jit
 from ..base.schema import Nominal, PosFloat
-from ..model.layout import N_PLANT, BlockSpec
-from ..model.linalg3 import mtv, scale, sub
+from ..model.layout import BlockSpec, Role, SignalSpec, vector
 from ..model.regressor import N_WA, W_A_NAMES, psi_a
-from .backstep import x2d_dot_split
-from .registry import Built, Law, as_array, register
-from .sdu_law import SDULaw, nominal_values, sdu_design, solve_triangular_law
-from .step1 import Step1Params, backstep_front, step1_params
+from . import sdu_law, step1
+from .registry import Built, Law, LawInput, LawOutput, as_array, register
+from .sdu_law import SDULaw, nominal_values, sdu_params, solve_triangular_law
 
-W_A_HAT = BlockSpec(
-    "w_a_hat", tuple(f"w_a_hat_{i}" for i in range(N_WA)), "mixed (see attribute w_a_names)", self_free=True
-)
-"""The estimate of w_a (Eq. 37; layout in :mod:`rcsim.model.regressor`). Its rate
-``Gamma_a^-1 psi_a^T z2`` does not depend on it."""
+W_A_HAT = BlockSpec("w_a_hat", tuple(f"w_a_hat_{i}" for i in range(N_WA)), "mixed (see attribute w_a_names)")
+"""The estimate of w_a (Eq. 37; layout in :mod:`rcsim.model.regressor`)."""
 U_S1_HAT = BlockSpec("u_s1_hat", ("u_s1_hat",), "1")
 """The estimate of u_s1 (Eq. 37)."""
+PARAMS = (*step1.PARAMS, vector("C2", 1, "1/s"), *sdu_law.PARAMS, vector("Gamma_s_inv", 1, "-"),
+          vector("Gamma_a_inv", N_WA, "-"))
+SIGNALS = (
+    *step1.SIGNALS,
+    SignalSpec("u_s1_hat", ("u_s1_hat",), "1", Role.ESTIMATE),
+    # the paper's Fig. 5 shows w_a10 = s11*z_alpha and w_a13 = s12*y_beta of its own vector
+    SignalSpec("w_a_hat", W_A_NAMES, "mixed (see attribute w_a_names)", Role.ESTIMATE,
+               highlight=("s11*z_alpha", "s12*y_beta")),
+)
 
 
 class Adaptive(SDULaw):
@@ -39,27 +42,7 @@ class Adaptive(SDULaw):
     )
 
 
-class AdaptiveParams(NamedTuple):
-    """Compiled parameters of Eqs. (35), (37): Step 1's ``s1``, ``C2``, ``ds`` (diagonal of
-    Ds), ``sgn_D1``, ``Gamma_s_inv``, and the offsets ``wa``, ``us1`` of the law's blocks."""
-
-    s1: Step1Params
-    C2: float
-    ds: tuple[float, float, float]
-    sgn_D1: float
-    Gamma_s_inv: float
-    wa: int
-    us1: int
-
-
-class AdaptiveArrays(NamedTuple):
-    """``Gamma_a_inv`` (42): the diagonal of Gamma_a^-1."""
-
-    Gamma_a_inv: np.ndarray
-
-
-@jit
-def control(t, y, kn, lp, la, L, out):
+def control(inp: LawInput) -> LawOutput:
     """Eq. (35):
 
         delta = Ds^-1 { -G1^T z1 - psi_a w_a_hat - C2 z2 - [gamma1 sgn(D1) u_s1_hat delta_r, 0, 0]^T }
@@ -67,66 +50,36 @@ def control(t, y, kn, lp, la, L, out):
     and Eq. (37): ``w_a_hat' = Gamma_a^-1 psi_a^T z2``,
     ``u_s1_hat' = Gamma_s^-1 sgn(D1) gamma1 delta_r z2_1``, with Step 1 (Eqs. 13-19).
     """
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = backstep_front(
-        y, kn, lp.s1, L, out
-    )
-    u_s1_hat = y[lp.us1]
-    h10, h11a, h11b = x2d_dot_split(
-        x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1_inv, kn, lp.s1
-    )
-    psi = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn)
-    pw0, pw1, pw2 = 0.0, 0.0, 0.0
-    wa = lp.wa
-    for j in range(psi.shape[1]):
-        w_j = y[wa + j]
-        pw0 += psi[0, j] * w_j
-        pw1 += psi[1, j] * w_j
-        pw2 += psi[2, j] * w_j
-        # Eq. (37): w_a_hat' = Gamma_a^-1 psi_a^T z2
-        out[wa + j] = la.Gamma_a_inv[j] * (psi[0, j] * z2[0] + psi[1, j] * z2[1] + psi[2, j] * z2[2])
-    u = sub(sub(scale(-1.0, mtv(G1_, z1)), (pw0, pw1, pw2)), scale(lp.C2, z2))
-    gamma1 = abs(lp.ds[0])
-    delta = solve_triangular_law(u, lp.ds, gamma1 * lp.sgn_D1 * u_s1_hat)
-    out[lp.us1] = lp.Gamma_s_inv * lp.sgn_D1 * gamma1 * delta[1] * z2[0]
-    return delta, z1, z2, x2d
+    f, p = step1.front(inp), inp.p
+    s = f.s
+    w_a_hat, u_s1_hat = inp.s["w_a_hat"], inp.s["u_s1_hat"]
+    h10, h11 = f.split()
+    psi = psi_a(inp.x, h10, h11, inp.known)
+    u = step1.minus_G1T_z1(s) - ca.mtimes(psi, w_a_hat) - p["C2"] * s.z2
+    gamma1 = ca.fabs(p["ds"][0])
+    delta = solve_triangular_law(u, p["ds"], gamma1 * p["sgn_D1"] * u_s1_hat)
+    rates = {**f.rates, "w_a_hat": p["Gamma_a_inv"] * ca.mtimes(psi.T, s.z2),
+             "u_s1_hat": p["Gamma_s_inv"] * p["sgn_D1"] * gamma1 * delta[1] * s.z2[0]}
+    return LawOutput(delta, rates, {**f.signals, "w_a_hat": w_a_hat, "u_s1_hat": u_s1_hat})
 
 
 def build(ctx) -> Built:
     """Eqs. (35), (37)'s parameters; the initial estimates from ``initial_estimates``."""
     ctl = ctx.controller
-    analysis, ds, sgn_D1 = sdu_design(ctx)
-    lp = AdaptiveParams(
-        s1=step1_params(ctx),
-        C2=float(ctl.C2),
-        ds=ds,
-        sgn_D1=sgn_D1,
-        Gamma_s_inv=1.0 / float(ctl.Gamma_s),
-        wa=ctx.layout["w_a_hat"].start,
-        us1=ctx.layout["u_s1_hat"].start,
-    )
+    analysis, sdu = sdu_params(ctx)
+    params = {**step1.step1_params(ctx), "C2": float(ctl.C2), **sdu, "Gamma_s_inv": 1.0 / float(ctl.Gamma_s),
+              "Gamma_a_inv": 1.0 / as_array(ctl.Gamma_a, N_WA)}
     initial = {}
     if ctl.initial_estimates is not None:
         w0, u0 = nominal_values(ctl.initial_estimates, ctl.gamma, ctx.source, "controller.initial_estimates")
         initial = {"w_a_hat": w0, "u_s1_hat": [u0]}
-    return Built(
-        lp=lp,
-        la=AdaptiveArrays(1.0 / as_array(ctl.Gamma_a, N_WA)),
-        initial=initial,
-        analysis=analysis,
-        attrs={"w_a_names": list(W_A_NAMES)},
-    )
+    return Built(params=params, initial=initial, analysis=analysis, attrs={"w_a_names": list(W_A_NAMES)},
+                 true_values={**step1.true_lambda(ctx), "w_a_hat": analysis.w_a, "u_s1_hat": analysis.u_s1})
 
 
 LAW = register(
-    Law(
-        name="adaptive",
-        label="adaptive (Eqs. 35, 37)",
-        config=Adaptive,
-        params_type=AdaptiveParams,
-        build=build,
-        control=control,
-        blocks=(U_S1_HAT, W_A_HAT),
-    )
+    Law(name="adaptive", label="adaptive (Eqs. 35, 37)", config=Adaptive, control=control, build=build,
+        params=PARAMS, blocks=(*step1.BLOCKS, U_S1_HAT, W_A_HAT), signals=SIGNALS)
 )
 
-__all__ = ["Adaptive", "AdaptiveArrays", "AdaptiveParams", "LAW", "U_S1_HAT", "W_A_HAT", "build", "control"]
+__all__ = ["Adaptive", "LAW", "PARAMS", "SIGNALS", "U_S1_HAT", "W_A_HAT", "build", "control"]

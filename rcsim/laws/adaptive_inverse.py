@@ -12,33 +12,36 @@ so that on the design model ``V = V1 + (|z2|^2 + w~' Gamma_w w~ + b~' Gamma_B b~
 + l2~' Gamma_lam2 l2~)/2`` has ``V' = -C1|z1|^2 - C2|z2|^2``. Nothing keeps ``B_hat``
 invertible: when its determinant passes near zero the deflections diverge, which is the
 failure mode the SDU laws avoid. The run stops when ``|det B_hat|`` falls below
-``det_B_rel_min |det B_hat(0)|`` (:func:`law_margin`).
+``det_B_rel_min |det B_hat(0)|`` (the margin of :func:`control`).
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, NamedTuple
+from typing import Annotated, Literal
 
+import casadi as ca
 import numpy as np
 from pydantic import Field
 
 from ..base.errors import ConfigError
-from ..base.jit import jit
 from ..base.schema import Nominal, PosFloat, Vec2Pos
 from ..model.aircraft import resolve_aircraft
-from ..model.layout import BlockSpec
-from ..model.linalg3 import det3, inv3, mv
-from ..model.plant import B_ENTRIES, N_W, N_WP, N_WQ, N_WR, B_matrix, f2_rows
-from .inverse import cancel_model, lam_of, w_of
-from .registry import Built, Law, as_array, register
-from .step1 import AdaptiveStep1, Step1Params, step1_params
+from ..model.layout import BlockSpec, Role, SignalSpec, vector
+from ..model.plant import B_ENTRIES, N_W, B_matrix, f2_rows
+from . import inverse, step1
+from .registry import Built, Law, LawInput, LawOutput, as_array, register
+from .step1 import AdaptiveStep1
 
-W_HAT = BlockSpec("w_hat", tuple(f"w_hat_{i}" for i in range(N_W)), "mixed (w_p, w_r, w_q)", self_free=True)
-"""The estimate of w = (w_p, w_r, w_q); its rate ``Gamma_w^-1 f2^T z2`` does not depend on it."""
+W_HAT = BlockSpec("w_hat", tuple(f"w_hat_{i}" for i in range(N_W)), "mixed (w_p, w_r, w_q)")
+"""The estimate of w = (w_p, w_r, w_q)."""
 B_HAT = BlockSpec("B_hat", tuple(f"{b}_hat" for b in B_ENTRIES), "1/s^2 (l_da, l_dr, n_da, n_dr, mbar_de)")
 """The estimate of B's five structural entries (Eq. 6)."""
 LAMBDA2_HAT = BlockSpec("lambda2_hat", ("z_alpha_hat2", "y_beta_hat2"), "1/s")
 """The Step-2 estimate of lambda."""
+PARAMS = (*step1.PARAMS, vector("C2", 1, "1/s"), vector("Gamma_w_inv", N_W, "-"), vector("Gamma_B_inv", 5, "-"),
+          vector("Gamma_lam2_inv", 2, "-"), vector("det_B0", 1, "1/s^4"), vector("det_B_rel_min", 1, "-"))
+SIGNALS = (*step1.SIGNALS, *(SignalSpec(b.name, b.entries, b.units, Role.ESTIMATE) for b in (B_HAT, LAMBDA2_HAT,
+                                                                                              W_HAT)))
 
 
 class AdaptiveInverse(AdaptiveStep1):
@@ -57,93 +60,52 @@ class AdaptiveInverse(AdaptiveStep1):
     )
 
 
-class AdaptiveInverseParams(NamedTuple):
-    """Compiled parameters: Step 1's ``s1``, ``C2``, ``Gamma_lam2_inv`` (2), ``det_B0`` =
-    det B_hat(0), ``det_B_rel_min``, and the offsets ``w``, ``b``, ``lam2`` of the law's blocks."""
-
-    s1: Step1Params
-    C2: float
-    Gamma_lam2_inv: tuple[float, float]
-    det_B0: float
-    det_B_rel_min: float
-    w: int
-    b: int
-    lam2: int
+def B_hat_of(b):
+    """The estimate ``B_hat`` (3, 3; rows p, r, q) from its five entries ``b`` (5,)."""
+    return ca.vertcat(ca.horzcat(b[0], b[1], 0.0), ca.horzcat(b[2], b[3], 0.0), ca.horzcat(0.0, 0.0, b[4]))
 
 
-class AdaptiveInverseArrays(NamedTuple):
-    """``Gamma_w_inv`` (17) and ``Gamma_B_inv`` (5): diagonals of the adaptation gains' inverses."""
-
-    Gamma_w_inv: np.ndarray
-    Gamma_B_inv: np.ndarray
-
-
-@jit
-def B_hat_of(y, b):
-    """The estimate ``B_hat`` (rows p, r, q) from its five state entries at offset ``b``."""
-    return ((y[b], y[b + 1], 0.0), (y[b + 2], y[b + 3], 0.0), (0.0, 0.0, y[b + 4]))
-
-
-@jit
-def margin(y, lp, L):
-    """``|det B_hat| / |det B_hat(0)| - det_B_rel_min``: negative once B_hat is near singular."""
-    return abs(det3(B_hat_of(y, lp.b))) / abs(lp.det_B0) - lp.det_B_rel_min
-
-
-@jit
-def control(t, y, kn, lp, la, L, out):
-    """The certainty-equivalence law and its adaptation (module docstring)."""
-    lam2 = (y[lp.lam2], y[lp.lam2 + 1])
-    v, z1, z2, x2d, h11a, h11b = cancel_model(y, kn, lp.s1, lp.C2, L, out, y[lp.w : lp.w + N_W], lam2, False)
-    B_hat = B_hat_of(y, lp.b)
-    delta = mv(inv3(B_hat), v)  # not finite if B_hat is singular: the run then stops
-    F_p, F_r, F_q = f2_rows(y, kn)
+def control(inp: LawInput) -> LawOutput:
+    """The certainty-equivalence law and its adaptation (module docstring); its margin is
+    ``|det B_hat| / |det B_hat(0)| - det_B_rel_min``, negative once B_hat is near singular."""
+    f, p = step1.front(inp), inp.p
+    z2 = f.s.z2
+    w_hat, b, lam2 = inp.s["w_hat"], inp.s["B_hat"], inp.s["lambda2_hat"]
+    v, h11 = inverse.cancel_model(f, w_hat, lam2)
+    B_hat = B_hat_of(b)
+    delta = ca.mtimes(ca.inv(B_hat), v)  # not finite if B_hat is singular: the run then stops
+    F_p, F_r, F_q = f2_rows(inp.x, inp.known)
     # w_hat' = Gamma_w^-1 f2^T z2: f2 is block diagonal, row p over w_p, r over w_r, q over w_q
-    w, o_r, o_q = lp.w, N_WP, N_WP + N_WR
-    for j in range(N_WP):
-        out[w + j] = la.Gamma_w_inv[j] * F_p[j] * z2[0]
-    for j in range(N_WR):
-        out[w + o_r + j] = la.Gamma_w_inv[o_r + j] * F_r[j] * z2[1]
-    for j in range(N_WQ):
-        out[w + o_q + j] = la.Gamma_w_inv[o_q + j] * F_q[j] * z2[2]
-    gb, b = la.Gamma_B_inv, lp.b
-    out[b], out[b + 1] = gb[0] * z2[0] * delta[0], gb[1] * z2[0] * delta[1]
-    out[b + 2], out[b + 3] = gb[2] * z2[1] * delta[0], gb[3] * z2[1] * delta[1]
-    out[b + 4] = gb[4] * z2[2] * delta[2]
-    h11_z2 = (
-        h11a[0] * z2[0] + h11a[1] * z2[1] + h11a[2] * z2[2],
-        h11b[0] * z2[0] + h11b[1] * z2[1] + h11b[2] * z2[2],
-    )
-    out[lp.lam2] = -lp.Gamma_lam2_inv[0] * h11_z2[0]
-    out[lp.lam2 + 1] = -lp.Gamma_lam2_inv[1] * h11_z2[1]
-    return delta, z1, z2, x2d
+    w_rate = p["Gamma_w_inv"] * ca.vertcat(F_p * z2[0], F_r * z2[1], F_q * z2[2])
+    # b_hat_ij' = Gamma_B^-1 z2_i delta_j over the entries (l_da, l_dr, n_da, n_dr, mbar_de)
+    b_rate = p["Gamma_B_inv"] * ca.vertcat(z2[0] * delta[0], z2[0] * delta[1], z2[1] * delta[0],
+                                           z2[1] * delta[1], z2[2] * delta[2])
+    rates = {**f.rates, "w_hat": w_rate, "B_hat": b_rate,
+             "lambda2_hat": -p["Gamma_lam2_inv"] * ca.mtimes(h11.T, z2)}
+    margin = ca.fabs(ca.det(B_hat)) / ca.fabs(p["det_B0"]) - p["det_B_rel_min"]
+    return LawOutput(delta, rates, {**f.signals, "w_hat": w_hat, "B_hat": b, "lambda2_hat": lam2}, margin)
 
 
 def build(ctx) -> Built:
     """B_hat(0) from ``initial_B``; w_hat(0), lambda_hat(0), lambda2_hat(0) from ``initial_w``."""
-    ctl, lay = ctx.controller, ctx.layout
+    ctl = ctx.controller
     c0 = resolve_aircraft(ctl.initial_B).coefficients
-    B0 = tuple(tuple(ctl.initial_B.scale * v for v in row) for row in B_matrix(c0))
-    if abs(det3(B0)) == 0.0:
+    B0 = ctl.initial_B.scale * np.array(B_matrix(c0))
+    det_B0 = float(np.linalg.det(B0))
+    if det_B0 == 0.0:
         raise ConfigError(ctx.source, "controller.initial_B", "B_hat(0) is singular")
-    lam2_inv = 1.0 / as_array(ctl.Gamma_lambda2, 2)
-    lp = AdaptiveInverseParams(
-        s1=step1_params(ctx),
-        C2=float(ctl.C2),
-        Gamma_lam2_inv=(float(lam2_inv[0]), float(lam2_inv[1])),
-        det_B0=float(det3(B0)),
-        det_B_rel_min=float(ctl.det_B_rel_min),
-        w=lay["w_hat"].start,
-        b=lay["B_hat"].start,
-        lam2=lay["lambda2_hat"].start,
-    )
-    initial = {"B_hat": [B0[0][0], B0[0][1], B0[1][0], B0[1][1], B0[2][2]]}
+    params = {**step1.step1_params(ctx), "C2": float(ctl.C2), "Gamma_w_inv": 1.0 / as_array(ctl.Gamma_w, N_W),
+              "Gamma_B_inv": 1.0 / as_array(ctl.Gamma_B, 5), "Gamma_lam2_inv": 1.0 / as_array(ctl.Gamma_lambda2, 2),
+              "det_B0": det_B0, "det_B_rel_min": float(ctl.det_B_rel_min)}
+    initial = {"B_hat": [B0[0, 0], B0[0, 1], B0[1, 0], B0[1, 1], B0[2, 2]]}
     if ctl.initial_w is not None:
         cw, scale = resolve_aircraft(ctl.initial_w).coefficients, ctl.initial_w.scale
-        lam0 = tuple(scale * v for v in lam_of(cw))
-        initial.update(w_hat=scale * w_of(cw), lambda2_hat=lam0, lambda_hat=lam0)
-    la = AdaptiveInverseArrays(1.0 / as_array(ctl.Gamma_w, N_W), 1.0 / as_array(ctl.Gamma_B, 5))
-    return Built(lp=lp, la=la, initial=initial)
+        lam0 = tuple(scale * v for v in inverse.lam_of(cw))
+        initial.update(w_hat=scale * inverse.w_of(cw), lambda2_hat=lam0, lambda_hat=lam0)
+    c = ctx.aircraft.coefficients
+    truth = {**step1.true_lambda(ctx), "w_hat": inverse.w_of(c), "lambda2_hat": inverse.lam_of(c),
+             "B_hat": np.array([getattr(c, e) for e in B_ENTRIES])}
+    return Built(params=params, initial=initial, true_values=truth)
 
 
 LAW = register(
@@ -151,25 +113,14 @@ LAW = register(
         name="adaptive_inverse",
         label="adaptive inversion (certainty equivalence)",
         config=AdaptiveInverse,
-        params_type=AdaptiveInverseParams,
-        build=build,
         control=control,
-        blocks=(B_HAT, LAMBDA2_HAT, W_HAT),
-        margin=margin,
+        build=build,
+        params=PARAMS,
+        blocks=(*step1.BLOCKS, B_HAT, LAMBDA2_HAT, W_HAT),
+        signals=SIGNALS,
         margin_message="the law's estimate of B became singular (|det B_hat| below "
         "controller.det_B_rel_min of its initial value) at t = {t:.4g} s",
     )
 )
 
-__all__ = [
-    "AdaptiveInverse",
-    "AdaptiveInverseArrays",
-    "AdaptiveInverseParams",
-    "B_HAT",
-    "LAMBDA2_HAT",
-    "LAW",
-    "W_HAT",
-    "build",
-    "control",
-    "margin",
-]
+__all__ = ["AdaptiveInverse", "B_HAT", "LAMBDA2_HAT", "LAW", "PARAMS", "SIGNALS", "W_HAT", "build", "control"]

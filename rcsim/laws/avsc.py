@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple
+from typing import Literal
 
+import casadi as ca
 import numpy as np
 from pydantic import Field
 
-from ..base.jit import jit
 from ..base.schema import Nominal
-from ..model.layout import N_PLANT
-from ..model.linalg3 import mtv, mul, scale, sub
-from ..model.regressor import psi_a
-from .backstep import x2d_dot_split
-from .registry import Built, Law, register
-from .sdu_law import SDULaw, nominal_values, sdu_design, solve_triangular_law
-from .sliding import SlidingMode, sliding_params, switch
-from .step1 import Step1Params, backstep_front, step1_params
+from ..model.layout import vector
+from ..model.regressor import N_WA, psi_a
+from . import sdu_law, sliding, step1
+from .registry import Built, Law, LawInput, LawOutput, register
+from .sdu_law import SDULaw, nominal_values, sdu_params, solve_triangular_law
+from .sliding import SWITCH, SlidingMode, sliding_params
 
 
 class AVSC(SDULaw, SlidingMode):
@@ -28,72 +26,49 @@ class AVSC(SDULaw, SlidingMode):
     )
 
 
-class AVSCParams(NamedTuple):
-    """Compiled parameters of Eq. (29): Step 1's ``s1``, ``C2``, ``K`` (3), ``eps``,
-    ``switching`` (:data:`rcsim.laws.sliding.SAT` or ``SGN``), ``ds`` (diagonal of Ds),
-    ``sgn_D1``, and the nominal ``u_s1*`` (``use_nominal``: a nonzero w_a* is configured)."""
-
-    s1: Step1Params
-    C2: float
-    K: tuple[float, float, float]
-    eps: float
-    switching: int
-    ds: tuple[float, float, float]
-    sgn_D1: float
-    use_nominal: bool
-    u_s1_star: float
+PARAMS = (*step1.PARAMS, vector("C2", 1, "1/s"), *sliding.PARAMS, *sdu_law.PARAMS,
+          vector("u_s1_star", 1, "-"), vector("w_a_star", N_WA, "mixed"))
 
 
-class AVSCArrays(NamedTuple):
-    """``w_a_star`` (42): the nominal w_a* (Eq. 29)."""
+def structure(ctl: AVSC) -> tuple:
+    """``(switching, with a nominal w_a*)``: sat or sgn, and whether ``psi_a w_a*`` is formed
+    (the paper's runs have w_a* = 0 and need no regressor)."""
+    return (ctl.switching, ctl.nominal is not None)
 
-    w_a_star: np.ndarray
 
-
-@jit
-def control(t, y, kn, lp, la, L, out):
+def control(inp: LawInput) -> LawOutput:
     """Eq. (29):
 
         delta = Ds^-1 { -G1^T z1 - C2 z2 - psi_a w_a* - [gamma1 sgn(D1) u_s1* delta_r, 0, 0]^T
                         - K sat(z2) }
 
-    with Step 1 (Eqs. 13-19). The regressor is evaluated only when a nonzero nominal w_a* is
-    configured (the paper's runs use w_a* = 0 and u_s1* = 0 and need none).
+    with Step 1 (Eqs. 13-19).
     """
-    x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat = backstep_front(
-        y, kn, lp.s1, L, out
-    )
-    u = sub(sub(scale(-1.0, mtv(G1_, z1)), scale(lp.C2, z2)), mul(lp.K, switch(z2, lp.eps, lp.switching)))
-    if lp.use_nominal:
-        h10, h11a, h11b = x2d_dot_split(
-            x1, x2, theta, xt, z1, x2d, x1r_d, x1r_dd, lambda_hat, G1_, G1_inv, kn, lp.s1
-        )
-        psi_w = psi_a(y[0:N_PLANT], h10, h11a, h11b, kn) @ la.w_a_star
-        u = sub(u, (psi_w[0], psi_w[1], psi_w[2]))
-    gamma1 = abs(lp.ds[0])
-    delta = solve_triangular_law(u, lp.ds, gamma1 * lp.sgn_D1 * lp.u_s1_star)
-    return delta, z1, z2, x2d
+    switching, with_nominal = inp.structure
+    f, p = step1.front(inp), inp.p
+    s = f.s
+    u = step1.minus_G1T_z1(s) - p["C2"] * s.z2 - p["K"] * SWITCH[switching](s.z2, p["eps"])
+    if with_nominal:
+        h10, h11 = f.split()
+        u = u - ca.mtimes(psi_a(inp.x, h10, h11, inp.known), p["w_a_star"])
+    gamma1 = ca.fabs(p["ds"][0])
+    delta = solve_triangular_law(u, p["ds"], gamma1 * p["sgn_D1"] * p["u_s1_star"])
+    return LawOutput(delta, f.rates, f.signals)
 
 
 def build(ctx) -> Built:
     """Eq. (29)'s parameters from the config, the minors' signs and the nominal model."""
     ctl = ctx.controller
-    analysis, ds, sgn_D1 = sdu_design(ctx)
+    analysis, sdu = sdu_params(ctx)
     w_star, u_star = nominal_values(ctl.nominal, ctl.gamma, ctx.source, "controller.nominal")
-    lp = AVSCParams(
-        **sliding_params(ctl),
-        s1=step1_params(ctx),
-        C2=float(ctl.C2),
-        ds=ds,
-        sgn_D1=sgn_D1,
-        use_nominal=bool(np.any(w_star != 0.0)),
-        u_s1_star=float(u_star),
-    )
-    return Built(lp=lp, la=AVSCArrays(np.array(w_star, dtype=float)), analysis=analysis)
+    params = {**step1.step1_params(ctx), "C2": float(ctl.C2), **sliding_params(ctl), **sdu,
+              "u_s1_star": float(u_star), "w_a_star": np.asarray(w_star, dtype=float)}
+    return Built(params=params, analysis=analysis, true_values=step1.true_lambda(ctx))
 
 
 LAW = register(
-    Law(name="avsc", label="AVSC (Eq. 29)", config=AVSC, params_type=AVSCParams, build=build, control=control)
+    Law(name="avsc", label="AVSC (Eq. 29)", config=AVSC, control=control, build=build, params=PARAMS,
+        blocks=step1.BLOCKS, signals=step1.SIGNALS, structure=structure)
 )
 
-__all__ = ["AVSC", "AVSCArrays", "AVSCParams", "LAW", "build", "control"]
+__all__ = ["AVSC", "LAW", "PARAMS", "build", "control", "structure"]

@@ -7,12 +7,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from ..model.linalg3 import inv3
+import numpy as np
+
 from ..model.plant import B_matrix
-from .inverse import InverseArrays, InverseParams, control, lam_of, w_of
+from . import inverse, step1
 from .registry import Built, Law, register
-from .sliding import SAT
-from .step1 import Backstepping, step1_params
+from .step1 import Backstepping
 
 
 class BacksteppingKnown(Backstepping):
@@ -24,28 +24,16 @@ class BacksteppingKnown(Backstepping):
 def build(ctx) -> Built:
     """The truth's w, B^-1 and lambda; lambda_hat starts at the true lambda and is not adapted."""
     c = ctx.aircraft.coefficients
-    lp = InverseParams(
-        s1=step1_params(ctx, adapt_lambda=False),
-        C2=float(ctx.controller.C2),
-        K=(0.0, 0.0, 0.0),
-        eps=1.0,
-        switching=SAT,
-        B_model_inv=inv3(B_matrix(c)),
-        lam_model=lam_of(c),
-        use_lambda_hat=False,
-    )
-    return Built(lp=lp, la=InverseArrays(w_of(c)), initial={"lambda_hat": lam_of(c)})
+    params = {**step1.step1_params(ctx, adapt_lambda=False), "C2": float(ctx.controller.C2), "K": [0.0] * 3,
+              "eps": 1.0, "B_model_inv": np.linalg.inv(np.array(B_matrix(c))).ravel(),
+              "lam_model": inverse.lam_of(c), "w_model": inverse.w_of(c)}
+    return Built(params=params, initial={"lambda_hat": inverse.lam_of(c)}, true_values=step1.true_lambda(ctx))
 
 
 LAW = register(
-    Law(
-        name="backstepping_known",
-        label="backstepping, known parameters",
-        config=BacksteppingKnown,
-        params_type=InverseParams,
-        build=build,
-        control=control,
-    )
+    Law(name="backstepping_known", label="backstepping, known parameters", config=BacksteppingKnown,
+        control=inverse.control, build=build, params=inverse.PARAMS, blocks=step1.BLOCKS,
+        signals=step1.SIGNALS, structure=inverse.structure)
 )
 
 __all__ = ["BacksteppingKnown", "LAW", "build"]

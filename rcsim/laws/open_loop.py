@@ -9,14 +9,17 @@ zero after that time) are the timings ``rcsim reproduce --readings`` searches ov
 from __future__ import annotations
 
 import math
-from typing import Literal, NamedTuple
+from typing import Literal
 
-import numpy as np
+import casadi as ca
 from pydantic import Field
 
-from ..base.jit import jit
 from ..base.schema import Float, Model, NonNegFloat, PosFloat
-from .registry import Built, Law, register
+from ..model.layout import vector
+from .registry import Built, Law, LawInput, LawOutput, register
+
+PARAMS = (vector("delta_open", 3, "rad"), vector("ramp_s", 1, "s"), vector("hold_s", 1, "s"))
+"""The deflections, their rise time (0: a step) and the time they return to zero (inf: held)."""
 
 
 class OpenLoop(Model):
@@ -31,46 +34,23 @@ class OpenLoop(Model):
         None, description="deflections return to zero after this time (s; none: held)")
 
 
-class OpenLoopParams(NamedTuple):
-    """``delta_open``: the deflections (rad), reached linearly over ``ramp_s`` (0: at once)
-    and held until ``hold_s`` (inf: throughout)."""
-
-    delta_open: tuple[float, float, float]
-    ramp_s: float = 0.0
-    hold_s: float = math.inf
-
-
-@jit
-def control(t, y, kn, lp, la, L, out):
-    """``delta = delta_open`` (ramped in over ``ramp_s``, zero after ``hold_s``); no law
-    states; z1 = z2 = x2d = 0."""
-    zero = (0.0, 0.0, 0.0)
-    if t >= lp.hold_s:
-        return zero, zero, zero, zero
-    if t < lp.ramp_s:
-        f = t / lp.ramp_s
-        d = lp.delta_open
-        return (f * d[0], f * d[1], f * d[2]), zero, zero, zero
-    return lp.delta_open, zero, zero, zero
+def control(inp: LawInput) -> LawOutput:
+    """``delta = delta_open``, ramped in over ``ramp_s`` and zero from ``hold_s`` on; no states."""
+    p, t = inp.p, inp.t
+    ramp = ca.if_else(t < p["ramp_s"], t / p["ramp_s"], 1.0)  # never the first branch if ramp_s = 0
+    return LawOutput(ca.if_else(t >= p["hold_s"], 0.0, ramp) * p["delta_open"])
 
 
 def build(ctx) -> Built:
     ctl = ctx.controller
-    lp = OpenLoopParams(tuple(math.radians(v) for v in (ctl.delta_a_deg, ctl.delta_r_deg, ctl.delta_e_deg)),
-                        float(ctl.ramp_s), math.inf if ctl.hold_s is None else float(ctl.hold_s))
-    return Built(lp=lp, la=np.zeros(1))
+    return Built(params={"delta_open": [math.radians(v) for v in (ctl.delta_a_deg, ctl.delta_r_deg,
+                                                                  ctl.delta_e_deg)],
+                         "ramp_s": float(ctl.ramp_s), "hold_s": math.inf if ctl.hold_s is None else float(ctl.hold_s)})
 
 
 LAW = register(
-    Law(
-        name="open_loop",
-        label="open loop",
-        config=OpenLoop,
-        params_type=OpenLoopParams,
-        build=build,
-        control=control,
-        step1=False,
-    )
+    Law(name="open_loop", label="open loop", config=OpenLoop, control=control, build=build, params=PARAMS,
+        reference=False)
 )
 
-__all__ = ["LAW", "OpenLoop", "OpenLoopParams", "build", "control"]
+__all__ = ["LAW", "OpenLoop", "build", "control"]

@@ -1,21 +1,19 @@
 """The registry of control laws: everything rcsim needs of a law, declared in one place.
 
 A law is one module that builds a :class:`Law` and calls :func:`register` (see
-docs/writing-a-law.md and ``tests/law_proportional.py``). The config schema, the case
-builder, the state layout, the closed loop, the HDF5 writer and the plots ask the registry;
-none of them names a law.
-
-The compiled closed loop calls :func:`law_control` and :func:`law_margin`; numba resolves
-them, at compile time, to the registered law whose parameter record type ``lp`` is (one
-record class per law, :attr:`Law.params_type`). A call through them is a static call, so the
-closed loop stays cached on disk.
+docs/writing-a-law.md and ``tests/law_proportional.py``). A law is a *symbolic* function: its
+:attr:`Law.control` receives CasADi symbols (:class:`LawInput`) and returns expressions
+(:class:`LawOutput`); the closed loop (:mod:`rcsim.sim.closedloop`) builds one function per law
+structure from it, and everything that varies between runs (gains, gamma_i, eps, the nominal
+model) enters as a declared parameter (:attr:`Law.params`), filled per run by
+:attr:`Law.build`. The config schema, the case builder, the closed loop, the HDF5 writer and
+the plots ask the registry and the law's declared signals; none of them names a law.
 """
 
 from __future__ import annotations
 
 import hashlib
 import importlib.util
-import math
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
@@ -23,23 +21,90 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba.extending import overload
 
 from ..base.errors import InputError
-from ..model.layout import BlockSpec
+from ..model.aircraft import Known
+from ..model.layout import BlockSpec, SignalSpec
 
 
 @dataclass(frozen=True)
 class Built:
-    """What :attr:`Law.build` returns for one case: the compiled parameter record ``lp`` and
-    arrays record ``la``, the initial values of the law's blocks (block name -> values), the
-    true analysis values (SDU laws) and extra HDF5 attributes."""
+    """What :attr:`Law.build` returns for one case: the value of every declared parameter
+    (name -> number or sequence), the initial values of the law's blocks (name -> values;
+    others start at zero), the true analysis values (SDU laws), extra HDF5 attributes, and
+    the true values of the law's estimate signals (signal name -> value), stored beside them."""
 
-    lp: Any
-    la: Any
+    params: Mapping[str, Any]
     initial: Mapping[str, Any] = field(default_factory=dict)
     analysis: Any = None
     attrs: Mapping[str, Any] = field(default_factory=dict)
+    true_values: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The command generators' outputs (SPEC 6), CasADi 3-vectors in x1 order
+    (phi, alpha, beta): ``x1r``, ``x1r_d`` = x1r', ``x1r_dd`` = x1r''."""
+
+    x1r: Any
+    x1r_d: Any
+    x1r_dd: Any
+
+
+@dataclass(frozen=True)
+class LawInput:
+    """What a law's ``control`` sees, as CasADi symbols or expressions.
+
+    ``t``: time; ``x`` (7,): the plant state as the controller measures it (order
+    :data:`rcsim.model.layout.PLANT_ENTRIES`: phi, alpha, beta, p, r, q, theta); ``ref``: the
+    command generators (:class:`Reference`; None for a law without ``reference``); ``s``: the
+    law's own state blocks, name -> vector; ``p``: the law's parameters, name -> vector (a
+    scalar parameter is a scalar); ``known``: what the controller knows of the airframe
+    (:class:`~rcsim.model.aircraft.Known`: g0/V, alpha0, theta0); ``structure``: the law's
+    structural choices (:attr:`Law.structure` of the config).
+    """
+
+    t: Any
+    x: Any
+    ref: Reference | None
+    s: Mapping[str, Any]
+    p: Mapping[str, Any]
+    known: Known
+    structure: tuple
+
+    @property
+    def x1(self):
+        """``x1 = (phi, alpha, beta)``."""
+        return self.x[0:3]
+
+    @property
+    def x2(self):
+        """``x2 = (p, r, q)``."""
+        return self.x[3:6]
+
+    @property
+    def theta(self):
+        """``x3 = theta``."""
+        return self.x[6]
+
+
+@dataclass(frozen=True)
+class LawOutput:
+    """What a law's ``control`` returns: ``delta`` (3,), the commanded deflections
+    (delta_a, delta_r, delta_e; rad, positive as in Eq. 1); ``rates``: the derivative of each
+    own block, name -> vector; ``signals``: the value of each declared signal, name ->
+    expression; ``margin``: optional scalar, negative where the law is no longer valid (the
+    run then stops with :attr:`Law.margin_message`)."""
+
+    delta: Any
+    rates: Mapping[str, Any] = field(default_factory=dict)
+    signals: Mapping[str, Any] = field(default_factory=dict)
+    margin: Any = None
+
+
+def no_structure(controller: Any) -> tuple:
+    """A law whose expression graph never changes with its config."""
+    return ()
 
 
 @dataclass(frozen=True)
@@ -47,78 +112,109 @@ class Law:
     """One control law.
 
     ``name``: the config's ``controller.law``; ``label``: for legends and titles;
-    ``config``: its pydantic model (with ``law: Literal[name]``); ``blocks``: its own state
-    blocks (besides the plant and, if ``step1``, the Step-1 blocks: reference, xs, lambda_hat);
-    ``params_type``: the class of its compiled parameter record; ``build(ctx) -> Built``;
-    ``control``: the compiled ``control(t, y, kn, lp, la, L, out) -> (delta, z1, z2, x2d)``
-    (writes its blocks' rates into ``out``); ``margin``: an optional compiled
-    ``margin(y, lp, L) -> float``, negative where the law is no longer valid, and
-    ``margin_message`` the failure it reports then (with ``{t}``).
+    ``config``: its pydantic model (with ``law: Literal[name]``); ``control``: the symbolic
+    ``control(LawInput) -> LawOutput``; ``build(ctx) -> Built``: the numeric parameter values
+    of one case; ``params``: its parameter blocks; ``blocks``: its own state blocks; ``signals``:
+    what it records, each with a role (:class:`rcsim.model.layout.SignalSpec`); ``structure``:
+    the config's choices that change the expression graph (e.g. ``switching: sat|sgn``), a
+    hashable tuple: one compiled closed loop per distinct value; ``reference``: whether the
+    command generators run (and ``LawInput.ref`` is given); ``margin_message``: the failure a
+    negative ``LawOutput.margin`` reports (with ``{t}``).
     """
 
     name: str
     label: str
     config: type
-    params_type: type
+    control: Callable[[LawInput], LawOutput]
     build: Callable[[Any], Built]
-    control: Any
+    params: tuple[BlockSpec, ...] = ()
     blocks: tuple[BlockSpec, ...] = ()
-    step1: bool = True
-    margin: Any = None
+    signals: tuple[SignalSpec, ...] = ()
+    structure: Callable[[Any], tuple] = no_structure
+    reference: bool = True
     margin_message: str = ""
-    external: bool = False
-    """Set by :func:`register`: the law's module lives outside the rcsim package (its closed
-    loop is then compiled in memory only, :func:`rcsim.sim.closedloop.functions`)."""
+    source: str = ""
+    """Set by :func:`register`: the file of the module that defines ``control``."""
+
+    @property
+    def external(self) -> bool:
+        """Whether the law is defined outside the rcsim package."""
+        return bool(self.source) and _PACKAGE not in Path(self.source).resolve().parents
 
 
+_PACKAGE = Path(__file__).resolve().parents[1]
 _LAWS: dict[str, Law] = {}
-_BY_PARAMS: dict[type, Law] = {}
-_VERSION = [0]
 _LOADED: dict[str, tuple[Law, ...]] = {}
+_BUILTIN: set[str] = set()
+_VERSION = [0]
 
 
 def register(law: Law) -> Law:
-    """Add ``law`` (or replace one of the same name); returns the registered law (marked
-    ``external`` if its module lives outside the rcsim package)."""
-    other = _BY_PARAMS.get(law.params_type)
-    if other is not None and other.name != law.name and other.control is not law.control:
-        raise ValueError(
-            f"law {law.name!r}: its parameter record {law.params_type.__name__} already belongs to "
-            f"{other.name!r} with another control function"
-        )
-    module = getattr(law.control, "py_func", law.control).__module__
-    path = getattr(sys.modules.get(module), "__file__", None)
-    outside = path is not None and Path(__file__).resolve().parents[1] not in Path(path).resolve().parents
-    law = replace(law, external=outside)
+    """Add ``law``; returns the registered law (with its :attr:`Law.source`). A name is
+    registered once: registering another law under a taken name is an ``ValueError``
+    (registering the very same law again is not)."""
+    source = getattr(sys.modules.get(law.control.__module__), "__file__", None) or ""
+    law = replace(law, source=source)
+    taken = _LAWS.get(law.name)
+    if taken is not None:
+        if taken == law:
+            return taken
+        owner = "a built-in law" if law.name in _BUILTIN else f"a law from {taken.source or '?'}"
+        raise ValueError(f"law name {law.name!r} is already taken by {owner}")
+    declared = [b.name for b in law.blocks] + [p.name for p in law.params]
+    if len(set(declared)) != len(declared):
+        raise ValueError(f"law {law.name!r}: block and parameter names must be unique, got {declared}")
     _LAWS[law.name] = law
-    _BY_PARAMS[law.params_type] = law
+    if not law.external:
+        _BUILTIN.add(law.name)
     _VERSION[0] += 1
     return law
 
 
 def load_law_module(path: str | Path) -> list[Law]:
     """Import a Python file that defines and registers laws (docs/writing-a-law.md); returns
-    the laws it registered. Raises :class:`~rcsim.base.errors.InputError` naming the file."""
+    the laws it registered. Raises :class:`~rcsim.base.errors.InputError` naming the file (and
+    the line, for an error in the module)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, None, "law module not found")
     name = f"rcsim_law_{hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]}"
-    if name in _LOADED:  # once per process: a second load would replace the laws by copies
+    if name in _LOADED:  # once per process: a second load would register copies
         return list(_LOADED[name])
-    before = set(_LAWS.values())
+    before = set(_LAWS)
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     try:
         spec.loader.exec_module(module)
-    except Exception as exc:  # any error in a user's module: one line naming it
+    except (Exception, SystemExit) as exc:  # any error in a user's module: one line naming it
         sys.modules.pop(name, None)
-        raise InputError(path, None, f"cannot load the law module: {type(exc).__name__}: {exc}") from None
-    added = [law for law in _LAWS.values() if law not in before]
+        for added in set(_LAWS) - before:
+            del _LAWS[added]
+        raise InputError(path, None, f"cannot load the law module: {describe_error(exc, path)}") from None
+    added = [_LAWS[n] for n in _LAWS if n not in before]
     if not added:
         raise InputError(path, None, "the module registered no law (call rcsim.laws.register(Law(...)))")
     _LOADED[name] = tuple(added)
     return added
+
+
+def describe_error(exc: BaseException, path: str | Path) -> str:
+    """``line N: Type: message`` of an exception raised in the file ``path`` (the innermost
+    frame in that file), or ``Type: message``."""
+    line = None
+    tb = exc.__traceback__
+    target = str(Path(path).resolve())
+    while tb is not None:
+        if str(Path(tb.tb_frame.f_code.co_filename).resolve()) == target:
+            line = tb.tb_lineno
+        tb = tb.tb_next
+    if isinstance(exc, SyntaxError) and exc.lineno and line is None:
+        line = exc.lineno
+    text = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    if isinstance(exc, SystemExit):
+        text = f"the module called sys.exit({exc.code!r})"
+    return f"line {line}: {text}" if line else text
 
 
 def get_law(name: str) -> Law:
@@ -137,62 +233,14 @@ def laws() -> tuple[Law, ...]:
 
 
 def version() -> int:
-    """Changes whenever a law is registered (the config schema rebuilds its union then)."""
+    """Changes whenever a law is registered (the config schema is rebuilt then)."""
     return _VERSION[0]
 
 
-def law_control(t, y, kn, lp, la, L, out):  # pragma: no cover - replaced in compiled code
-    """Compiled code only: the ``control`` of the law whose parameter record ``lp`` is."""
-    raise NotImplementedError("law_control is resolved by numba at compile time")
-
-
-def law_margin(y, lp, L):  # pragma: no cover - replaced in compiled code
-    """Compiled code only: the ``margin`` of the law whose parameter record ``lp`` is (inf
-    for a law without one)."""
-    raise NotImplementedError("law_margin is resolved by numba at compile time")
-
-
-def _law_of(lp_type) -> Law | None:
-    return _BY_PARAMS.get(getattr(lp_type, "instance_class", None))
-
-
-@overload(law_control)
-def _law_control(t, y, kn, lp, la, L, out):
-    law = _law_of(lp)
-    if law is None:
-        return None
-    control = law.control
-
-    def impl(t, y, kn, lp, la, L, out):
-        return control(t, y, kn, lp, la, L, out)
-
-    return impl
-
-
-@overload(law_margin)
-def _law_margin(y, lp, L):
-    law = _law_of(lp)
-    if law is None:
-        return None
-    margin = law.margin
-    if margin is None:
-
-        def none(y, lp, L):
-            return math.inf
-
-        return none
-
-    def impl(y, lp, L):
-        return margin(y, lp, L)
-
-    return impl
-
-
 def as_array(values, n: int) -> np.ndarray:
-    """A writable float array (n,) from a scalar or a sequence (every compiled array field
-    then has one type: a read-only broadcast view would be another one to compile for)."""
+    """A float array (n,) from a scalar or a sequence."""
     return np.array(np.broadcast_to(np.asarray(values, dtype=float), (n,)), dtype=float)
 
 
-__all__ = ["Built", "Law", "as_array", "get_law", "law_control", "law_margin", "laws", "load_law_module",
-           "register", "version"]
+__all__ = ["Built", "Law", "LawInput", "LawOutput", "Reference", "as_array", "describe_error", "get_law",
+           "laws", "load_law_module", "no_structure", "register", "version"]

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 from typing import Annotated
 
+import casadi as ca
 import numpy as np
 from pydantic import Field
 
 from ..base.errors import ConfigError, DecompositionError
-from ..base.jit import jit
 from ..base.schema import Nominal, Sign, Vec3Pos
 from ..model.aircraft import resolve_aircraft
+from ..model.layout import vector
 from ..model.regressor import N_WA
 from ..model.truth import Analysis, true_analysis
 from .step1 import AdaptiveStep1
@@ -67,9 +68,18 @@ def nominal_values(nominal: Nominal | None, gamma, source: str, key: str) -> tup
     return nominal.scale * a.w_a, nominal.scale * a.u_s1
 
 
-@jit
+PARAMS = (vector("ds", 3, "-"), vector("sgn_D1", 1, "-"))
+"""The SDU laws' design parameters: the diagonal of Ds and sgn(Delta_1)."""
+
+
+def sdu_params(ctx) -> tuple[Analysis, dict]:
+    """The true analysis and the values of :data:`PARAMS` (:func:`sdu_design`)."""
+    analysis, ds, sgn_D1 = sdu_design(ctx)
+    return analysis, {"ds": ds, "sgn_D1": sgn_D1}
+
+
 def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
-    """Eq. (26): solve ``Ds delta + [gamma1 sgn(D1) u_s1 delta_r, 0, 0] = u`` for delta.
+    """Eq. (26): solve ``Ds delta + [gamma1 sgn(D1) u_s1 delta_r, 0, 0] = u`` for delta (3,).
 
     ``delta_r`` and ``delta_e`` come first; ``delta_a`` then uses ``delta_r`` (no algebraic
     loop). ``ds`` is the diagonal of ``Ds``.
@@ -77,7 +87,7 @@ def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
     delta_r = u[1] / ds[1]
     delta_e = u[2] / ds[2]
     delta_a = (u[0] - gamma1_sgn_D1_u_s1 * delta_r) / ds[0]
-    return (delta_a, delta_r, delta_e)
+    return ca.vertcat(delta_a, delta_r, delta_e)
 
 
-__all__ = ["SDULaw", "nominal_values", "sdu_design", "solve_triangular_law"]
+__all__ = ["PARAMS", "SDULaw", "nominal_values", "sdu_design", "sdu_params", "solve_triangular_law"]

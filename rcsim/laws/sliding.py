@@ -5,16 +5,15 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
+import casadi as ca
 from pydantic import Field
 
-from ..base.jit import jit
 from ..base.schema import Model, PosFloat, Vec3Pos
+from ..model.layout import vector
 
-SAT, SGN = 0, 1
-"""Compiled codes of ``switching: sat`` and ``switching: sgn``."""
-SWITCHING = {"sat": SAT, "sgn": SGN}
 Switching = Literal["sat", "sgn"]
+PARAMS = (vector("K", 3, "rad/s^2"), vector("eps", 1, "rad/s"))
+"""The switching term's parameters: K (diagonal), the boundary layer eps."""
 
 
 class SlidingMode(Model):
@@ -26,21 +25,17 @@ class SlidingMode(Model):
 
 
 def sliding_params(ctl: SlidingMode) -> dict:
-    """The compiled records' fields of the switching term: ``K``, ``eps``, ``switching``."""
-    return {"K": tuple(float(v) for v in ctl.K), "eps": float(ctl.eps_radps),
-            "switching": SWITCHING[ctl.switching]}
+    """The values of :data:`PARAMS`."""
+    return {"K": [float(v) for v in ctl.K], "eps": float(ctl.eps_radps)}
 
 
-@jit
-def switch(z2, eps, switching):
-    """``sat(z2 / eps)`` elementwise (``|v| <= eps``: ``v/eps``; else ``sgn(v)``) or ``sgn(z2)``."""
-    if switching == SGN:
-        return (np.sign(z2[0]), np.sign(z2[1]), np.sign(z2[2]))
-    return (
-        min(1.0, max(-1.0, z2[0] / eps)),
-        min(1.0, max(-1.0, z2[1] / eps)),
-        min(1.0, max(-1.0, z2[2] / eps)),
-    )
+def sat(v, eps):
+    """``sat(v / eps)`` elementwise: ``v / eps`` for ``|v| <= eps``, ``sgn(v)`` otherwise."""
+    return ca.fmin(1.0, ca.fmax(-1.0, v / eps))
 
 
-__all__ = ["SAT", "SGN", "SWITCHING", "SlidingMode", "Switching", "sliding_params", "switch"]
+SWITCH = {"sat": sat, "sgn": lambda v, eps: ca.sign(v)}
+"""``switching`` -> the switching function ``(z2, eps) -> (3,)`` (a structural choice)."""
+
+
+__all__ = ["PARAMS", "SWITCH", "SlidingMode", "Switching", "sat", "sliding_params"]

@@ -1,52 +1,41 @@
-"""What every backstepping law shares: Step 1 (Eqs. 13-19), its state blocks, its gains.
+"""What every backstepping law shares: Step 1 (Eqs. 13-19), its state blocks, gains and signals.
 
-- the blocks ``reference`` (command generators, SPEC 6), ``xs`` (integral of the tracking
-  error, Eq. 13) and ``lambda_hat`` (estimate of lambda = (z_alpha, y_beta), Eq. 19);
-- :class:`Step1Params`, the compiled gains of Step 1, which every Step-1 law's parameter
-  record carries as its field ``s1``;
+- the blocks ``xs`` (integral of the tracking error, Eq. 13) and ``lambda_hat`` (estimate of
+  lambda = (z_alpha, y_beta), Eq. 19);
+- the parameters ``C1``, ``K0`` and ``Gamma1_inv`` (:data:`PARAMS`, :func:`step1_params`);
 - the config bases :class:`Backstepping` (C1, C2, K0) and :class:`AdaptiveStep1` (+ Gamma1);
-- :func:`backstep_front`, the compiled front of every Step-1 law's control function.
+- :func:`front`, Step 1 of a law's ``control`` with its rates and signals (:data:`SIGNALS`).
 """
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
+import casadi as ca
 import numpy as np
 from pydantic import Field
 
-from ..base.jit import jit
 from ..base.schema import Model, PosFloat, Vec2Pos, Vec3Pos
-from ..model.layout import ALPHA, BETA, PHI, THETA, BlockSpec, P, Q, R
-from ..model.reference import command_rhs, x1r_derivatives
-from .backstep import lambda_hat_dot, step1
+from ..model.layout import BlockSpec, Role, SignalSpec, vector
+from ..model.plant import lam
+from .backstep import Step1, lambda_hat_dot, step1, x2d_dot_split
+from .registry import LawInput
 
-REFERENCE = BlockSpec(
-    "reference",
-    ("phi_r", "phi_r_d", "phi_r_dd", "alpha_r", "alpha_r_d", "alpha_r_dd"),
-    "rad, rad/s, rad/s^2",
-    signal=False,
-)
-"""(phi_r, phi_r', phi_r'', alpha_r, alpha_r', alpha_r'') (SPEC section 6)."""
 XS = BlockSpec("xs", ("xs_phi", "xs_alpha", "xs_beta"), "rad s")
 """The integral of the tracking error x1 - x1r (Eq. 13)."""
 LAMBDA_HAT = BlockSpec("lambda_hat", ("z_alpha_hat", "y_beta_hat"), "1/s")
 """The estimate of lambda = (z_alpha, y_beta) (Eq. 19)."""
-BLOCKS = (REFERENCE, XS, LAMBDA_HAT)
-
-
-class Step1Params(NamedTuple):
-    """Step 1's compiled gains and targets (rad): ``phi_star``, ``alpha_star``, ``lam_r``
-    (command generators), ``C1``, ``K0`` (3, diagonal), ``Gamma1_inv`` (2, diagonal of
-    Gamma1^-1; 0 where lambda_hat is not adapted)."""
-
-    phi_star: float
-    alpha_star: float
-    lam_r: float
-    C1: float
-    K0: tuple[float, float, float]
-    Gamma1_inv: tuple[float, float]
+BLOCKS = (XS, LAMBDA_HAT)
+PARAMS = (vector("C1", 1, "1/s"), vector("K0", 3, "1/s"), vector("Gamma1_inv", 2, "-"))
+"""Step 1's gains: C1, K0 (diagonal), Gamma1^-1 (diagonal; 0 where lambda_hat is not adapted)."""
+SIGNALS = (
+    SignalSpec("z1", ("phi", "alpha", "beta"), "rad", Role.TRACKING_ERROR, of=("phi", "alpha", "beta")),
+    SignalSpec("z2", ("p", "r", "q"), "rad/s", Role.TRACKING_ERROR, of=("p", "r", "q")),
+    SignalSpec("x2d", ("p", "r", "q"), "rad/s", Role.INTERNAL, of=("p", "r", "q")),
+    SignalSpec("xs", XS.entries, XS.units, Role.INTERNAL),
+    SignalSpec("lambda_hat", LAMBDA_HAT.entries, LAMBDA_HAT.units, Role.ESTIMATE),
+)
+"""What every Step-1 law records: z1, z2 (Eqs. 13-15), x2d, xs and lambda_hat."""
 
 
 class Backstepping(Model):
@@ -63,58 +52,49 @@ class AdaptiveStep1(Backstepping):
     Gamma1: Vec2Pos = Field(default=[20.0, 20.0], description="adaptation gains of lambda_hat (Eq. 19)")
 
 
-def step1_params(ctx, adapt_lambda: bool = True) -> Step1Params:
-    """:class:`Step1Params` from a case context's targets and controller gains."""
-    ctl, targets = ctx.controller, ctx.config.targets
-    gamma1_inv = (1.0 / np.array(ctl.Gamma1, dtype=float)) if adapt_lambda else np.zeros(2)
-    return Step1Params(
-        phi_star=math.radians(targets.phi_star_deg),
-        alpha_star=math.radians(targets.alpha_star_deg),
-        lam_r=float(targets.lambda_r),
-        C1=float(ctl.C1),
-        K0=tuple(float(v) for v in ctl.K0),
-        Gamma1_inv=(float(gamma1_inv[0]), float(gamma1_inv[1])),
-    )
+def step1_params(ctx, adapt_lambda: bool = True) -> dict[str, object]:
+    """Step 1's parameter values (:data:`PARAMS`) from a case context's controller gains."""
+    ctl = ctx.controller
+    return {"C1": float(ctl.C1), "K0": [float(v) for v in ctl.K0],
+            "Gamma1_inv": 1.0 / np.array(ctl.Gamma1, dtype=float) if adapt_lambda else np.zeros(2)}
 
 
-def initial_reference(alpha0: float) -> np.ndarray:
-    """SPEC 6: command generators at rest with ``phi_r(0) = 0``, ``alpha_r(0) = alpha0``."""
-    return np.array([0.0, 0.0, 0.0, alpha0, 0.0, 0.0])
+def true_lambda(ctx) -> dict[str, tuple[float, float]]:
+    """The true value of the ``lambda_hat`` signal: the aircraft's (z_alpha, y_beta)."""
+    return {"lambda_hat": tuple(float(v) for v in lam(ctx.aircraft.coefficients))}
 
 
-@jit
-def backstep_front(y, kn, s1, L, out):
-    """Unpack the closed-loop state ``y``, evaluate Step 1 with the gains ``s1``
-    (:class:`Step1Params`) and write the derivatives of the reference, xs and lambda_hat
-    blocks into ``out``.
+class Front(NamedTuple):
+    """Step 1 of a law's control: its values (:class:`rcsim.laws.backstep.Step1`), the
+    rates of ``xs`` and ``lambda_hat`` and the :data:`SIGNALS`; :meth:`split` gives Eqs.
+    (22)-(23)'s ``h10, h11`` at the same point."""
 
-    Returns ``(x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat)``.
-    """
-    x1 = (y[PHI], y[ALPHA], y[BETA])
-    x2 = (y[P], y[R], y[Q])
-    theta = y[THETA]
-    o = L.ref
-    ref = (y[o], y[o + 1], y[o + 2], y[o + 3], y[o + 4], y[o + 5])
-    xs = (y[L.xs], y[L.xs + 1], y[L.xs + 2])
-    lambda_hat = (y[L.lam], y[L.lam + 1])
-    x1r, x1r_d, x1r_dd = x1r_derivatives(ref)
-    xt, z1, x2d, z2, G1_, G1_inv = step1(x1, x2, theta, xs, x1r, x1r_d, lambda_hat, kn, s1)
-    out[o], out[o + 1], out[o + 2] = command_rhs(ref[0:3], s1.phi_star, s1.lam_r)
-    out[o + 3], out[o + 4], out[o + 5] = command_rhs(ref[3:6], s1.alpha_star, s1.lam_r)
-    out[L.xs], out[L.xs + 1], out[L.xs + 2] = xt
-    out[L.lam], out[L.lam + 1] = lambda_hat_dot(x1, z1, kn, s1)
-    return x1, x2, theta, xt, z1, x2d, z2, G1_, G1_inv, x1r_d, x1r_dd, lambda_hat
+    s: Step1
+    rates: dict
+    signals: dict
+    inp: LawInput
+
+    def split(self):
+        """``(h10, h11)`` of :func:`rcsim.laws.backstep.x2d_dot_split` here."""
+        i, p = self.inp, self.inp.p
+        return x2d_dot_split(i.x1, i.x2, i.theta, i.s["xs"], i.ref.x1r, i.ref.x1r_d, i.ref.x1r_dd,
+                             i.s["lambda_hat"], i.known, p["C1"], p["K0"], p["Gamma1_inv"])
 
 
-__all__ = [
-    "AdaptiveStep1",
-    "BLOCKS",
-    "Backstepping",
-    "LAMBDA_HAT",
-    "REFERENCE",
-    "Step1Params",
-    "XS",
-    "backstep_front",
-    "initial_reference",
-    "step1_params",
-]
+def front(inp: LawInput) -> Front:
+    """Step 1 (Eqs. 13-19) at ``inp``: ``xs' = xt`` (Eq. 13), ``lambda_hat'`` (Eq. 19)."""
+    p, ref = inp.p, inp.ref
+    xs, lambda_hat = inp.s["xs"], inp.s["lambda_hat"]
+    s = step1(inp.x1, inp.x2, inp.theta, xs, ref.x1r, ref.x1r_d, lambda_hat, inp.known, p["C1"], p["K0"])
+    rates = {"xs": s.xt, "lambda_hat": lambda_hat_dot(inp.x1, s.z1, inp.known, p["Gamma1_inv"])}
+    signals = {"z1": s.z1, "z2": s.z2, "x2d": s.x2d, "xs": xs, "lambda_hat": lambda_hat}
+    return Front(s, rates, signals, inp)
+
+
+def minus_G1T_z1(s: Step1):
+    """``-G1^T z1``, the term of every Step 2 that cancels Step 1's cross term (Eqs. 26, 29, 35)."""
+    return -ca.mtimes(s.G1.T, s.z1)
+
+
+__all__ = ["AdaptiveStep1", "BLOCKS", "Backstepping", "Front", "LAMBDA_HAT", "PARAMS", "SIGNALS", "XS",
+           "front", "minus_G1T_z1", "step1_params", "true_lambda"]

@@ -7,17 +7,17 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import Field
 
 from ..base.errors import ConfigError
 from ..base.schema import Float, Nominal
 from ..model.aircraft import resolve_aircraft
-from ..model.linalg3 import det3, inv3
 from ..model.plant import B_matrix
-from .inverse import InverseArrays, InverseParams, control, w_of
+from . import inverse, step1
 from .registry import Built, Law, register
 from .sliding import SlidingMode, sliding_params
-from .step1 import AdaptiveStep1, step1_params
+from .step1 import AdaptiveStep1
 
 
 class VSCNominal(AdaptiveStep1, SlidingMode):
@@ -32,29 +32,19 @@ def build(ctx) -> Built:
     """The nominal model's B*^-1 and w*; lambda from the Step-1 estimate."""
     ctl = ctx.controller
     c = resolve_aircraft(ctl.nominal).coefficients
-    B = tuple(tuple(ctl.nominal.scale * v for v in row) for row in B_matrix(c))
-    if abs(det3(B)) == 0.0:
+    B = ctl.nominal.scale * np.array(B_matrix(c))
+    if np.linalg.det(B) == 0.0:
         raise ConfigError(ctx.source, "controller.nominal", "the nominal B* is singular")
-    lp = InverseParams(
-        s1=step1_params(ctx),
-        C2=float(ctl.C2),
-        **sliding_params(ctl),
-        B_model_inv=inv3(B),
-        lam_model=(0.0, 0.0),
-        use_lambda_hat=True,
-    )
-    return Built(lp=lp, la=InverseArrays(ctl.w_scale * ctl.nominal.scale * w_of(c)))
+    params = {**step1.step1_params(ctx), "C2": float(ctl.C2), **sliding_params(ctl),
+              "B_model_inv": np.linalg.inv(B).ravel(), "lam_model": (0.0, 0.0),
+              "w_model": ctl.w_scale * ctl.nominal.scale * inverse.w_of(c)}
+    return Built(params=params, true_values=step1.true_lambda(ctx))
 
 
 LAW = register(
-    Law(
-        name="vsc_nominal",
-        label="VSC on a nominal model",
-        config=VSCNominal,
-        params_type=InverseParams,
-        build=build,
-        control=control,
-    )
+    Law(name="vsc_nominal", label="VSC on a nominal model", config=VSCNominal, control=inverse.control,
+        build=build, params=inverse.PARAMS, blocks=step1.BLOCKS, signals=step1.SIGNALS,
+        structure=inverse.structure)
 )
 
 __all__ = ["LAW", "VSCNominal", "build"]

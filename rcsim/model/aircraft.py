@@ -1,8 +1,8 @@
 """Aircraft data: the coefficients of the full model (SPEC section 3) and their provenance.
 
 An :class:`Aircraft` is a frozen, validated record. Its :attr:`Aircraft.coefficients` is a
-:class:`Coefficients` named tuple, the form the compiled model functions take (numba reads
-named tuples natively). FC1 is read from ``rcsim/data/fc1.yaml``; FC2 is *derived* from FC1 by
+:class:`Coefficients` named tuple (its fields are numbers, or CasADi symbols when the closed
+loop is built). FC1 is read from ``rcsim/data/fc1.yaml``; FC2 is *derived* from FC1 by
 :func:`derive_by_dynamic_pressure` following the rule stated in ``rcsim/data/fc2.yaml``.
 """
 

@@ -1,55 +1,61 @@
-"""The closed-loop state layout: the one place that says which entry of the state is what.
+"""The closed loop's layouts: the one place that says which entry of a vector is what.
 
-The integrator, the control laws, the HDF5 writer and the plots index the state through a
-:class:`StateLayout` (Python side) and its :class:`Offsets` (the compiled side); no other
-module writes an index number. The plant block comes first, always at the same place
-(``PHI`` ... ``THETA``). The other blocks are declared by whoever owns them, as
-:class:`BlockSpec`: the laws built on Step 1 share ``reference``, ``xs`` and ``lambda_hat``
-(:mod:`rcsim.laws.step1`), each law declares its own (``w_a_hat``, ``u_s1_hat``, ...), and
-the actuator model adds ``actuator`` when a lag is modelled.
+Three vectors of one closed loop are laid out here, each as named, contiguous blocks:
 
-Blocks whose rates do not depend on the block itself (``self_free``: the adaptive laws'
-long parameter estimates, ``w_a_hat' = Gamma_a^-1 psi_a^T z2``) are laid out last, so that
-the closed loop's Jacobian has a zero trailing block, which the stiff solver exploits
-(:attr:`StateLayout.n_coupled`).
+- the **state** (:class:`Layout` of :class:`BlockSpec`): the plant first, always at the same
+  place (``PHI`` ... ``THETA``), then the command generators, the law's own blocks and the
+  actuator states; the integrator, the HDF5 writer and the plots index it by block name;
+- the **parameters** (a :class:`Layout` too): everything that varies between runs of one
+  closed-loop *structure* (the airframe's coefficients, the gains, the targets, the actuator
+  limits), so that one built function serves a whole sweep;
+- the **signals** (:class:`SignalSpec`): what a run records at every output time, each with a
+  :class:`Role` that says what it is. Plots, metrics and the HDF5 file read the roles; no module
+  outside a law names the law's signals.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from enum import Enum
 
 PLANT_ENTRIES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
 """x1 = (phi, alpha, beta), x2 = (p, r, q), x3 = theta (SPEC section 1)."""
 PHI, ALPHA, BETA, P, R, Q, THETA = range(7)
 N_PLANT = 7
+PLANT_UNITS = {"phi": "rad", "alpha": "rad", "beta": "rad", "theta": "rad", "p": "rad/s", "q": "rad/s",
+               "r": "rad/s"}
+SURFACES = ("delta_a", "delta_r", "delta_e")
+"""The control surfaces, in the order of ``delta`` (SPEC section 1)."""
 
 
 @dataclass(frozen=True)
 class BlockSpec:
-    """A named block of state entries: its entries' names, units, whether its rate is free
-    of itself, and whether a result stores it as a signal of the block's name."""
+    """A named block of entries (of the state or of the parameters): the entries' names and
+    their units."""
 
     name: str
     entries: tuple[str, ...]
     units: str
-    self_free: bool = False
-    signal: bool = True
 
     @property
     def size(self) -> int:
         return len(self.entries)
 
 
-PLANT = BlockSpec("plant", PLANT_ENTRIES, "rad, rad/s", signal=False)
-ACTUATOR = BlockSpec("actuator", ("delta_a_act", "delta_r_act", "delta_e_act"), "rad", signal=False)
+def vector(name: str, size: int, units: str) -> BlockSpec:
+    """A block ``name`` of ``size`` entries named ``name_0 ...`` (``name`` if one)."""
+    return BlockSpec(name, (name,) if size == 1 else tuple(f"{name}_{i}" for i in range(size)), units)
+
+
+PLANT = BlockSpec("plant", PLANT_ENTRIES, "rad, rad/s")
+ACTUATOR = BlockSpec("actuator", ("delta_a_act", "delta_r_act", "delta_e_act"), "rad")
 """Actuator positions (delta_a, delta_r, delta_e) when a lag is modelled (docs/actuators.md)."""
 
 
 @dataclass(frozen=True)
 class Block:
-    """A named, contiguous slice of the closed-loop state."""
+    """A named, contiguous slice of a laid-out vector."""
 
     spec: BlockSpec
     start: int
@@ -79,29 +85,15 @@ class Block:
         return slice(self.start, self.stop)
 
 
-class Offsets(NamedTuple):
-    """Start index of the shared blocks in the state, ``-1`` where absent (compiled code
-    reads these); a law's own blocks' offsets live in its parameter record."""
-
-    ref: int
-    xs: int
-    lam: int
-    act: int
-    n: int
-
-
-_OFFSET_FIELD = {"reference": "ref", "xs": "xs", "lambda_hat": "lam", "actuator": "act"}
-
-
 @dataclass(frozen=True)
-class StateLayout:
-    """The blocks of one configured state, in order, with their offsets."""
+class Layout:
+    """The blocks of one vector, in order, with their offsets."""
 
     blocks: tuple[Block, ...]
 
     @property
     def n(self) -> int:
-        return self.blocks[-1].stop
+        return self.blocks[-1].stop if self.blocks else 0
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -110,65 +102,83 @@ class StateLayout:
     def __contains__(self, name: str) -> bool:
         return name in self.names
 
+    def __iter__(self) -> Iterator[Block]:
+        return iter(self.blocks)
+
     def __getitem__(self, name: str) -> Block:
         for b in self.blocks:
             if b.name == name:
                 return b
         raise KeyError(f"block {name!r} is not in this layout ({', '.join(self.names)})")
 
-    @property
-    def n_coupled(self) -> int:
-        """Where the trailing self-free blocks start (``n`` if there are none):
-        ``J[m:, m:] = 0`` for ``m = n_coupled``."""
-        m = self.n
-        for b in reversed(self.blocks):
-            if not b.spec.self_free:
-                break
-            m = b.start
-        return m
 
-    @property
-    def offsets(self) -> Offsets:
-        fields = {f: -1 for f in Offsets._fields}
-        for b in self.blocks:
-            if b.name in _OFFSET_FIELD:
-                fields[_OFFSET_FIELD[b.name]] = b.start
-        fields["n"] = self.n
-        return Offsets(**fields)
-
-
-def make_layout(specs: Sequence[BlockSpec]) -> StateLayout:
-    """The layout of ``specs`` (``plant`` first), in the given order but with the self-free
-    blocks moved to the end; block names must be unique."""
-    specs = list(specs)
-    if not specs or specs[0].name != "plant":
-        raise ValueError("the plant block must come first")
+def make_layout(specs: Sequence[BlockSpec]) -> Layout:
+    """The layout of ``specs`` in the given order; block names must be unique."""
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
-        raise ValueError(f"duplicate state blocks: {names}")
-    ordered = [s for s in specs if not s.self_free] + [s for s in specs if s.self_free]
+        raise ValueError(f"duplicate blocks: {names}")
     blocks, start = [], 0
-    for spec in ordered:
+    for spec in specs:
         blocks.append(Block(spec, start))
         start += spec.size
-    return StateLayout(tuple(blocks))
+    return Layout(tuple(blocks))
+
+
+class Role(str, Enum):
+    """What a recorded signal is. Plots and metrics choose signals by role."""
+
+    STATE = "state"
+    """A plant state (phi, alpha, beta, p, r, q, theta)."""
+    DEFLECTION = "deflection"
+    """The surface deflections the plant sees (delta_a, delta_r, delta_e)."""
+    COMMAND = "command"
+    """What the law commands, before actuators and sampling."""
+    REFERENCE = "reference"
+    """The commanded value of the plant signals named in :attr:`SignalSpec.of`."""
+    TRACKING_ERROR = "tracking_error"
+    """A law's error variables (e.g. the backstepping z1, z2), one column per entry of ``of``."""
+    ESTIMATE = "estimate"
+    """An adapted estimate; its true value (when known) is stored beside it."""
+    INTERNAL = "internal"
+    """Anything else a law records (virtual controls, integrator states)."""
+    MEASUREMENT_ERROR = "measurement_error"
+    """The sensor noise the controller saw."""
+
+
+@dataclass(frozen=True)
+class SignalSpec:
+    """One recorded signal: ``name``, its column names (one for a scalar signal, stored (N,);
+    several, stored (N, k)), ``units``, ``role``; for references and tracking errors, ``of``:
+    the plant signals its columns refer to; for estimates, ``highlight``: the columns worth a
+    panel of their own (a paper's figure), by name."""
+
+    name: str
+    entries: tuple[str, ...]
+    units: str
+    role: Role
+    of: tuple[str, ...] = ()
+    highlight: tuple[str, ...] = ()
+
+    @property
+    def size(self) -> int:
+        return len(self.entries)
+
+    @property
+    def scalar(self) -> bool:
+        return self.entries == (self.name,)
+
+
+def scalar_signal(name: str, units: str, role: Role, of: tuple[str, ...] = ()) -> SignalSpec:
+    """A signal of one column, stored (N,)."""
+    return SignalSpec(name, (name,), units, role, of)
+
+
+PLANT_SIGNALS = tuple(scalar_signal(n, PLANT_UNITS[n], Role.STATE) for n in PLANT_ENTRIES)
+DEFLECTION_SIGNALS = tuple(scalar_signal(n, "rad", Role.DEFLECTION) for n in SURFACES)
 
 
 __all__ = [
-    "ACTUATOR",
-    "ALPHA",
-    "BETA",
-    "Block",
-    "BlockSpec",
-    "N_PLANT",
-    "Offsets",
-    "P",
-    "PHI",
-    "PLANT",
-    "PLANT_ENTRIES",
-    "Q",
-    "R",
-    "StateLayout",
-    "THETA",
-    "make_layout",
+    "ACTUATOR", "ALPHA", "BETA", "Block", "BlockSpec", "DEFLECTION_SIGNALS", "Layout", "N_PLANT", "P", "PHI",
+    "PLANT", "PLANT_ENTRIES", "PLANT_SIGNALS", "PLANT_UNITS", "Q", "R", "Role", "SURFACES", "SignalSpec",
+    "THETA", "make_layout", "scalar_signal", "vector",
 ]

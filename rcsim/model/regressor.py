@@ -22,9 +22,9 @@ The paper's Fig. 5 shows ``w_a10 = s11 z_alpha`` and ``w_a13 = s12 y_beta`` from
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 
-from ..base.jit import jit
 from .plant import f2_rows, lam, w_vectors
 
 W_P_NAMES = ("l_beta", "l_q", "l_r", "l_betaalpha", "l_ralpha", "l_p", "-i1")
@@ -49,37 +49,30 @@ S12_Y_BETA = W_A_NAMES.index("s12*y_beta")
 
 _OFFSETS = np.cumsum([0] + [len(names) for _, names in W_A_BLOCKS]).tolist()
 S11_THETA_P, S12_W_P, S12_W_R, S12_ONE_LAMBDA, S22_THETA_R, S33_THETA_Q = _OFFSETS[:6]
-"""Offsets of the six blocks of w_a (module constants, frozen into the compiled psi_a)."""
+"""Offsets of the six blocks of w_a."""
 
 N_WA = len(W_A_NAMES)
 """Number of entries of the adaptive law's parameter vector w_a (42; SPEC section 9)."""
 
 
-@jit
-def psi_a(x, h10, h11_z_alpha, h11_y_beta, kn):
+def psi_a(x, h10, h11, kn):
     """Eq. (27): the regressor ``psi_a`` (3, 42) in the layout of :data:`W_A_BLOCKS`.
 
-    ``x`` is the plant state (7,); ``h10`` and the columns of ``h11`` come from
-    :func:`rcsim.laws.backstep.x2d_dot_split`. Row ``i`` of ``-h11`` is
-    ``(-h11_z_alpha[i], -h11_y_beta[i])``.
+    ``x`` is the plant state (7,); ``h10`` (3,) and ``h11`` (3, 2) (columns: the coefficients
+    of z_alpha and of y_beta) come from :func:`rcsim.laws.backstep.x2d_dot_split`. Rows are
+    (p, r, q); the tail of row ``i`` is ``(-h10_i, -h11_i)``.
     """
-    F_p, F_r, F_q = f2_rows(x, kn)
-    out = np.zeros((3, 42))
-    for j in range(7):
-        out[0, S11_THETA_P + j] = F_p[j]  # p row: (F_p, -h10_p, -h11_p)
-        out[1, S12_W_P + j] = F_p[j]  # r row
-    for j in range(6):
-        out[0, S12_W_R + j] = F_r[j]  # p row
-        out[1, S22_THETA_R + j] = F_r[j]  # r row: (F_r, -h10_r, -h11_r)
-    for j in range(4):
-        out[2, S33_THETA_Q + j] = F_q[j]  # q row: (F_q, -h10_q, -h11_q)
-    # The (1, z_alpha, y_beta) tails: own row for s11, s22, s33; the other row for s12.
-    for row, start, i in ((0, S11_THETA_P + 7, 0), (1, S22_THETA_R + 6, 1), (2, S33_THETA_Q + 4, 2),
-                          (0, S12_ONE_LAMBDA, 1), (1, S12_ONE_LAMBDA, 0)):
-        out[row, start] = -h10[i]
-        out[row, start + 1] = -h11_z_alpha[i]
-        out[row, start + 2] = -h11_y_beta[i]
-    return out
+    F_p, F_r, F_q = (v.T for v in f2_rows(x, kn))
+    tail = [ca.horzcat(-h10[i], -h11[i, 0], -h11[i, 1]) for i in range(3)]
+
+    def zeros(n):
+        return ca.DM.zeros(1, n)
+
+    # blocks:  s11 theta_p       s12 w_p    s12 w_r    s12 (1, lambda)  s22 theta_r          s33 theta_q
+    p_row = ca.horzcat(F_p, tail[0], zeros(7), F_r,       tail[1],         zeros(9),            zeros(7))
+    r_row = ca.horzcat(zeros(10),    F_p,      zeros(6),  tail[0],         F_r, tail[1],        zeros(7))
+    q_row = ca.horzcat(zeros(10),    zeros(7), zeros(6),  zeros(3),        zeros(9),            F_q, tail[2])
+    return ca.vertcat(p_row, r_row, q_row)
 
 
 def w_a_true(c, S_inv: np.ndarray) -> np.ndarray:

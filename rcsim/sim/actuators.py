@@ -1,5 +1,6 @@
-"""Actuator realism between a law's command and the plant (docs/actuators.md). All off by
-default, so the paper's cases are simulated exactly as the paper states them.
+"""Actuator realism between a law's command and the plant (docs/actuators.md), as CasADi
+expressions. All off by default, so the paper's cases are simulated exactly as the paper
+states them.
 
 - position limits ``|delta_i| <= pos_max_i``;
 - rate limits ``|delta_i'| <= rate_max_i``;
@@ -12,105 +13,86 @@ Semantics: the controller's own states (command generators, xs, estimates) integ
 continuously from the (noisy, held) measurement; with ZOH only the deflection command is
 sampled. Without a lag, rate limits act on the held command, one sample at a time.
 
-The held command and the current measurement error live in a small mutable array ``mem``
-(:data:`HELD`, :data:`NOISE` offsets) that the integrator updates at sample instants.
+What the integrator holds between samples, the *memory* ``u`` (:attr:`Hardware.memory`), is
+an input of the closed loop that the integrator updates at sample instants (:func:`hold`).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from dataclasses import dataclass
 
-import numpy as np
+import casadi as ca
 
-from ..base.jit import jit
-from ..model.layout import N_PLANT
+from ..model.layout import PLANT_ENTRIES, SURFACES, BlockSpec
 
-INF = np.inf
-HELD = 0
-"""``mem[HELD:HELD + 3]``: the held command (delta_a, delta_r, delta_e)."""
-NOISE = 3
-"""``mem[NOISE:NOISE + 7]``: the measurement error of the plant state."""
-MEM_SIZE = NOISE + N_PLANT
-
-
-class Actuator(NamedTuple):
-    """Compiled actuator and sampling parameters (radians, seconds); scalars and tuples only."""
-
-    active: bool
-    pos_max: tuple[float, float, float]
-    rate_max: tuple[float, float, float]
-    tau: tuple[float, float, float]
-    zoh: bool
-    dt: float
-    noisy: bool
-    noise_sigma: tuple[float, float, float, float, float, float, float]
-    seed: int
+PARAMS = (BlockSpec("actuator", ("pos_max_a", "pos_max_r", "pos_max_e", "rate_max_a", "rate_max_r", "rate_max_e",
+                                 "tau_a", "tau_r", "tau_e", "sample_dt"), "rad, rad/s, s"),)
+"""Position limits, rate limits, lag time constants and the sample interval."""
+HELD = BlockSpec("held", tuple(f"{s}_held" for s in SURFACES), "rad")
+"""The held command (delta_a, delta_r, delta_e) of a sampled-data controller."""
+NOISE = BlockSpec("noise", tuple(f"{n}_noise" for n in PLANT_ENTRIES), "rad, rad/s (plant-state order)")
+"""The measurement error of the plant state, held between samples."""
 
 
-def ideal() -> Actuator:
-    """No limits, no lag, continuous control, no noise: the paper's setting."""
-    return Actuator(False, (INF, INF, INF), (INF, INF, INF), (0.0, 0.0, 0.0), False, 0.0, False,
-                    (0.0,) * N_PLANT, 0)
+@dataclass(frozen=True)
+class Hardware:
+    """Which actuator features a closed loop has (each changes its expression graph)."""
+
+    limited: bool = False
+    """position limits"""
+    lag: bool = False
+    """first-order actuator states"""
+    zoh: bool = False
+    """sampled-data controller with zero-order hold"""
+    noisy: bool = False
+    """sensor noise (needs ``zoh``)"""
+    rate_limited: bool = False
+    """rate limits (on the actuator states with ``lag``, else on the held command)"""
+
+    @property
+    def active(self) -> bool:
+        return any((self.limited, self.lag, self.zoh, self.noisy, self.rate_limited))
+
+    @property
+    def memory(self) -> tuple[BlockSpec, ...]:
+        """The blocks of the memory ``u``."""
+        return ((HELD,) if self.zoh else ()) + ((NOISE,) if self.noisy else ())
 
 
-@jit
-def clip3(d, limit):
-    """Elementwise ``clip(d_i, -limit_i, limit_i)``."""
-    return (min(limit[0], max(-limit[0], d[0])), min(limit[1], max(-limit[1], d[1])),
-            min(limit[2], max(-limit[2], d[2])))
+def clip(v, limit):
+    """Elementwise ``clip(v_i, -limit_i, limit_i)``."""
+    return ca.fmin(limit, ca.fmax(-limit, v))
 
 
-@jit
-def actuate(y, delta_cmd, act, mem, L, out):
-    """The deflection the plant sees, and (with a lag) the actuator states' derivatives.
+def actuate(hw: Hardware, delta_cmd, held, position, a):
+    """The deflection the plant sees, and (with a lag) the actuator states' rates.
 
-    ``delta_cmd`` is the law's command, or the held one under ZOH; it is position-limited
-    first. With a lag, ``delta' = clip((sat(cmd) - delta) / tau, +-rate_max)`` is written into
-    ``out``; the state then never leaves the position limits if it starts inside them.
+    ``delta_cmd`` is the law's command (the ``held`` one under ZOH); it is position-limited
+    first. With a lag, ``delta' = clip((sat(cmd) - delta) / tau, +-rate_max)``; the state then
+    never leaves the position limits if it starts inside them. ``a`` is the actuator
+    parameter vector (:data:`PARAMS`). Returns ``(delta (3,), position rates (3,) or None)``.
     """
-    if act.zoh:
-        cmd = clip3((mem[HELD], mem[HELD + 1], mem[HELD + 2]), act.pos_max)
-    else:
-        cmd = clip3((delta_cmd[0], delta_cmd[1], delta_cmd[2]), act.pos_max)
-    if L.act < 0:
-        return cmd
-    pos = (y[L.act], y[L.act + 1], y[L.act + 2])
-    for i in range(3):
-        rate = (cmd[i] - pos[i]) / act.tau[i]
-        out[L.act + i] = min(act.rate_max[i], max(-act.rate_max[i], rate))
-    return clip3(pos, act.pos_max)
+    if not hw.active:
+        return delta_cmd, None
+    pos_max, rate_max, tau = a[0:3], a[3:6], a[6:9]
+    cmd = held if hw.zoh else delta_cmd
+    if hw.limited:
+        cmd = clip(cmd, pos_max)
+    if not hw.lag:
+        return cmd, None
+    rate = (cmd - position) / tau
+    if hw.rate_limited:
+        rate = clip(rate, rate_max)
+    return (clip(position, pos_max) if hw.limited else position), rate
 
 
-@jit
-def measured(y, act, mem):
-    """The state the controller sees: the plant part with the held measurement error."""
-    ym = y.copy()
-    if act.noisy:
-        for i in range(N_PLANT):
-            ym[i] += mem[NOISE + i]
-    return ym
+def hold(hw: Hardware, delta_cmd, held, a):
+    """The new held command at a sample instant; without a lag, rate-limited to
+    ``rate_max dt`` per sample."""
+    if hw.rate_limited and not hw.lag:
+        step = a[3:6] * a[9]
+        return ca.fmin(held + step, ca.fmax(held - step, delta_cmd))
+    return delta_cmd
 
 
-@jit
-def draw_noise(act, mem):
-    """A new measurement error sample (numba's RNG, seeded by :func:`seed`)."""
-    for i in range(N_PLANT):
-        mem[NOISE + i] = act.noise_sigma[i] * np.random.standard_normal()
-
-
-@jit
-def seed(act):
-    """Seed the compiled RNG so that a noisy run is reproducible by its seed."""
-    np.random.seed(act.seed)
-
-
-@jit
-def hold(delta_cmd, act, mem, L):
-    """Sample-and-hold the command at a sample instant; without a lag, rate-limit the held
-    command to ``rate_max dt`` per sample."""
-    for i in range(3):
-        new = delta_cmd[i]
-        if L.act < 0 and act.rate_max[i] < INF:
-            step = act.rate_max[i] * act.dt
-            new = min(mem[HELD + i] + step, max(mem[HELD + i] - step, new))
-        mem[HELD + i] = new
+__all__ = ["HELD", "Hardware", "NOISE", "PARAMS", "actuate", "clip", "hold"]

@@ -1,11 +1,14 @@
 """Resolve a validated config into a :class:`Case`: everything ``simulate`` needs, built once.
 
-This is where the truth and the controller part ways: the plant gets the aircraft's
-:class:`~rcsim.model.aircraft.Coefficients`; the law gets what its own ``build``
+This is where the truth and the controller part ways: the plant's parameters are the
+aircraft's :class:`~rcsim.model.aircraft.Coefficients`; the law's are what its own ``build``
 (:mod:`rcsim.laws`) makes of the config, the signs of B's leading minors (the paper's one
 assumption) and, for the baselines that invert a model, that model. The true SDU factors,
 w_a and u_s1 go into the :class:`~rcsim.model.truth.Analysis` for tests, Lyapunov functions
 and the HDF5 file, never into the law.
+
+A case names its closed loop by :class:`~rcsim.sim.closedloop.Structure` and carries its
+parameter vector ``p``: runs that differ only in numbers share one built closed loop.
 """
 
 from __future__ import annotations
@@ -20,27 +23,13 @@ import numpy as np
 from ..base.errors import ConfigError
 from ..io.config import Actuators, Config, Solver, output_samples
 from ..laws import Law, get_law
-from ..laws.step1 import BLOCKS as STEP1_BLOCKS
-from ..laws.step1 import initial_reference
 from ..model.aircraft import Aircraft, Known, known_of, resolve_aircraft
-from ..model.layout import (
-    ACTUATOR,
-    ALPHA,
-    BETA,
-    N_PLANT,
-    PHI,
-    PLANT,
-    THETA,
-    P,
-    Q,
-    R,
-    StateLayout,
-    make_layout,
-)
-from ..model.plant import DESIGN, FULL
+from ..model.layout import ALPHA, BETA, N_PLANT, PHI, THETA, P, Q, R, Layout
+from ..model.reference import initial_reference
 from ..model.truth import Analysis, true_analysis
-from .actuators import INF, MEM_SIZE, Actuator, ideal
-from .closedloop import Functions, Loop, functions
+from . import closedloop
+from .actuators import Hardware
+from .closedloop import ClosedLoop, Structure
 
 
 @dataclass(frozen=True)
@@ -52,35 +41,34 @@ class LawContext:
     config: Config
     controller: Any
     aircraft: Aircraft
-    layout: StateLayout
+    layout: Layout
     source: str
 
 
 @dataclass(frozen=True)
 class Case:
-    """A fully resolved simulation: plant, law, actuators, initial state, sample times."""
+    """A fully resolved simulation: its closed loop's structure, the parameter vector ``p``,
+    the initial state ``y0``, the output times ``t_out`` and the solver settings.
+
+    ``noise_sigma`` (7,): the standard deviation of the measurement error per plant state
+    (zero without noise); ``true_values``: the true value of each estimate signal.
+    """
 
     name: str
     config: Config
     aircraft: Aircraft
     known: Known
-    model: int
     law: str
-    layout: StateLayout
-    law_params: Any
-    law_arrays: Any
-    actuator: Actuator
+    structure: Structure
+    p: np.ndarray
     y0: np.ndarray
     t_out: np.ndarray
     solver: Solver
-    theta_max: float
-    det_G1_min: float
     analysis: Analysis | None
     law_attrs: dict
-
-    @property
-    def blocks(self) -> tuple[str, ...]:
-        return self.layout.names
+    true_values: dict
+    noise_sigma: np.ndarray
+    sample_dt: float
 
     @property
     def law_spec(self) -> Law:
@@ -88,66 +76,50 @@ class Case:
         return get_law(self.law)
 
     @property
-    def functions(self) -> Functions:
-        """The compiled closed-loop functions for this case's law
-        (:func:`rcsim.sim.closedloop.functions`)."""
-        return functions(self.law_spec.external)
+    def loop(self) -> ClosedLoop:
+        """The symbolic closed loop of this case's structure (:func:`rcsim.sim.closedloop.build`)."""
+        return closedloop.build(self.structure)
 
     @property
-    def loop(self) -> Loop:
-        """The compiled closed loop's parameter record (:class:`rcsim.sim.closedloop.Loop`)."""
-        return Loop(
-            self.aircraft.coefficients,
-            self.model,
-            self.known,
-            self.law_params,
-            self.law_arrays,
-            self.layout.offsets,
-            self.actuator,
-            self.theta_max,
-            self.det_G1_min,
-        )
+    def layout(self) -> Layout:
+        """The state layout."""
+        return self.loop.states
 
-    def d0(self) -> np.ndarray:
+    @property
+    def params(self) -> dict[str, np.ndarray]:
+        """The parameter vector by block (views of :attr:`p`)."""
+        return {b.name: self.p[b.slice] for b in self.loop.params}
+
+    def u0(self) -> np.ndarray:
         """A fresh sampled-data memory (held command, measurement error) for one run."""
-        return np.zeros(MEM_SIZE)
+        return np.zeros(self.loop.memory.n)
 
 
-def state_layout(law: Law, actuators: Actuators) -> StateLayout:
-    """The plant, then (for a Step-1 law) the Step-1 blocks, the law's blocks and the
-    actuator positions when a lag is modelled; self-free blocks last."""
-    specs = [PLANT, *(STEP1_BLOCKS if law.step1 else ()), *law.blocks]
-    if actuators.lag_s is not None:
-        specs.append(ACTUATOR)
-    return make_layout(specs)
+def hardware(a: Actuators) -> Hardware:
+    """Which actuator features a config's ``actuators`` block turns on."""
+    return Hardware(limited=a.position_limit_deg is not None, lag=a.lag_s is not None,
+                    zoh=a.sample_rate_hz is not None, noisy=a.noise is not None,
+                    rate_limited=a.rate_limit_degps is not None)
 
 
-def _actuator(a: Actuators) -> Actuator:
-    if not a.active:
-        return ideal()
+def _actuator_params(a: Actuators) -> list[float]:
     rad = np.radians
-    pos = tuple(rad(a.position_limit_deg)) if a.position_limit_deg else (INF, INF, INF)
-    rate = tuple(rad(a.rate_limit_degps)) if a.rate_limit_degps else (INF, INF, INF)
-    tau = tuple(a.lag_s) if a.lag_s else (0.0, 0.0, 0.0)
+    pos = rad(a.position_limit_deg) if a.position_limit_deg else [math.inf] * 3
+    rate = rad(a.rate_limit_degps) if a.rate_limit_degps else [math.inf] * 3
+    tau = a.lag_s if a.lag_s else [1.0] * 3
+    dt = 1.0 / a.sample_rate_hz if a.sample_rate_hz else 0.0
+    return [*map(float, pos), *map(float, rate), *map(float, tau), dt]
+
+
+def _noise_sigma(a: Actuators) -> np.ndarray:
     sigma = np.zeros(N_PLANT)
     if a.noise is not None:
-        sigma[[PHI, ALPHA, BETA, THETA]] = rad(a.noise.angles_deg)
-        sigma[[P, Q, R]] = rad(a.noise.rates_degps)
-    zoh = a.sample_rate_hz is not None
-    return Actuator(
-        active=True,
-        pos_max=tuple(float(v) for v in pos),
-        rate_max=tuple(float(v) for v in rate),
-        tau=tuple(float(v) for v in tau),
-        zoh=zoh,
-        dt=1.0 / a.sample_rate_hz if zoh else 0.0,
-        noisy=a.noise is not None,
-        noise_sigma=tuple(float(v) for v in sigma),
-        seed=a.noise.seed if a.noise else 0,
-    )
+        sigma[[PHI, ALPHA, BETA, THETA]] = np.radians(a.noise.angles_deg)
+        sigma[[P, Q, R]] = np.radians(a.noise.rates_degps)
+    return sigma
 
 
-def initial_state(c, layout: StateLayout, initial: dict | None = None) -> np.ndarray:
+def initial_state(c, layout: Layout, initial: dict | None = None) -> np.ndarray:
     """SPEC 6: trimmed start (phi = beta = p = q = r = theta = 0, alpha = alpha0), command
     generators at rest with ``phi_r(0) = 0``, ``alpha_r(0) = alpha0``, the law's blocks at
     the values its ``build`` gave (``initial``: block -> values; all else zero), actuators at
@@ -162,14 +134,13 @@ def initial_state(c, layout: StateLayout, initial: dict | None = None) -> np.nda
 
 
 MAX_OUTPUT_BYTES = 4 * 2**30
-"""Most memory a run's output arrays may take (the states, the deflections and the law's
-signals at every output sample): checked before anything is allocated."""
+"""Most memory a run's output arrays may take (the states and the signals at every output
+sample): checked before anything is allocated."""
 
 
-def output_bytes(n_samples: int, n_state: int) -> int:
-    """About how many bytes a run's outputs take: the state and its copies as signals, the
-    deflections, commands and Step-1 signals (float64)."""
-    return 8 * n_samples * (2 * n_state + 16)
+def output_bytes(n_samples: int, n_state: int, n_outputs: int) -> int:
+    """About how many bytes a run's outputs take (float64): the state and the signals."""
+    return 8 * n_samples * (n_state + n_outputs)
 
 
 def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None = None) -> Case:
@@ -179,42 +150,46 @@ def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None 
     aircraft = (aircraft or resolve_aircraft(cfg)).with_coefficients(**cfg.coefficient_overrides)
     c = aircraft.coefficients
     law = get_law(cfg.controller.law)
-    layout = state_layout(law, cfg.actuators)
-    built = law.build(LawContext(cfg, cfg.controller, aircraft, layout, source))
-    unknown = sorted(set(built.initial) - set(layout.names))
+    a = cfg.actuators
+    structure = Structure(law.name, law.structure(cfg.controller), cfg.plant, hardware(a))
+    loop = closedloop.build(structure)
+    built = law.build(LawContext(cfg, cfg.controller, aircraft, loop.states, source))
+    unknown = sorted(set(built.initial) - {b.name for b in law.blocks})
     if unknown:
-        raise ConfigError(
-            source, "controller.law", f"law {law.name!r} set initial values of unknown blocks {unknown}"
-        )
+        raise ConfigError(source, "controller.law", f"law {law.name!r} set initial values of unknown blocks {unknown}")
+    kn = known_of(c)
+    tg = cfg.targets
+    values = {"plant": c, "known": kn,
+              "region": (math.radians(cfg.region.theta_max_deg), cfg.region.det_G1_min),
+              "targets": (math.radians(tg.phi_star_deg), math.radians(tg.alpha_star_deg), tg.lambda_r),
+              "actuator": _actuator_params(a), **built.params}
     # Samples: a whole number of intervals closest to output_dt_s, ending at duration_s.
-    n_out = int(output_samples(cfg.duration_s, cfg.solver.output_dt_s)) - 1
-    need = output_bytes(n_out + 1, layout.n)
+    n_out = int(output_samples(cfg.duration_s, cfg.solver.output_dt_s))
+    need = output_bytes(n_out, loop.states.n, loop.outputs.n)
     if need > MAX_OUTPUT_BYTES:
         raise ConfigError(
             source, "solver.output_dt_s",
-            f"{n_out + 1} output samples of a {layout.n}-entry state need about {need / 2**30:.1f} GiB, more "
+            f"{n_out} output samples of a {loop.states.n}-entry state need about {need / 2**30:.1f} GiB, more "
             f"than the limit of {MAX_OUTPUT_BYTES / 2**30:.0f} GiB; use output_dt_s >= "
             f"{cfg.solver.output_dt_s * need / MAX_OUTPUT_BYTES:.3g} s or a shorter duration_s")
     return Case(
         name=cfg.name or Path(source).stem,
         config=cfg,
         aircraft=aircraft,
-        known=known_of(c),
-        model={"full": FULL, "design": DESIGN}[cfg.plant],
+        known=kn,
         law=law.name,
-        layout=layout,
-        law_params=built.lp,
-        law_arrays=built.la,
-        actuator=_actuator(cfg.actuators),
-        y0=initial_state(c, layout, built.initial),
-        t_out=np.linspace(0.0, cfg.duration_s, n_out + 1),
+        structure=structure,
+        p=np.array(closedloop.parameter_vector(loop, values)),
+        y0=initial_state(c, loop.states, built.initial),
+        t_out=np.linspace(0.0, cfg.duration_s, n_out),
         solver=cfg.solver,
-        theta_max=math.radians(cfg.region.theta_max_deg),
-        det_G1_min=cfg.region.det_G1_min,
         analysis=built.analysis,
         law_attrs=dict(built.attrs),
+        true_values=dict(built.true_values),
+        noise_sigma=_noise_sigma(a),
+        sample_dt=1.0 / a.sample_rate_hz if a.sample_rate_hz else 0.0,
     )
 
 
-__all__ = ["MAX_OUTPUT_BYTES", "Analysis", "Case", "LawContext", "build_case", "initial_state",
-           "output_bytes", "state_layout", "true_analysis"]
+__all__ = ["MAX_OUTPUT_BYTES", "Analysis", "Case", "LawContext", "build_case", "hardware", "initial_state",
+           "output_bytes", "true_analysis"]

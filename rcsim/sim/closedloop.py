@@ -1,190 +1,255 @@
-"""The closed loop: plant (full or design model), actuators and the chosen law, as one
-vector field in the solvers' signature (:mod:`rcsim.solvers.common`).
+"""The closed loop: plant (full or design model), command generators, the chosen law and the
+actuators, built once per *structure* as CasADi functions.
 
-``rhs(t, y, d, loop)``, ``sample(t, y, d, loop)`` and ``margin(y, loop)`` take the state
-``y`` (layout: :mod:`rcsim.model.layout`), the sampled-data memory ``d`` (held command,
-measurement error: :mod:`rcsim.sim.actuators`) and a :class:`Loop`, the named record of
-everything else. The ``advance_*`` functions bind the generic compiled solvers to this
-vector field (one small cached function per method, see :data:`rcsim.base.jit.jit_inline`).
+A :class:`Structure` is everything that changes the expression graph (the law and its
+structural choices, the plant model, which actuator features are on). Everything else that
+varies between runs is a parameter: the vector ``p`` laid out by :attr:`ClosedLoop.params`
+(the airframe's coefficients, what the controller knows, the region's bounds, the targets,
+the actuator limits, the law's parameters). So one built (and compiled) closed loop serves a
+whole sweep, campaign or tuning.
+
+Every function takes ``(t, x, p, u)``: time, the state (:attr:`ClosedLoop.states`), the
+parameters and the sampled-data memory ``u`` (:attr:`ClosedLoop.memory`: the held command and
+measurement error of a sampled controller; empty otherwise):
+
+- ``ode``: the vector field in CasADi's DAE scheme, on a *segment* of time: with
+  ``p_seg = [p; t_a; h]``, ``dx/dtau = h f(t_a + tau h, x)`` for ``tau`` in ``[0, 1]``, so
+  that one integrator serves runs, chunks and sample intervals of any length;
+- ``outputs``: every recorded signal (:attr:`ClosedLoop.signals`) and the region margins;
+- ``margins``: ``(theta_max - |theta|, |det G1| - det_min, the law's margin)``, each negative
+  outside where the run is valid (SPEC 2);
+- ``sample``: the new memory at a sample instant, given the new measurement error.
 """
 
 from __future__ import annotations
 
-import types
+import functools
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-import numba
-import numpy as np
+import casadi as ca
 
-from ..base.jit import jit
-from ..laws.registry import law_control, law_margin
+from ..base.errors import LawError
+from ..laws import Law, LawInput, Reference, get_law
+from ..laws.registry import describe_error
 from ..model.aircraft import Coefficients, Known
-from ..model.layout import ALPHA, BETA, PHI, THETA, Offsets
-from ..model.plant import det_G1, plant_rhs
-from ..solvers import dopri5, radau5
-from ..solvers.common import spectral_radius
-from .actuators import HELD, Actuator, actuate, draw_noise, hold, measured, seed
+from ..model.layout import (
+    ACTUATOR,
+    DEFLECTION_SIGNALS,
+    PLANT,
+    PLANT_SIGNALS,
+    SURFACES,
+    BlockSpec,
+    Layout,
+    Role,
+    SignalSpec,
+    make_layout,
+    scalar_signal,
+)
+from ..model.plant import PLANTS, det_G1
+from ..model.reference import PARAMS as TARGET_PARAMS
+from ..model.reference import REFERENCE, reference_rates, x1r_derivatives
+from . import actuators
+from .actuators import Hardware
 
-LEFT_THETA, LEFT_DET, LAW_SINGULAR, NONFINITE_STATE = range(4)
-"""Which edge of the region a run left by (:func:`exit_kind`)."""
-
-
-class Loop(NamedTuple):
-    """Everything the closed-loop vector field needs besides ``t``, ``y`` and ``d``.
-
-    ``c``: the true coefficients (plant only); ``model``: :data:`rcsim.model.plant.FULL` or
-    :data:`~rcsim.model.plant.DESIGN`; ``kn``: what the controller knows
-    (:class:`rcsim.model.aircraft.Known`); ``lp``, ``la``: the law's
-    parameter record and arrays record (:mod:`rcsim.laws`: the law is the one whose record
-    ``lp`` is); ``L``: the state
-    layout's :class:`rcsim.model.layout.Offsets`; ``act``: the :class:`rcsim.sim.actuators.Actuator`;
-    ``theta_max`` (rad) and ``det_min``: the region's bounds (SPEC 2).
-    """
-
-    c: Coefficients
-    model: int
-    kn: Known
-    lp: Any
-    la: Any
-    L: Offsets
-    act: Actuator
-    theta_max: float
-    det_min: float
+CORE_PARAMS = (BlockSpec("plant", Coefficients._fields, "rad, rad/s, s, ft/s"),
+               BlockSpec("known", Known._fields, "1/s, rad, rad"),
+               BlockSpec("region", ("theta_max", "det_G1_min"), "rad, -"))
+"""The airframe's true coefficients (the plant only), what the controller knows, the region."""
+MARGINS = ("theta", "det_G1", "law")
+"""The margins' order (:func:`margins`)."""
+REFERENCE_SIGNALS = tuple(scalar_signal(f"{n}_ref", "rad", Role.REFERENCE, of=(n,)) for n in ("phi", "alpha",
+                                                                                                 "beta"))
+COMMAND_SIGNAL = SignalSpec("delta_cmd", SURFACES, "rad", Role.COMMAND, of=SURFACES)
+NOISE_SIGNAL = SignalSpec("noise", actuators.NOISE.entries, actuators.NOISE.units, Role.MEASUREMENT_ERROR)
 
 
-@jit
-def rhs(t, y, d, loop):
-    """The closed-loop vector field ``y' = F(t, y; d)`` (n,)."""
-    out = np.empty(y.size)
-    act = loop.act
-    ym = measured(y, act, d) if act.noisy else y
-    delta_cmd, z1, z2, x2d = law_control(t, ym, loop.kn, loop.lp, loop.la, loop.L, out)
-    delta = actuate(y, delta_cmd, act, d, loop.L, out) if act.active else delta_cmd
-    plant_rhs(y, delta, loop.c, loop.model, out)
-    return out
+@dataclass(frozen=True)
+class Structure:
+    """What changes a closed loop's expression graph: the law, its structural choices
+    (:attr:`rcsim.laws.Law.structure`), the plant model and the actuator features."""
 
-
-@jit
-def sample(t, y, d, loop):
-    """At a sample instant of a sampled-data controller: draw the measurement error and
-    hold the law's command (:mod:`rcsim.sim.actuators`)."""
-    act = loop.act
-    if act.noisy:
-        draw_noise(act, d)
-    scratch = np.empty(y.size)
-    delta_cmd, z1, z2, x2d = law_control(t, measured(y, act, d), loop.kn, loop.lp, loop.la, loop.L, scratch)
-    hold(delta_cmd, act, d, loop.L)
-
-
-@jit
-def margins(y, loop):
-    """Distances to the edges of where the run is valid, each negative outside (SPEC 2):
-    ``(theta_max - |theta|, |det G1| - det_min, the law's own margin)`` (a law without one:
-    inf; :func:`rcsim.laws.registry.law_margin`)."""
-    theta = y[THETA]
-    x1 = (y[PHI], y[ALPHA], y[BETA])
-    return (loop.theta_max - abs(theta), abs(det_G1(x1, theta, loop.kn)) - loop.det_min,
-            law_margin(y, loop.lp, loop.L))
-
-
-@jit
-def margin(y, loop):
-    """The smallest of :func:`margins`: negative outside the region, NaN if not finite."""
-    m_theta, m_det, m_law = margins(y, loop)
-    return min(m_theta, m_det, m_law)
-
-
-@jit
-def exit_kind(y, loop):
-    """Which edge of the region a state at (or past) it is closest to: the constraint with the
-    smallest of :func:`margins` (:data:`LEFT_THETA`, ...), or :data:`NONFINITE_STATE`."""
-    if not np.all(np.isfinite(y)):
-        return NONFINITE_STATE
-    m_theta, m_det, m_law = margins(y, loop)
-    if m_theta <= m_det and m_theta <= m_law:
-        return LEFT_THETA
-    return LAW_SINGULAR if m_law < m_det else LEFT_DET
-
-
-@jit
-def advance_dopri5(loop, t_out, Y, D, y, d, st, opts):
-    """:func:`rcsim.solvers.dopri5.advance` bound to this closed loop."""
-    if st.n_out == 0 and loop.act.noisy:
-        seed(loop.act)
-    return dopri5.advance(rhs, sample, margin, loop, t_out, Y, D, y, d, st, opts)
-
-
-@jit
-def advance_radau5(loop, t_out, Y, D, y, d, st, opts):
-    """:func:`rcsim.solvers.radau5.advance` bound to this closed loop."""
-    if st.n_out == 0 and loop.act.noisy:
-        seed(loop.act)
-    return radau5.advance(rhs, sample, margin, loop, t_out, Y, D, y, d, st, opts)
-
-
-@jit
-def stiffness(t, y, d, loop, iterations):
-    """:func:`rcsim.solvers.common.spectral_radius` of this closed loop at ``(t, y)``."""
-    return spectral_radius(rhs, t, y, d, loop, rhs(t, y, d, loop), iterations)
-
-
-@jit
-def outputs(t, Y, M, loop):
-    """Re-evaluate the law along a stored trajectory ``Y`` (m, n) at times ``t`` (m,), with
-    the sampled-data memory ``M`` (m, MEM_SIZE) the integrator recorded.
-
-    Returns the applied deflections, the law's command, ``z1``, ``z2``, ``x2d``, each (m, 3).
-    """
-    act = loop.act
-    m = Y.shape[0]
-    D, Dc = np.empty((m, 3)), np.empty((m, 3))
-    Z1, Z2, X2D = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-    scratch = np.empty(Y.shape[1])
-    for k in range(m):
-        mem_k = M[k].copy()
-        delta_cmd, z1, z2, x2d = law_control(t[k], measured(Y[k], act, mem_k), loop.kn, loop.lp, loop.la,
-                                             loop.L, scratch)
-        delta = actuate(Y[k], delta_cmd, act, mem_k, loop.L, scratch)
-        for i in range(3):
-            D[k, i], Z1[k, i], Z2[k, i], X2D[k, i] = delta[i], z1[i], z2[i], x2d[i]
-            Dc[k, i] = mem_k[HELD + i] if act.zoh else delta_cmd[i]
-    return D, Dc, Z1, Z2, X2D
+    law: str
+    law_structure: tuple = ()
+    plant: str = "full"
+    hardware: Hardware = Hardware()
 
 
 class Functions(NamedTuple):
-    """The closed loop's compiled functions, as one set: the package's own (cached on disk)
-    or, for a law defined outside the package, uncached copies (:func:`functions`)."""
+    """The closed loop's CasADi functions (module docstring): symbolic, or loaded compiled code."""
 
-    rhs: Any
-    margin: Any
-    exit_kind: Any
-    advance_dopri5: Any
-    advance_radau5: Any
-    stiffness: Any
-    outputs: Any
-
-
-_FUNCTIONS = ("rhs", "sample", "margins", "margin", "exit_kind", "advance_dopri5", "advance_radau5",
-              "stiffness", "outputs")
-CACHED = Functions(rhs, margin, exit_kind, advance_dopri5, advance_radau5, stiffness, outputs)
-_UNCACHED: list[Functions] = []
+    ode: ca.Function
+    outputs: ca.Function
+    margins: ca.Function
+    sample: ca.Function | None
+    jacobian: ca.Function
+    """``jac_ode``: every block of the derivative of ``ode`` (CasADi's ``Function.jacobian``);
+    output 1 is ``d ode / d x``."""
 
 
-def functions(external: bool) -> Functions:
-    """The closed loop's functions for a law of the package (cached on disk) or one defined
-    elsewhere (``external``). numba stores every type a cached function was compiled for in
-    one index per function; a law record from a module other processes cannot import would
-    make that index unreadable for them, and an edit of the law would go unnoticed. So an
-    external law gets copies of these functions that are compiled in memory only (its own
-    control function may still be cached: it is indexed in its own file)."""
-    if not external:
-        return CACHED
-    if not _UNCACHED:
-        namespace = dict(globals())
-        for name in _FUNCTIONS:
-            py = globals()[name].py_func
-            copy = types.FunctionType(py.__code__, namespace, name, py.__defaults__, py.__closure__)
-            copy.__doc__ = py.__doc__
-            namespace[name] = numba.njit(copy)
-        _UNCACHED.append(Functions(*(namespace[f] for f in Functions._fields)))
-    return _UNCACHED[0]
+@dataclass(frozen=True)
+class ClosedLoop:
+    """One closed-loop structure: its layouts, its signals and its functions."""
+
+    structure: Structure
+    law: Law
+    states: Layout
+    params: Layout
+    memory: Layout
+    signals: tuple[SignalSpec, ...]
+    outputs: Layout
+    """Where each signal (and, last, the ``margins``) sits in the ``outputs`` vector."""
+    functions: Functions
+
+    @property
+    def n(self) -> int:
+        return self.states.n
+
+    def with_functions(self, functions: Functions) -> ClosedLoop:
+        """The same closed loop evaluated by other (e.g. compiled) functions."""
+        return ClosedLoop(self.structure, self.law, self.states, self.params, self.memory, self.signals,
+                          self.outputs, functions)
+
+
+def state_blocks(law: Law, hw: Hardware) -> tuple[BlockSpec, ...]:
+    """The plant, the command generators (if the law uses them), the law's blocks and the
+    actuator positions (with a lag)."""
+    return (PLANT, *((REFERENCE,) if law.reference else ()), *law.blocks, *((ACTUATOR,) if hw.lag else ()))
+
+
+def param_blocks(law: Law, hw: Hardware) -> tuple[BlockSpec, ...]:
+    """:data:`CORE_PARAMS`, the targets (if the law uses the generators), the actuator
+    parameters (if any feature is on) and the law's own."""
+    return (*CORE_PARAMS, *(TARGET_PARAMS if law.reference else ()), *(actuators.PARAMS if hw.active else ()),
+            *law.params)
+
+
+def signal_specs(law: Law, hw: Hardware) -> tuple[SignalSpec, ...]:
+    """The plant states, the deflections, the command (with actuators), the measurement error
+    (with noise), the references (with the generators) and the law's own signals."""
+    return (*PLANT_SIGNALS, *DEFLECTION_SIGNALS, *((COMMAND_SIGNAL,) if hw.active else ()),
+            *((NOISE_SIGNAL,) if hw.noisy else ()), *(REFERENCE_SIGNALS if law.reference else ()), *law.signals)
+
+
+def _views(layout: Layout, v) -> dict[str, Any]:
+    """``block name -> v[block]`` (a one-entry block as a scalar)."""
+    return {b.name: v[b.start] if b.size == 1 else v[b.slice] for b in layout}
+
+
+class _Parts(NamedTuple):
+    """The closed loop's pieces at one ``(t, x, p, u)``, before they are assembled."""
+
+    xdot: Any
+    delta: Any
+    delta_cmd: Any
+    signals: dict
+    margins: Any
+
+
+def _law_control(law: Law, inp: LawInput):
+    """``law.control(inp)``, a failure in the law's code reported as one line naming its file
+    and line (:class:`~rcsim.base.errors.LawError`)."""
+    try:
+        out = law.control(inp)
+    except Exception as exc:  # noqa: BLE001 - any error in a law's code, reported as one line
+        raise LawError(law.source or law.name, None,
+                       f"law {law.name!r} fails to build: {describe_error(exc, law.source)}") from None
+    missing = sorted({b.name for b in law.blocks} - set(out.rates))
+    unknown = sorted(set(out.rates) - {b.name for b in law.blocks})
+    sig_missing = sorted({s.name for s in law.signals} - set(out.signals))
+    for what, names in (("gives no rate for its blocks", missing), ("gives rates of undeclared blocks", unknown),
+                        ("gives no value for its signals", sig_missing)):
+        if names:
+            raise LawError(law.source or law.name, None, f"law {law.name!r} {what} {names}")
+    return out
+
+
+def _parts(loop_layout: tuple[Layout, Layout, Layout], law: Law, st: Structure, t, x, p, u) -> _Parts:
+    states, params, memory = loop_layout
+    hw = st.hardware
+    X, P, U = _views(states, x), _views(params, p), _views(memory, u)
+    c = Coefficients(*ca.vertsplit(P["plant"]))
+    kn = Known(*ca.vertsplit(P["known"]))
+    plant = X["plant"]
+    measured = plant + U["noise"] if hw.noisy else plant
+    rates: dict[str, Any] = {}
+    ref, signals = None, {}
+    if law.reference:
+        r = X["reference"]
+        ref = Reference(*x1r_derivatives(r))
+        rates["reference"] = reference_rates(r, P["targets"])
+        signals.update(phi_ref=r[0], alpha_ref=r[3], beta_ref=ca.SX(0.0))
+    own = {b.name: X[b.name] for b in law.blocks}
+    inp = LawInput(t, measured, ref, own, {q.name: P[q.name] for q in law.params}, kn, st.law_structure)
+    out = _law_control(law, inp)
+    rates.update(out.rates)
+    held = U.get("held")
+    delta, act_rate = actuators.actuate(hw, out.delta, held, X.get("actuator"), P.get("actuator"))
+    if act_rate is not None:
+        rates["actuator"] = act_rate
+    rates["plant"] = PLANTS[st.plant](plant, delta, c)
+    xdot = ca.vertcat(*(rates[b.name] for b in states))
+    x1, theta = plant[0:3], plant[6]
+    law_margin = out.margin if out.margin is not None else ca.inf
+    margins = ca.vertcat(P["region"][0] - ca.fabs(theta), ca.fabs(det_G1(x1, theta, kn)) - P["region"][1],
+                         law_margin)
+    signals.update({n: plant[i] for i, n in enumerate(s.name for s in PLANT_SIGNALS)})
+    signals.update({n: delta[i] for i, n in enumerate(SURFACES)})
+    if hw.active:
+        signals["delta_cmd"] = held if hw.zoh else out.delta
+    if hw.noisy:
+        signals["noise"] = U["noise"]
+    signals.update(out.signals)
+    return _Parts(xdot, delta, out.delta, signals, margins)
+
+
+@functools.cache
+def build(st: Structure) -> ClosedLoop:
+    """The symbolic closed loop of structure ``st`` (once per process and structure)."""
+    law = get_law(st.law)
+    hw = st.hardware
+    states = make_layout(state_blocks(law, hw))
+    params = make_layout(param_blocks(law, hw))
+    memory = make_layout(hw.memory)
+    signals = signal_specs(law, hw)
+    out_layout = make_layout([*(BlockSpec(s.name, s.entries, s.units) for s in signals),
+                              BlockSpec("margins", MARGINS, "rad, -, -")])
+    layouts = (states, params, memory)
+    t, tau = ca.SX.sym("t"), ca.SX.sym("tau")
+    x, p, u = ca.SX.sym("x", states.n), ca.SX.sym("p", params.n), ca.SX.sym("u", memory.n)
+    t_a, h = ca.SX.sym("t_a"), ca.SX.sym("h")
+    here = _parts(layouts, law, st, t, x, p, u)
+    seg = ca.substitute(h * here.xdot, t, t_a + tau * h)
+    empty = ca.SX(0, 1)
+    ode = ca.Function("ode", [tau, x, empty, ca.vertcat(p, t_a, h), u], [seg, empty, empty, empty],
+                      ["t", "x", "z", "p", "u"], ["ode", "alg", "quad", "zero"])
+    y = ca.vertcat(*(ca.reshape(ca.SX(here.signals[s.name]), s.size, 1) for s in signals), here.margins)
+    outputs = ca.Function("outputs", [t, x, p, u], [y], ["t", "x", "p", "u"], ["y"])
+    margins = ca.Function("margins", [t, x, p, u], [here.margins], ["t", "x", "p", "u"], ["m"])
+    sample = None
+    if hw.zoh:
+        noise = ca.SX.sym("noise", actuators.NOISE.size)
+        u_pre = ca.vertcat(u[0:3], noise) if hw.noisy else u  # the new error is seen at once
+        at = _parts(layouts, law, st, t, x, p, u_pre)
+        held = actuators.hold(hw, at.delta_cmd, u[0:3], _views(params, p)["actuator"])
+        sample = ca.Function("sample", [t, x, p, u, noise], [ca.vertcat(held, noise) if hw.noisy else held],
+                             ["t", "x", "p", "u", "noise"], ["u_next"])
+    return ClosedLoop(st, law, states, params, memory, signals, out_layout,
+                      Functions(ode, outputs, margins, sample, ode.jacobian()))
+
+
+def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
+    """The flat parameter vector of ``values`` (block name -> number or sequence) in the
+    order of :attr:`ClosedLoop.params`; every block must be given, with its size."""
+    out: list[float] = []
+    for b in loop.params:
+        v = values[b.name]
+        flat = [float(v)] if b.size == 1 and not hasattr(v, "__len__") else [float(e) for e in v]
+        if len(flat) != b.size:
+            raise ValueError(f"parameter {b.name!r}: {len(flat)} values for {b.size} entries")
+        out.extend(flat)
+    return out
+
+
+__all__ = ["CORE_PARAMS", "ClosedLoop", "Functions", "MARGINS", "Structure", "build", "parameter_vector",
+           "param_blocks", "signal_specs", "state_blocks"]

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base.jit import jit
 from ..io.result import Result
+from ..model.layout import SURFACES, Role
 
 TARGET_BAND_DEG = 1.0
 """Band around a target for the time-to-reach metrics (issue 5: "time to reach 1 deg")."""
@@ -49,50 +49,33 @@ def _targets(result: Result) -> tuple[float, float]:
     return float(t.get("phi_star_deg", 360.0)), float(t.get("alpha_star_deg", 10.0))
 
 
-@jit
-def _values(t, x, D, ref, has_ref, phi_star, alpha_star, band):
+def _values(t, x, D, ref, phi_star, alpha_star, band) -> np.ndarray:
     """Every metric, in :data:`METRICS` order, from ``t`` (m,), ``x`` (m, 6) = phi, alpha,
     beta, p, q, r (rad, rad/s), ``D`` (m, 3) deflections and ``ref`` (m, 2) phi_ref and
-    alpha_ref (rad). One compiled pass: a sweep computes this for every run."""
-    m = t.size
+    alpha_ref (rad), or None for a run without references."""
     k = 180.0 / np.pi
     out = np.full(len(_ORDER), np.nan)
-    for j in range(4):  # |beta|, |p|, |q|, |r| peaks
-        out[j] = k * np.max(np.abs(x[:, 2 + j]))
-    for i in range(3):
-        out[4 + i] = k * np.max(np.abs(D[:, i]))
-    span = t[m - 1] - t[0]
-    if has_ref:
-        targets = (phi_star, alpha_star)
-        for j in range(2):  # phi, alpha
+    out[0:4] = k * np.max(np.abs(x[:, 2:6]), axis=0)  # |beta|, |p|, |q|, |r| peaks
+    out[4:7] = k * np.max(np.abs(D), axis=0)
+    span = t[-1] - t[0]
+    dt = np.diff(t)
+    if ref is not None:
+        for j, target in enumerate((phi_star, alpha_star)):  # phi, alpha
             e = k * (x[:, j] - ref[:, j])
-            out[7 + j] = abs(e[m - 1])
-            sq = 0.0
-            for i in range(m - 1):
-                sq += 0.5 * (e[i] ** 2 + e[i + 1] ** 2) * (t[i + 1] - t[i])
-            out[9 + j] = np.sqrt(sq / span) if span > 0 else 0.0
+            out[7 + j] = abs(e[-1])
+            out[9 + j] = np.sqrt(np.sum(0.5 * (e[:-1] ** 2 + e[1:] ** 2) * dt) / span) if span > 0 else 0.0
             out[11 + j] = np.max(np.abs(e))
-            for i in range(m):
-                if abs(k * x[i, j] - targets[j]) <= band:
-                    out[13 + j] = t[i]
-                    break
-    effort, tv, worst = 0.0, 0.0, 0
-    for i in range(m - 1):
-        a = (D[i, 0] ** 2 + D[i, 1] ** 2 + D[i, 2] ** 2) * k * k
-        b = (D[i + 1, 0] ** 2 + D[i + 1, 1] ** 2 + D[i + 1, 2] ** 2) * k * k
-        effort += 0.5 * (a + b) * (t[i + 1] - t[i])
-        for c in range(3):
-            tv += k * abs(D[i + 1, c] - D[i, c])
+            inside = np.flatnonzero(np.abs(k * x[:, j] - target) <= band)
+            if inside.size:
+                out[13 + j] = t[inside[0]]
+    sq = np.sum(D**2, axis=1) * k * k
+    out[15] = np.sum(0.5 * (sq[:-1] + sq[1:]) * dt)
+    inc = np.diff(D, axis=0)
+    out[16] = k * np.sum(np.abs(inc))
+    worst = 0
     for c in range(3):  # sign changes of the nonzero increments: how often a surface reverses
-        changes, last = 0, 0.0
-        for i in range(m - 1):
-            inc = D[i + 1, c] - D[i, c]
-            if inc != 0.0:
-                if last != 0.0 and np.sign(inc) != np.sign(last):
-                    changes += 1
-                last = inc
-        worst = max(worst, changes)
-    out[15], out[16] = effort, tv
+        nz = np.sign(inc[inc[:, c] != 0.0, c])
+        worst = max(worst, int(np.sum(nz[1:] != nz[:-1])))
     out[17] = worst / span if span > 0 else 0.0
     return out
 
@@ -103,17 +86,17 @@ _ORDER = tuple(METRICS)
 def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: float | None = None) -> dict:
     """The :data:`METRICS` of ``result``. Targets default to the ones in its config."""
     s = result.signals
-    has_ref = "phi_ref" in s
+    refs = [result.reference_of(n) for n in ("phi", "alpha")]
+    has_ref = all(r is not None for r in refs)
     if has_ref and (phi_star_deg is None or alpha_star_deg is None):
         targets = _targets(result)
         phi_star_deg = targets[0] if phi_star_deg is None else phi_star_deg
         alpha_star_deg = targets[1] if alpha_star_deg is None else alpha_star_deg
-    t = np.ascontiguousarray(s["t"], dtype=float)
+    t = np.asarray(s["t"], dtype=float)
     x = np.column_stack([s[k] for k in ("phi", "alpha", "beta", "p", "q", "r")])
-    D = np.column_stack([s["delta_a"], s["delta_r"], s["delta_e"]])
-    ref = np.column_stack([s["phi_ref"], s["alpha_ref"]]) if has_ref else np.zeros((t.size, 2))
-    values = _values(t, x, D, ref, has_ref, float(phi_star_deg or 0.0), float(alpha_star_deg or 0.0),
-                     TARGET_BAND_DEG)
+    D = np.column_stack([s[k] for k in SURFACES])
+    values = _values(t, x, D, np.column_stack(refs) if has_ref else None, float(phi_star_deg or 0.0),
+                     float(alpha_star_deg or 0.0), TARGET_BAND_DEG)
     return {k: float(v) for k, v in zip(_ORDER, values, strict=True)}
 
 
@@ -214,21 +197,29 @@ def quasi_static_elevator_deg(mbar_alpha: float, mbar_de: float, alpha0: float, 
     return float(np.degrees(-mbar_alpha * (alpha - alpha0) / mbar_de))
 
 
+ESTIMATE_COLUMNS = {"w_a10": "s11*z_alpha", "w_a13": "s12*y_beta", "u_s1": "u_s1_hat", "w_norm": "s11*z_alpha"}
+"""The estimate column each of :data:`ESTIMATES` reads (``w_norm``: the norm of the estimate
+signal that has that column)."""
+
+
+def _estimate(result: Result, column: str) -> tuple[str, int] | None:
+    """The estimate signal with the column ``column`` and the column's index, or None."""
+    for spec in result.with_role(Role.ESTIMATE):
+        if column in spec.entries:
+            return spec.name, spec.entries.index(column)
+    return None
+
+
 def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
     """The estimate trace of :data:`ESTIMATES` ``name`` and its true value (adaptive law)."""
-    from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA
-
-    s, a = result.signals, result.attrs
-    w = np.asarray(a["w_a_true"])
-    if name == "w_a10":
-        return s["w_a_hat"][:, S11_Z_ALPHA], float(w[S11_Z_ALPHA])
-    if name == "w_a13":
-        return s["w_a_hat"][:, S12_Y_BETA], float(w[S12_Y_BETA])
-    if name == "u_s1":
-        return s["u_s1_hat"], float(a["u_s1_true"])
+    found = _estimate(result, ESTIMATE_COLUMNS[name])
+    if found is None:
+        raise KeyError(name)
+    signal, i = found
+    v, true = np.asarray(result.signals[signal]), np.atleast_1d(result.true_values[signal])
     if name == "w_norm":
-        return np.linalg.norm(s["w_a_hat"], axis=1), float(np.linalg.norm(w))
-    raise KeyError(name)
+        return np.linalg.norm(v.reshape(len(v), -1), axis=1), float(np.linalg.norm(true))
+    return (v if v.ndim == 1 else v[:, i]), float(true[i])
 
 
 def estimate_summary(estimate: np.ndarray, true: float) -> dict[str, float | bool]:
@@ -282,13 +273,14 @@ def measurements(result: Result, aircraft=None) -> dict:
     m["extrema_alpha"], m["extrema_beta"] = extrema_count(s["alpha"]), extrema_count(s["beta"])
     for surface in ("delta_a", "delta_r", "delta_e"):
         m[f"tv_over_peak_{surface}"] = tv_over_peak(s[surface])
-    if "phi_ref" in s:
+    phi_ref = result.reference_of("phi")
+    if phi_ref is not None:
         phi_star, alpha_star = _targets(result)
         m["phi_star_deg"], m["alpha_star_deg"] = phi_star, alpha_star
         m["lambda_r"] = float(_config_value(result, "targets.lambda_r", float("nan")))
         m["t_settle_s"] = max(settle_time(t, deg(s["phi"]) - phi_star),
                               settle_time(t, deg(s["alpha"]) - alpha_star))
-        m["t_settle_phi_ref_s"] = settle_time(t, deg(s["phi_ref"]) - phi_star)
+        m["t_settle_phi_ref_s"] = settle_time(t, deg(phi_ref) - phi_star)
         c = (aircraft or _aircraft_of(result)).coefficients
         m["elevator_trim_deg"] = quasi_static_elevator_deg(c.mbar_alpha, c.mbar_de, c.alpha0,
                                                            np.radians(alpha_star))
@@ -302,7 +294,7 @@ def measurements(result: Result, aircraft=None) -> dict:
         i = int(np.argmax(np.abs(w)))
         m["u_s1_true"] = float(a["u_s1_true"])
         m["w_a_largest"], m["w_a_largest_name"] = float(w[i]), W_A_NAMES[i]
-    if "w_a_hat" in s:
+    if _estimate(result, ESTIMATE_COLUMNS["w_a10"]) is not None:
         for name in ESTIMATES:
             for part, v in estimate_summary(*estimate_trace(result, name)).items():
                 m[f"est_{name}_{part}"] = v

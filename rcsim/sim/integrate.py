@@ -1,0 +1,553 @@
+"""Integrating a closed loop: SUNDIALS (CVODES, IDAS) through CasADi, with exact Jacobians.
+
+:func:`integrate` runs a closed loop (:mod:`rcsim.sim.closedloop`) from ``y0`` over the output
+times ``t_out`` and returns a :class:`Trajectory`: the states, the memory and every recorded
+signal at each output time reached, how the run ended (:class:`Outcome`) and the solver's
+statistics. What it does besides calling the integrator:
+
+- **Outputs on the grid.** The integrator is built over a segment ``[t_a, t_a + h]`` (time
+  scaled, :mod:`rcsim.sim.closedloop`) with the output times as its grid, so CVODES steps
+  freely and interpolates there; one built integrator serves every run with the same number
+  of output intervals.
+- **Chunks.** Long runs go in chunks of at most :data:`CHUNK_INTERVALS` output intervals;
+  ``between_chunks`` runs after each (progress, Ctrl-C).
+- **The region.** After each chunk the margins (SPEC 2) are checked at every output time; at
+  the first that is not positive the exit is located between the two output times by the
+  Illinois method on fresh integrations from the last good one, to :data:`EXIT_TIME_TOL`.
+  (CasADi's own integrator events, experimental in the pinned version, are not used: CVODES
+  ignored them in a test with a known crossing.)
+- **Failures.** An integrator error keeps the output rows reached before it (CasADi writes
+  them into the caller's buffer) and reports SUNDIALS' flag with advice.
+- **Sampled-data control** (zero-order hold): the merged grid of sample instants and output
+  times is run as one CasADi ``mapaccum`` of "integrate one interval with the held command,
+  then sample": no Python per sample.
+
+``rtol`` and ``atol`` are SUNDIALS' ``reltol`` and ``abstol``: the local error of each step
+is kept below ``rtol |y_i| + atol`` per component (docs/solvers.md). :data:`METHODS` is the one
+table of integration methods: SUNDIALS' and CasADi's own integrators, and scipy's
+``solve_ivp`` methods as cross-checks over the same compiled functions.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .closedloop import MARGINS, ClosedLoop
+
+CHUNK_INTERVALS = 20_000
+"""Output intervals per integrator call (a 10 s run at the default 5 ms is one call)."""
+SAMPLED_CHUNK = 2_000
+"""Sample intervals per ``mapaccum`` call of a sampled-data run."""
+EXIT_TIME_TOL = 1e-10
+"""How closely a region exit is located (s)."""
+
+
+class Outcome(Enum):
+    """How an integration ended; each carries its message and what to try (diffrax-style)."""
+
+    SUCCESSFUL = ("completed", "")
+    LEFT_REGION = ("left the model's region", "")
+    LAW_MARGIN = ("the law's own margin was crossed", "")
+    NONFINITE = ("the state became non-finite", "tighten solver.rtol/atol or shorten the run")
+    MAX_STEPS = ("the integrator took solver.max_steps steps within one output interval",
+                 "raise solver.max_steps; a discontinuous law (switching: sgn) needs actuators.sample_rate_hz")
+    STEP_FAILURE = ("the integrator could not take a step (error or convergence test failed repeatedly)",
+                    "tighten solver.rtol/atol, or try solver.method: idas; a discontinuous law needs "
+                    "actuators.sample_rate_hz")
+    FAILED = ("the integrator failed", "try a tighter solver.rtol or another solver.method")
+
+    @property
+    def message(self) -> str:
+        return self.value[0]
+
+    @property
+    def advice(self) -> str:
+        return self.value[1]
+
+
+_FLAGS = {"CV_TOO_MUCH_WORK": Outcome.MAX_STEPS, "IDA_TOO_MUCH_WORK": Outcome.MAX_STEPS,
+          "CV_ERR_FAILURE": Outcome.STEP_FAILURE, "CV_CONV_FAILURE": Outcome.STEP_FAILURE,
+          "IDA_ERR_FAIL": Outcome.STEP_FAILURE, "IDA_CONV_FAIL": Outcome.STEP_FAILURE}
+
+
+@dataclass(frozen=True)
+class Method:
+    """One integration method: its ``name`` (``solver.method``), the CasADi plugin (or None
+    for scipy's), what it is, and its CasADi options from the solver settings."""
+
+    name: str
+    plugin: str | None
+    description: str
+    options: Callable[[Any], dict] = lambda s: {}
+
+
+def _sundials(s) -> dict:
+    return {"reltol": s.rtol, "abstol": s.atol, "max_num_steps": s.max_steps, "disable_internal_warnings": True,
+            **({"max_step_size": s.max_step_s} if s.max_step_s is not None else {})}
+
+
+METHODS: dict[str, Method] = {m.name: m for m in (
+    Method("cvodes", "cvodes", "SUNDIALS CVODES: variable-order BDF, Newton with the exact Jacobian (AD)",
+           _sundials),
+    Method("idas", "idas", "SUNDIALS IDAS: variable-order BDF for DAEs, the ODE as a DAE, exact Jacobian",
+           _sundials),
+    *(Method(n, None, f"scipy.integrate.solve_ivp {n} over the same compiled vector field (a cross-check)")
+      for n in ("RK45", "DOP853", "Radau", "BDF", "LSODA")),
+)}
+"""``solver.method`` -> :class:`Method`: the one place a method is declared."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The solver settings :func:`integrate` reads (a :class:`rcsim.io.config.Solver` fits)."""
+
+    method: str = "cvodes"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    max_step_s: float | None = None
+    max_steps: int = 50_000
+
+
+@dataclass
+class Trajectory:
+    """What :func:`integrate` returns.
+
+    ``t`` (k,), ``Y`` (k, n), ``U`` (k, nu), ``O`` (k, n_outputs): the output times reached, the
+    state, the memory and the outputs (:attr:`ClosedLoop.outputs`) there; if the run stopped
+    early, the last row is the stop (``t[-1] = t_stop``). ``outcome``, ``detail`` (one line:
+    what happened, when), ``exit`` (which margin, :data:`rcsim.sim.closedloop.MARGINS`, for a
+    region exit), ``stats`` (counts and seconds).
+    """
+
+    outcome: Outcome
+    t: np.ndarray
+    Y: np.ndarray
+    U: np.ndarray
+    O: np.ndarray
+    t_stop: float
+    exit: str | None = None
+    detail: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+# --- building integrators --------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=64)
+def segment_integrator(loop: ClosedLoop, method: str, options: tuple, k: int) -> ca.Function:
+    """The integrator of ``loop`` over one segment with ``k`` equal output intervals
+    (``tau = 1/k, 2/k, ..., 1``), built once per process and key."""
+    grid = [i / k for i in range(1, k + 1)]
+    return ca.integrator(f"seg{k}", METHODS[method].plugin, loop.functions.ode, 0.0, grid, dict(options))
+
+
+@functools.lru_cache(maxsize=16)
+def mapped(fn: ca.Function, k: int) -> ca.Function:
+    """``fn(t, x, p, u)`` evaluated at ``k`` points ``(t_i, x_i, u_i)`` in one call, ``p``
+    shared."""
+    return fn.map(f"{fn.name()}_map{k}", "serial", k, [2], [])
+
+
+@functools.lru_cache(maxsize=16)
+def sampled_loop(loop: ClosedLoop, method: str, options: tuple, k: int) -> ca.Function:
+    """``k`` sample intervals as one function: from ``(x, u)`` and per interval ``(t_a, h,
+    is_sample, noise)``, integrate the interval with the held memory, then (where
+    ``is_sample``) sample: ``-> (x, u)`` at every interval's end."""
+    n, nu, nn = loop.n, loop.memory.n, 7
+    seg = segment_integrator(loop, method, options, 1)
+    x, u, p = ca.MX.sym("x", n), ca.MX.sym("u", nu), ca.MX.sym("p", loop.params.n)
+    t_a, h, is_sample, noise = ca.MX.sym("t_a"), ca.MX.sym("h"), ca.MX.sym("is_sample"), ca.MX.sym("noise", nn)
+    x_next = seg(x0=x, p=ca.vertcat(p, t_a, h), u=u)["xf"]
+    u_new = loop.functions.sample(t_a + h, x_next, p, u, noise)
+    u_next = ca.if_else(is_sample, u_new, u)
+    step = ca.Function("interval", [x, u, p, t_a, h, is_sample, noise], [x_next, u_next])
+    run = step.mapaccum("intervals", k, [0, 1], [0, 1])
+    per = [ca.MX.sym("t_a", 1, k), ca.MX.sym("h", 1, k), ca.MX.sym("is_sample", 1, k), ca.MX.sym("noise", nn, k)]
+    X, U = run(x, u, ca.repmat(p, 1, k), *per)
+    return ca.Function("sampled", [x, u, p, *per], [X, U])
+
+
+def _key(settings: Settings) -> tuple:
+    return tuple(sorted(METHODS[settings.method].options(settings).items()))
+
+
+# --- evaluation with buffers --------------------------------------------------------------------
+
+
+class _Call:
+    """A CasADi function bound to numpy buffers (zero-copy calls, :meth:`ca.Function.buffer`)."""
+
+    def __init__(self, fn: ca.Function) -> None:
+        self.fn = fn
+        self.buf, self.trigger = fn.buffer()
+        self._keep: list = []
+
+    def __call__(self, args: dict[int, np.ndarray], res: dict[int, np.ndarray]) -> None:
+        self._keep = [*args.values(), *res.values()]
+        for i, a in args.items():
+            self.buf.set_arg(i, memoryview(a))
+        for i, r in res.items():
+            self.buf.set_res(i, memoryview(r))
+        self.trigger()
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _outputs(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """The outputs at ``t`` (k,) for states ``Y`` (k, n) and memory ``U`` (k, nu): (k, n_out)."""
+    k = len(t)
+    out = np.empty((k, loop.outputs.n))
+    if k:
+        _Call(mapped(loop.functions.outputs, k))(
+            {0: _f64(t), 1: _f64(Y), 2: _f64(p), 3: _f64(U)}, {0: out})
+    return out
+
+
+def _margins(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """The smallest margin at each of ``k`` points (NaN or a non-finite state counts as
+    outside: ``-inf``): (k,)."""
+    k = len(t)
+    m = np.empty((k, len(MARGINS)))
+    if k:
+        _Call(mapped(loop.functions.margins, k))({0: _f64(t), 1: _f64(Y), 2: _f64(p), 3: _f64(U)}, {0: m})
+    return _smallest(m, Y)
+
+
+def _smallest(m: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    low = np.min(m, axis=1)
+    return np.where(np.isfinite(low) & np.all(np.isfinite(Y), axis=1), low, -np.inf)
+
+
+def _margin_rows(loop: ClosedLoop, O: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """The smallest margin of each row of outputs ``O`` at states ``Y``."""
+    return _smallest(O[:, loop.outputs["margins"].slice], Y)
+
+
+def _flag(exc: RuntimeError) -> tuple[Outcome, str]:
+    text = str(exc)
+    found = re.search(r"returned \"?([A-Z_]+)\"?", text)
+    flag = found.group(1) if found else ""
+    return _FLAGS.get(flag, Outcome.FAILED), flag or text.strip().splitlines()[-1][:200]
+
+
+# --- the region exit ---------------------------------------------------------------------------
+
+
+def _advance(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
+             h: float) -> np.ndarray | None:
+    """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails)."""
+    seg = segment_integrator(loop, settings.method, _key(settings), 1)
+    out = np.full(loop.n, np.nan)
+    try:
+        _Call(seg)({0: _f64(y), 2: np.concatenate([p, [t_a, h]]), 3: _f64(u)}, {0: out})
+    except RuntimeError:
+        return None
+    return out if np.all(np.isfinite(out)) else None
+
+
+def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
+                 h: float) -> tuple[float, np.ndarray, int]:
+    """The first time in ``(t_a, t_a + h]`` at which a margin is not positive, by the Illinois
+    method on ``g(s) = min margin(x(t_a + s))`` (a failed integration counts as outside).
+    Returns ``(t, state there, index of the margin)``; the state is at or just past the edge."""
+    margins = _Call(loop.functions.margins)
+    m = np.empty(len(MARGINS))
+
+    def g(s: float) -> tuple[float, np.ndarray | None]:
+        x = _advance(loop, settings, y, p, u, t_a, s)
+        if x is None:
+            return -math.inf, None
+        margins({0: np.array([t_a + s]), 1: x, 2: _f64(p), 3: _f64(u)}, {0: m})
+        v = float(np.min(m))
+        return (v if math.isfinite(v) else -math.inf), x
+
+    a, b = 0.0, h
+    margins({0: np.array([t_a]), 1: _f64(y), 2: _f64(p), 3: _f64(u)}, {0: m})
+    ga = float(np.min(m))
+    gb, xb = g(b)
+    side = 0
+    while b - a > EXIT_TIME_TOL:
+        if math.isfinite(gb) and ga - gb != 0.0:
+            s = b - gb * (b - a) / (gb - ga)  # regula falsi, kept off the bracket's ends
+            s = min(max(s, a + 1e-3 * (b - a)), b - 1e-3 * (b - a))
+        else:
+            s = 0.5 * (a + b)
+        gs, xs = g(s)
+        if gs > 0.0:
+            a, ga = s, gs
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b, gb, xb = s, gs, xs
+            if side == 1:
+                ga *= 0.5
+            side = 1
+    if xb is None:  # even the closest integration failed: keep the last good state
+        return t_a + a, _advance(loop, settings, y, p, u, t_a, a) if a > 0 else y, -1
+    margins({0: np.array([t_a + b]), 1: xb, 2: _f64(p), 3: _f64(u)}, {0: m})
+    return t_a + b, xb, int(np.argmin(np.where(np.isfinite(m), m, -np.inf)))
+
+
+# --- continuous runs -----------------------------------------------------------------------------
+
+
+def _exit_result(loop, settings, t_out, Y, U, O, j, p, stats) -> Trajectory:
+    """Rows ``< j`` good, row ``j`` outside: locate the exit and end the trajectory there."""
+    t_exit, y_exit, which = _locate_exit(loop, settings, Y[j - 1], p, U[j - 1], t_out[j - 1],
+                                         t_out[j] - t_out[j - 1])
+    u_exit = U[j - 1]
+    o_exit = _outputs(loop, np.array([t_exit]), y_exit[None, :], p, u_exit[None, :])
+    t = np.append(t_out[:j], t_exit)
+    Y, U, O = np.vstack([Y[:j], y_exit]), np.vstack([U[:j], u_exit]), np.vstack([O[:j], o_exit])
+    return _ended(t, Y, U, O, t_exit, which, stats)
+
+
+def _ended(t, Y, U, O, t_exit: float, which: int, stats: dict) -> Trajectory:
+    """The trajectory of a run stopped at ``t_exit`` by margin ``which`` (-1: non-finite)."""
+    if which < 0 or not np.all(np.isfinite(Y[-1])):
+        return Trajectory(Outcome.NONFINITE, t, Y, U, O, t_exit, None, f"at t = {t_exit:.4g} s", stats)
+    outcome = Outcome.LAW_MARGIN if MARGINS[which] == "law" else Outcome.LEFT_REGION
+    return Trajectory(outcome, t, Y, U, O, t_exit, MARGINS[which], f"at t = {t_exit:.4g} s", stats)
+
+
+def _add_stats(stats: dict, call: _Call) -> None:
+    try:
+        s = call.buf.stats()
+    except RuntimeError:  # no statistics (the call failed before the integrator ran)
+        return
+    for ours, theirs in (("nsteps", "nsteps"), ("nfev", "nfevals"), ("njev", "n_call_jacF"),
+                         ("nlinsetups", "nlinsetups"), ("nniters", "nniters"), ("netfails", "netfails"),
+                         ("nncfails", "nncfails")):
+        if theirs in s:
+            stats[ours] = stats.get(ours, 0) + int(s[theirs])
+
+
+def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
+    m, n = len(t_out), loop.n
+    Y = np.full((m, n), np.nan)
+    Y[0] = y0
+    U = np.tile(u0, (m, 1))
+    O = np.empty((m, loop.outputs.n))
+    O[0:1] = _outputs(loop, t_out[0:1], Y[0:1], p, U[0:1])
+    stats: dict[str, Any] = {"chunks": 0}
+    key = _key(settings)
+    i0 = 0
+    if _margin_rows(loop, O[0:1], Y[0:1])[0] <= 0.0:
+        return Trajectory(Outcome.LEFT_REGION, t_out[:1], Y[:1], U[:1], O[:1], float(t_out[0]), None,
+                          f"the initial state is outside the region (t = {t_out[0]:.4g} s)", stats)
+    while i0 < m - 1:
+        i1 = min(m - 1, i0 + CHUNK_INTERVALS)
+        k = i1 - i0
+        seg = segment_integrator(loop, settings.method, key, k)
+        p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
+        failure, call = None, _Call(seg)
+        try:
+            call({0: _f64(Y[i0]), 2: p_seg, 3: _f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
+        except RuntimeError as exc:
+            failure = _flag(exc)
+        _add_stats(stats, call)
+        stats["chunks"] += 1
+        good = np.all(np.isfinite(Y[i0 + 1:i1 + 1]), axis=1)
+        last = i0 + (int(np.argmin(good)) if not good.all() else k)  # last row reached
+        O[i0 + 1:last + 1] = _outputs(loop, t_out[i0 + 1:last + 1], Y[i0 + 1:last + 1], p, U[i0 + 1:last + 1])
+        bad = np.flatnonzero(_margin_rows(loop, O[i0 + 1:last + 1], Y[i0 + 1:last + 1]) <= 0.0)
+        if bad.size:
+            return _exit_result(loop, settings, t_out, Y, U, O, i0 + 1 + int(bad[0]), p, stats)
+        if failure is not None or last < i1:
+            outcome, flag = failure or (Outcome.NONFINITE, "")
+            if last < i1 and failure is None:
+                return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats)
+            detail = f"after t = {t_out[last]:.4g} s (SUNDIALS: {flag})"
+            return Trajectory(outcome, t_out[:last + 1], Y[:last + 1], U[:last + 1], O[:last + 1],
+                              float(t_out[last]), None, detail, stats)
+        i0 = i1
+        if between_chunks is not None and i0 < m - 1:
+            between_chunks()
+    return Trajectory(Outcome.SUCCESSFUL, t_out, Y, U, O, float(t_out[-1]), None, f"ran to t = {t_out[-1]:.4g} s",
+                      stats)
+
+
+# --- sampled-data runs -------------------------------------------------------------------------
+
+
+def merged_grid(t_out: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sample instants ``k dt`` and the output times merged: ``(grid, is_sample,
+    output_index)``; times within ``1e-9 dt`` of each other count as one."""
+    t0, t1 = float(t_out[0]), float(t_out[-1])
+    n_samples = int(math.floor((t1 - t0) / dt * (1 + 1e-12))) + 1
+    samples = t0 + dt * np.arange(n_samples)
+    grid = np.union1d(samples, t_out)
+    keep = np.concatenate([[True], np.diff(grid) > 1e-9 * dt])
+    grid = grid[keep]
+    is_sample = np.zeros(len(grid), dtype=bool)
+    is_sample[np.clip(np.searchsorted(grid, samples - 1e-9 * dt), 0, len(grid) - 1)] = True
+    out_index = np.clip(np.searchsorted(grid, t_out - 1e-9 * dt), 0, len(grid) - 1)
+    return grid, is_sample, out_index
+
+
+def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_chunks) -> Trajectory:
+    grid, is_sample, out_index = merged_grid(t_out, dt)
+    n_int = len(grid) - 1
+    noise = np.zeros((len(grid), 7))
+    if loop.structure.hardware.noisy:
+        rng = np.random.default_rng(seed)
+        noise[is_sample] = noise_sigma * rng.standard_normal((int(is_sample.sum()), 7))
+    X = np.full((len(grid), loop.n), np.nan)
+    Um = np.zeros((len(grid), loop.memory.n))
+    X[0] = y0
+    _Call(loop.functions.sample)({0: grid[0:1], 1: _f64(y0), 2: _f64(p), 3: _f64(u0), 4: _f64(noise[0])},
+                                 {0: Um[0]})
+    stats: dict[str, Any] = {"chunks": 0, "sample_intervals": n_int}
+    key = _key(settings)
+    stop, failure, last = None, None, 0  # first grid point outside; SUNDIALS' error; last point reached
+    if _margins(loop, grid[0:1], X[0:1], p, Um[0:1])[0] <= 0.0:
+        stop = 0
+    j0 = 0
+    while stop is None and failure is None and j0 < n_int:
+        j1 = min(n_int, j0 + SAMPLED_CHUNK)
+        k = j1 - j0
+        args = {0: _f64(X[j0]), 1: _f64(Um[j0]), 2: _f64(p), 3: _f64(grid[j0:j1]), 4: _f64(np.diff(grid[j0:j1 + 1])),
+                5: is_sample[j0 + 1:j1 + 1].astype(float), 6: _f64(noise[j0 + 1:j1 + 1])}
+        try:
+            _Call(sampled_loop(loop, settings.method, key, k))(args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
+        except RuntimeError as exc:
+            failure = _flag(exc)
+        stats["chunks"] += 1
+        good = np.all(np.isfinite(X[j0 + 1:j1 + 1]), axis=1)
+        last = j0 + (int(np.argmin(good)) if not good.all() else k)
+        bad = np.flatnonzero(_margins(loop, grid[j0 + 1:last + 1], X[j0 + 1:last + 1], p, Um[j0 + 1:last + 1])
+                             <= 0.0)
+        if bad.size:
+            stop = j0 + 1 + int(bad[0])
+        elif last < j1 and failure is None:
+            stop = last + 1  # a non-finite state without an error: located like an exit
+        j0 = j1
+        if between_chunks is not None and stop is None and failure is None and j0 < n_int:
+            between_chunks()
+    limit = stop - 1 if stop is not None else (last if failure is not None else n_int)
+    rows = out_index[out_index <= limit]
+    t, Y, U = grid[rows], X[rows], Um[rows]
+    O = _outputs(loop, t, Y, p, U)
+    if stop is None and failure is None:
+        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s", stats)
+    if stop is None:
+        outcome, flag = failure
+        return Trajectory(outcome, t, Y, U, O, float(grid[last]), None,
+                          f"after t = {grid[last]:.4g} s (SUNDIALS: {flag})", stats)
+    if stop == 0:
+        return Trajectory(Outcome.LEFT_REGION, t, Y, U, O, float(grid[0]), None,
+                          f"the initial state is outside the region (t = {grid[0]:.4g} s)", stats)
+    t_exit, y_exit, which = _locate_exit(loop, settings, X[stop - 1], p, Um[stop - 1], grid[stop - 1],
+                                         grid[stop] - grid[stop - 1])
+    o_exit = _outputs(loop, np.array([t_exit]), y_exit[None, :], p, Um[stop - 1][None, :])
+    t, Y = np.append(t, t_exit), np.vstack([Y, y_exit])
+    U, O = np.vstack([U, Um[stop - 1]]), np.vstack([O, o_exit])
+    return _ended(t, Y, U, O, t_exit, which, stats)
+
+
+# --- scipy's methods, as cross-checks -------------------------------------------------------------
+
+
+def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
+    from scipy.integrate import solve_ivp
+
+    ode = _Call(loop.functions.ode)
+    jac = _Call(loop.functions.ode.jacobian())
+    p_seg = np.concatenate([p, [0.0, 1.0]])
+    xdot, J = np.empty(loop.n), np.empty((loop.n, loop.n))
+    counts = {"nfev": 0, "njev": 0}
+    u0 = _f64(u0)
+    sp = loop.functions.ode.jacobian().sparsity_out(1)
+
+    def fun(t, y):
+        counts["nfev"] += 1
+        ode({0: np.array([t]), 1: _f64(y), 3: p_seg, 4: u0}, {0: xdot})
+        return xdot.copy()
+
+    def jacobian(t, y):
+        counts["njev"] += 1
+        nz = np.empty(sp.nnz())
+        jac({0: np.array([t]), 1: _f64(y), 3: p_seg, 4: u0, 5: np.empty(loop.n)}, {1: nz})
+        rows, cols = sp.get_triplet()
+        J[:] = 0.0
+        J[rows, cols] = nz
+        return J.copy()
+
+    margins = _Call(loop.functions.margins)
+    m = np.empty(len(MARGINS))
+
+    def region(t, y):
+        margins({0: np.array([t]), 1: _f64(y), 2: _f64(p), 3: u0}, {0: m})
+        v = float(np.min(m))
+        return min(v, 1e300) if math.isfinite(v) else -1.0
+
+    region.terminal = True
+    implicit = settings.method in ("Radau", "BDF", "LSODA")
+    sol = solve_ivp(fun, (t_out[0], t_out[-1]), y0, method=settings.method, t_eval=t_out, events=[region],
+                    rtol=settings.rtol, atol=settings.atol, jac=jacobian if implicit else None,
+                    max_step=settings.max_step_s if settings.max_step_s is not None else np.inf)
+    Y, t = sol.y.T, sol.t
+    stats = {**counts, "nlu": int(sol.nlu), "naccept": int(sol.t.size)}
+    U = np.tile(u0, (len(t), 1))
+    if sol.status == 1:
+        t_exit, y_exit = float(sol.t_events[0][0]), sol.y_events[0][0]
+        margins({0: np.array([t_exit]), 1: _f64(y_exit), 2: _f64(p), 3: u0}, {0: m})
+        which = int(np.argmin(m))
+        t, Y, U = np.append(t, t_exit), np.vstack([Y, y_exit]), np.vstack([U, u0])
+        return _ended(t, Y, U, _outputs(loop, t, Y, p, U), t_exit, which, stats)
+    if sol.status == 0 and np.all(np.isfinite(Y)):
+        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, _outputs(loop, t, Y, p, U), float(t[-1]), None,
+                          f"ran to t = {t[-1]:.4g} s", stats)
+    good = np.all(np.isfinite(Y), axis=1)
+    k = int(np.argmin(good)) if not good.all() else len(t)
+    t, Y, U = t[:k], Y[:k], U[:k]
+    return Trajectory(Outcome.NONFINITE if not good.all() else Outcome.STEP_FAILURE, t, Y, U,
+                      _outputs(loop, t, Y, p, U), float(t[-1]) if k else 0.0, None,
+                      f"after t = {t[-1] if k else 0.0:.4g} s ({sol.message})", stats)
+
+
+# --- the entry point ---------------------------------------------------------------------------
+
+
+def integrate(loop: ClosedLoop, p: np.ndarray, y0: np.ndarray, t_out: np.ndarray, settings: Settings,
+              sample_dt: float = 0.0, noise_sigma: np.ndarray | None = None, seed: int = 0,
+              between_chunks: Callable[[], None] | None = None) -> Trajectory:
+    """Integrate ``loop`` with parameters ``p`` from ``y0`` over the equally spaced output
+    times ``t_out`` (module docstring). ``sample_dt > 0``: a sampled-data controller (zero-order
+    hold) with sample interval ``sample_dt`` and, if the loop is noisy, measurement errors of
+    standard deviation ``noise_sigma`` (7,) drawn from ``numpy.random.default_rng(seed)``.
+    ``stats['integration_s']`` is the wall time of the integration (compilation excluded)."""
+    if settings.method not in METHODS:
+        raise ValueError(f"unknown solver.method {settings.method!r} (known: {', '.join(METHODS)})")
+    t_out, y0, p = _f64(t_out), _f64(y0), _f64(p)
+    u0 = np.zeros(loop.memory.n)
+    start = time.perf_counter()
+    if METHODS[settings.method].plugin is None:
+        if sample_dt > 0.0:
+            raise ValueError("sampled-data control needs a CasADi method (solver.method: cvodes or idas)")
+        traj = _scipy(loop, settings, t_out, y0, p, u0)
+    elif sample_dt > 0.0:
+        traj = _sampled(loop, settings, t_out, y0, p, u0, sample_dt,
+                        np.zeros(7) if noise_sigma is None else _f64(noise_sigma), seed, between_chunks)
+    else:
+        traj = _continuous(loop, settings, t_out, y0, p, u0, between_chunks)
+    traj.stats["integration_s"] = time.perf_counter() - start
+    traj.stats["method"] = settings.method
+    return traj
+
+
+__all__ = ["CHUNK_INTERVALS", "EXIT_TIME_TOL", "METHODS", "Method", "Outcome", "Settings", "Trajectory",
+           "integrate", "merged_grid", "segment_integrator"]
