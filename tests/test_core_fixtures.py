@@ -18,10 +18,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rcsim.base.buffers import Call
 from rcsim.io.config import validate_config
 from rcsim.model.layout import SURFACES
 from rcsim.sim.case import build_case
-from rcsim.sim.integrate import _Call, _outputs
+from rcsim.sim.integrate import _outputs
 
 FIXTURES = Path(__file__).parent / "data" / "core_fixtures"
 CASES = sorted(p.stem for p in FIXTURES.glob("*.npz"))
@@ -59,7 +60,7 @@ def test_closed_loop_matches_the_numba_core(name):
     for block, start, size in old_blocks:  # the old layout, block by block
         y[:, loop.states[block].slice] = z["y"][:, start:start + size]
     u = z["d"][:, :loop.memory.n]  # held command (3), then the noise (7): the old memory's order
-    ode = _Call(loop.functions.ode)
+    ode = Call(loop.functions.ode)
     F = np.empty((len(z["t"]), n))
     p_seg = np.concatenate([case.p, [0.0, 1.0]])  # the segment (t_a, h) = (0, 1): dx/dtau = f(t)
     for k in range(len(z["t"])):

@@ -8,7 +8,8 @@ import pytest
 from conftest import CONFIGS
 
 import rcsim
-from rcsim.io.result import UNITS, Status
+from rcsim.io.result import Status
+from rcsim.model.layout import PLANT_UNITS
 
 
 @pytest.fixture(scope="module")
@@ -43,12 +44,15 @@ def test_hdf5_round_trip(fig1, tmp_path):
         np.testing.assert_array_equal(back[k], v)
     assert back.config_yaml == fig1.config_yaml
     with h5py.File(path) as f:
-        assert f.attrs["format"] == "rcsim-run/1"
+        assert f.attrs["format"] == "rcsim-run/2"
         for k in ("rcsim_version", "status", "status_detail", "created", "config"):
             assert k in f.attrs
-        for name in ("t", "phi", "alpha", "beta", "p", "q", "r", "theta", "delta_a", "delta_r", "delta_e"):
+        units = {"t": "s", **PLANT_UNITS, "delta_a": "rad", "delta_r": "rad", "delta_e": "rad"}
+        for name, unit in units.items():
             ds = f["signals"][name]
-            assert ds.ndim == 1 and ds.compression == "gzip" and ds.attrs["units"] == UNITS[name]
+            assert ds.ndim == 1 and ds.compression == "gzip" and ds.attrs["units"] == unit
+        assert f["signals"]["phi"].attrs["role"] == "state" and f["signals"]["delta_a"].attrs["role"] == "deflection"
+    assert back.specs == fig1.specs
 
 
 def test_write_refuses_to_overwrite(fig1, tmp_path):
@@ -89,7 +93,7 @@ def test_region_exit_is_found_by_scipy_too(method):
         "controller.delta_a_deg": 0.0, "controller.delta_e_deg": -10.0, "duration_s": 30.0,
         "solver.method": method,
     })
-    ref = rcsim.run(cfg.with_updates({"solver.method": "dopri5"}))
+    ref = rcsim.run(cfg.with_updates({"solver.method": "cvodes"}))
     res = rcsim.run(cfg)
     assert res.status is Status.LEFT_REGION
     assert res.t_stop == pytest.approx(ref.t_stop, abs=1e-3)

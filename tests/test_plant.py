@@ -10,6 +10,14 @@ from rcsim.model import plant
 from rcsim.model.aircraft import derive_by_dynamic_pressure, flight_condition
 
 FC1 = flight_condition("fc1")
+
+
+def num(v) -> np.ndarray:
+    """A model function's value (a CasADi matrix for numbers in) as a flat numpy array."""
+    return np.ravel(np.array(v, dtype=float))
+
+
+
 C = FC1.coefficients
 NEGLECTED = dict(z_de=0.0, y_da=0.0, y_dr=0.0, l_alphada=0.0, n_alphada=0.0)
 
@@ -27,21 +35,21 @@ def test_fc1_data_match_the_published_coefficients():
 @pytest.mark.parametrize("model", [plant.full_model, plant.design_model])
 def test_trim_is_an_equilibrium(model):
     x = np.array([0.0, C.alpha0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    np.testing.assert_array_equal(model(x, np.zeros(3), C), np.zeros(7))
+    np.testing.assert_array_equal(num(model(x, np.zeros(3), C)), np.zeros(7))
 
 
 def test_design_model_is_full_model_without_the_neglected_terms(rng):
     c0 = C._replace(**NEGLECTED)
     for x in random_plant_states(rng, 200, C.alpha0):
         delta = rng.uniform(-0.4, 0.4, 3)
-        design = plant.design_model(x, delta, C)
-        np.testing.assert_allclose(design, plant.full_model(x, delta, c0), rtol=1e-13, atol=1e-13)
+        design = num(plant.design_model(x, delta, C))
+        np.testing.assert_allclose(design, num(plant.full_model(x, delta, c0)), rtol=1e-13, atol=1e-13)
         # ... and the full model adds exactly G1f delta and the dalpha-dependence of G2 (Eq. 3).
         da, dr, de = delta
         dalpha = x[1] - C.alpha0
         extra = np.array([0.0, C.z_de * de, C.y_da * da + C.y_dr * dr,
                           C.l_alphada * dalpha * da, C.n_alphada * dalpha * da, 0.0, 0.0])
-        np.testing.assert_allclose(plant.full_model(x, delta, C) - design, extra, rtol=1e-10, atol=1e-13)
+        np.testing.assert_allclose(num(plant.full_model(x, delta, C)) - design, extra, rtol=1e-10, atol=1e-13)
 
 
 def test_pieces_reproduce_the_design_model(rng):
@@ -50,32 +58,31 @@ def test_pieces_reproduce_the_design_model(rng):
     for x in random_plant_states(rng, 200, C.alpha0):
         delta = rng.uniform(-0.4, 0.4, 3)
         x1, x2, theta = x[0:3], x[3:6], x[6]
-        x1dot = (np.array(plant.f10(x1, theta, C)) + np.array(plant.f11(x1, C)) @ np.array(plant.lam(C))
+        x1dot = (num(plant.f10(x1, theta, C)) + np.array(plant.f11(x1, C)) @ np.array(plant.lam(C))
                  + np.array(plant.G1(x1, theta, C)) @ x2)
-        x2dot = np.array(plant.f2w(x, C)) + np.array(plant.B_matrix(C)) @ delta
-        full = plant.full_model(x, delta, c0)
+        x2dot = num(plant.f2w(x, C)) + np.array(plant.B_matrix(C)) @ delta
+        full = num(plant.full_model(x, delta, c0))
         np.testing.assert_allclose(x1dot, full[0:3], rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(x2dot, full[3:6], rtol=1e-13, atol=1e-13)
         # f2 w alone is the zero-input x2 derivative; B delta the input part at dalpha = 0.
-        np.testing.assert_allclose(plant.f2w(x, C), plant.full_model(x, np.zeros(3), c0)[3:6], atol=1e-13)
+        np.testing.assert_allclose(num(plant.f2w(x, C)), num(plant.full_model(x, np.zeros(3), c0))[3:6], atol=1e-13)
         xt = x.copy()
         xt[1] = C.alpha0
-        Bd = plant.full_model(xt, delta, C)[3:6] - plant.full_model(xt, np.zeros(3), C)[3:6]
+        Bd = num(plant.full_model(xt, delta, C))[3:6] - num(plant.full_model(xt, np.zeros(3), C))[3:6]
         np.testing.assert_allclose(np.array(plant.B_matrix(C)) @ delta, Bd, rtol=1e-12, atol=1e-13)
 
 
-def test_f11_products_agree_with_the_matrix(rng):
+def test_f11_is_the_matrix_of_eq_5(rng):
+    """f11 lambda = (0, dalpha z_alpha, beta y_beta): the lambda terms of Eq. (1)'s alpha' and beta'."""
     for x in random_plant_states(rng, 20, C.alpha0):
         F = np.array(plant.f11(x[0:3], C))
-        v2, v3 = rng.normal(size=2), rng.normal(size=3)
-        np.testing.assert_allclose(plant.f11_mv(x[0:3], v2, C), F @ v2, rtol=1e-14)
-        np.testing.assert_allclose(plant.f11_mtv(x[0:3], v3, C), F.T @ v3, rtol=1e-14)
+        np.testing.assert_array_equal(F, [[0.0, 0.0], [x[1] - C.alpha0, 0.0], [0.0, x[2]]])
 
 
 def test_det_G1_formula_matches_the_determinant(rng):
     for x in random_plant_states(rng, 100, C.alpha0):
         G = np.array(plant.G1(x[0:3], x[6], C))
-        assert plant.det_G1(x[0:3], x[6], C) == pytest.approx(np.linalg.det(G), rel=1e-12, abs=1e-12)
+        assert float(plant.det_G1(x[0:3], x[6], C)) == pytest.approx(np.linalg.det(G), rel=1e-12, abs=1e-12)
 
 
 # kq = (0.0023769 * 781.5^2) / (0.0012673 * 933.2^2) = 1.3153459; kr = kq * 933.2 / 781.5 = 1.5706728;

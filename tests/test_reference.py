@@ -13,7 +13,7 @@ from rcsim.model.reference import command_analytic, command_rhs
 def test_generator_matches_its_closed_form_and_settles_on_the_target(y0, y_star):
     lam = 1.5
     t = np.linspace(0.0, 20.0, 401)
-    sol = solve_ivp(lambda t, y: command_rhs(y, y_star, lam), (0, 20), [y0, 0.0, 0.0], t_eval=t,
+    sol = solve_ivp(lambda t, y: np.ravel(command_rhs(y, y_star, lam)), (0, 20), [y0, 0.0, 0.0], t_eval=t,
                     rtol=1e-12, atol=1e-14)
     exact = command_analytic(t, y0, y_star, lam)
     np.testing.assert_allclose(sol.y.T, exact, rtol=0, atol=1e-9 * max(1.0, abs(y_star - y0)))
@@ -34,8 +34,8 @@ def test_derivative_states_are_derivatives():
 def test_dc_gain_is_one_for_any_pole():
     for lam in (0.3, 1.5, 7.0):
         # steady state of y''' = l^3 (y* - y) - 3 l^2 y' - 3 l y'' is y = y*.
-        np.testing.assert_allclose(command_rhs((4.2, 0.0, 0.0), 4.2, lam), 0.0)
-        assert command_rhs((0.0, 0.0, 0.0), 1.0, lam)[2] == pytest.approx(lam**3)
+        np.testing.assert_allclose(np.ravel(command_rhs((4.2, 0.0, 0.0), 4.2, lam)), 0.0)
+        assert float(command_rhs((0.0, 0.0, 0.0), 1.0, lam)[2]) == pytest.approx(lam**3)
 
 
 def test_phi_r_within_1_deg_of_360_only_after_6_7_s():

@@ -298,7 +298,7 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
     """On main the second sweep called the running one's journal "interrupted", and
     ``--resume`` / ``--force`` while it ran crashed with FileNotFoundError when it finished."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: dopri5, max_step_s: 1.0e-5}\n")  # about 0.15 s a run
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.15 s a run
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:40\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"
@@ -325,7 +325,7 @@ def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
     """SIGTERM ends a sweep like Ctrl-C: one line, exit 143, the journal kept for --resume, the
     lock removed. On main SIGTERM killed the process (no message, the lock code absent)."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: dopri5, max_step_s: 1.0e-5}\n")
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:40\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"
@@ -605,8 +605,9 @@ def test_run_files_attach_t_as_dimension_scale_and_label_columns(tmp_path):
     assert cols["z1"] == ["phi", "alpha", "beta"]
     assert cols["z2"] == cols["x2d"] == ["p", "r", "q"]
     assert cols["xs"] == ["xs_phi", "xs_alpha", "xs_beta"]
-    w_a = next(b for b in rcsim.get_law("adaptive").blocks if b.name == "w_a_hat")
-    assert cols["w_a_hat"] == list(w_a.entries) and len(w_a.entries) == 42
+    from rcsim.model.regressor import W_A_NAMES
+
+    assert cols["w_a_hat"] == list(W_A_NAMES) and len(W_A_NAMES) == 42  # the products' names (s11*l_beta, ...)
     for name, arr in result.signals.items():  # every (N, k) signal is labelled, none of the (N,) ones
         assert (name in cols) == (np.ndim(arr) == 2), name
     assert read_result(path).columns == result.columns

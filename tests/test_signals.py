@@ -18,8 +18,8 @@ from typer.testing import CliRunner
 from rcsim.cli import app
 from rcsim.io.store import atomic_write
 
-# A long run: the explicit dopri5 held to 1 us steps on the 10 s AVSC run: a minute of work.
-LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: dopri5, max_step_s: 1.0e-6}\n"
+# A long run: CVODES held to 1 us steps on the 10 s AVSC run: about a minute of work.
+LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 1.0e-6}\n"
 
 
 def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
@@ -76,7 +76,7 @@ def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):
 def test_a_failed_run_exits_3(tmp_path):
     cfg = tmp_path / "fails.yaml"
     cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 1.0")
-                   + "solver: {method: dopri5, max_steps: 50}\n")
+                   + "solver: {method: cvodes, max_steps: 5}\n")
     r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "f.h5")])
     assert r.exit_code == 3, r.output
     assert "failed" in r.output and (tmp_path / "f.h5").exists()  # the failed run's data is kept

@@ -63,7 +63,7 @@ def assert_close_to_tight(sweep_metrics: dict, cfg, dt: float) -> None:
             assert abs(a - b) <= ABS_TOL_DEG, (k, a, b)
 
 
-def h5_content(path: Path, skip=("wall_s", "outputs_s", "compile_s", "created")) -> dict:
+def h5_content(path: Path, skip=("wall_s", "integration_s", "build_s", "created")) -> dict:
     """Every dataset and attribute of an HDF5 file but timings and creation stamps."""
     out: dict = {}
 

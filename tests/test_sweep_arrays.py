@@ -28,7 +28,7 @@ def files(tmp_path_factory):
         # max_steps 10: those runs fail, so statuses differ across the grid
         "grid": fixed + "vary:\n  controller.gamma[1]: 1:100:log:3\n  solver.max_steps: [5000000, 10]\n",
         "zip": "mode: zip\n" + fixed + "vary:\n  controller.C1: [3, 4, 5]\n"
-               "  solver.method: [auto, dopri5, radau5]\n",
+               "  solver.method: [cvodes, idas, cvodes]\n",
     }
     out = {}
     for name, body in specs.items():
@@ -72,7 +72,7 @@ def test_a_zip_sweep_has_one_run_dimension_with_the_keys_along_it(files):
     ds = rcsim.read_sweep(files["zip"]).to_xarray()
     assert ds.sizes == {"run": 3}
     assert ds["controller.C1"].dims == ("run",) and list(ds["controller.C1"].values) == [3, 4, 5]
-    assert list(ds["solver.method"].values) == ["auto", "dopri5", "radau5"]
+    assert list(ds["solver.method"].values) == ["cvodes", "idas", "cvodes"]
     assert ds["beta_peak_abs_deg"].dims == ("run",)
     records = read_records(files["zip"])
     np.testing.assert_array_equal(ds["effort_deg2s"].values, [r.metrics["effort_deg2s"] for r in records])

@@ -120,7 +120,7 @@ def test_failures_are_listed_in_the_summary(short_base, tmp_path):
     r = _run("sweep", s, "--out", tmp_path / "s.h5", "-j", "1")
     assert r.exit_code == 0
     assert "1 completed, 0 left region, 1 failed" in r.output
-    assert "run 0 (max_steps=10): failed: solver.max_steps reached" in r.output
+    assert "run 0 (max_steps=10): failed: the integrator took solver.max_steps steps" in r.output
 
 
 def test_bench_runs_small(tmp_path):

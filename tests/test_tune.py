@@ -33,7 +33,6 @@ from rcsim.experiments.tuning.select import (
 from rcsim.io.config import load_config
 from rcsim.io.sweep_file import read_sweep
 from rcsim.sim.case import build_case
-from rcsim.sim.simulate import simulate
 
 runner = CliRunner()
 
@@ -309,10 +308,21 @@ laws:
 # ------------------------------------------------------------------ the stiffness a sweep records
 
 def test_a_sweep_records_the_single_runs_stiffness():
+    """The largest |eigenvalue| of the closed loop's Jacobian at t = 0: AD's Jacobian against
+    central differences of the vector field."""
+    from laws_helpers import rhs
+
+    from rcsim.sim.linear import stiffness
+
     cfg = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"duration_s": 0.5})
     rec = run_point(0, cfg)
-    assert rec.stiffness_per_s == simulate(build_case(cfg)).stats["stiffness_per_s"]
-    assert 5000 < rec.stiffness_per_s < 8000  # the Fig. 2 z2 loop (README: -6,707 1/s)
+    case = build_case(cfg)
+    assert rec.stiffness_per_s == stiffness(case)
+    y0, n = case.y0, case.y0.size
+    fd = np.column_stack([(rhs(y0 + h * e, case) - rhs(y0 - h * e, case)) / (2 * h)
+                          for e, h in ((np.eye(n)[k], 1e-6) for k in range(n))])
+    assert rec.stiffness_per_s == pytest.approx(np.max(np.abs(np.linalg.eigvals(fd))), rel=1e-6)
+    assert rec.stiffness_per_s == pytest.approx(6707.5, rel=1e-4)  # the Fig. 2 q-channel z2 loop
     assert RunRecord.from_json(rec.to_json()).stiffness_per_s == rec.stiffness_per_s
     old = json.loads(rec.to_json())
     del old["stiffness_per_s"]  # a journal line written before the column existed

@@ -21,7 +21,15 @@ import numpy as np
 from ..base.errors import InputError
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from . import continuation as cont
-from .trim import CONTROLS, RATE_STATES, rate_jacobians, rate_model, steady_states, trim
+from .trim import (
+    CONTROLS,
+    RATE_STATES,
+    coefficient_derivative,
+    rate_jacobians,
+    rate_model,
+    steady_states,
+    trim,
+)
 
 DEFAULT_DELTA_A_RANGE = (np.radians(-40.0), np.radians(40.0))
 """Default aileron range (rad): beyond the published folds (about +-29 deg at delta_e -0.05)."""
@@ -144,10 +152,7 @@ def _model(aircraft: Aircraft, parameter: str, delta: np.ndarray):
         def J(y, mu):
             c, d = at(mu)
             A, _ = rate_jacobians(y, d, c)
-            eps = 1e-6 * max(1.0, abs(mu))
-            (cp, dp), (cm, dm) = at(mu + eps), at(mu - eps)
-            fmu = (rate_model(y, dp, cp) - rate_model(y, dm, cm)) / (2 * eps)
-            return np.column_stack([A, fmu])
+            return np.column_stack([A, coefficient_derivative(y, d, c, parameter)])
     else:
         known = ", ".join([*CONTROLS, *COEFFICIENT_NAMES, "alpha0"])
         raise InputError("parameter", parameter, f"unknown control or coefficient (known: {known})")

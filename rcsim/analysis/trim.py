@@ -18,14 +18,16 @@ Pure functions: no I/O, no printing, no state.
 
 from __future__ import annotations
 
-import math
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
+from ..base.buffers import Call, f64
 from ..base.errors import RcsimError
-from ..model.plant import full_model
+from ..model.aircraft import Coefficients
+from ..model.plant import plant_function
 
 FULL_STATES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
 RATE_STATES = ("alpha", "beta", "p", "r", "q")
@@ -55,52 +57,49 @@ def embed(y: np.ndarray, c) -> np.ndarray:
     return x
 
 
+class _Plant:
+    """Eq. (1) and its exact derivatives at one point (:func:`rcsim.model.plant.plant_function`),
+    evaluated in place: ``(xdot (7,), A (7, 7), B (7, 3), dxdot/dc (7, 33))``."""
+
+    def __init__(self) -> None:
+        fn = plant_function("full")
+        self.call = Call(fn)
+        self.sp = [fn.sparsity_out(i) for i in range(4)]
+        self.trip = [sp.get_triplet() for sp in self.sp]
+
+    def __call__(self, x, delta, c) -> list[np.ndarray]:
+        nz = [np.empty(sp.nnz()) for sp in self.sp]
+        self.call({0: f64(x), 1: f64(delta), 2: np.array(c, dtype=float)}, dict(enumerate(nz)))
+        out = []
+        for sp, (rows, cols), v in zip(self.sp, self.trip, nz, strict=True):
+            m = np.zeros(sp.shape)
+            m[rows, cols] = v
+            out.append(m)
+        return [out[0][:, 0], out[1], out[2], out[3]]
+
+
+@functools.cache
+def _plant() -> _Plant:
+    return _Plant()
+
+
 def rate_model(y: np.ndarray, delta: np.ndarray, c) -> np.ndarray:
     """The rate model: Eq. (1) rows alpha', beta', p', r', q' without the gravity terms.
     ``y`` (5,), ``delta`` (3,) -> (5,)."""
-    return full_model(embed(np.asarray(y, float), c), np.asarray(delta, float), c)[RATE_SLICE]
+    return _plant()(embed(np.asarray(y, float), c), delta, c)[0][RATE_SLICE]
 
 
 def full_jacobians(x: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (1) linearised: ``A = d xdot / dx`` (7, 7) and ``B = d xdot / d delta`` (7, 3) at
-    any ``x`` (7,) and ``delta`` (3,), analytically (rows and columns in plant order)."""
-    phi, alpha, beta, p, r, q, theta = (float(v) for v in x)
-    da = float(delta[0])
-    dal = alpha - c.alpha0
-    cth, sth, cph, sph = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
-    tth = sth / cth
-    g_phi, g_th = -c.gV * cth * sph, -c.gV * sth * cph  # d/dphi, d/dtheta of the alpha/q gravity term
-    mad = c.m_alphadot
-    A = np.array([
-        # columns: phi, alpha, beta, p, r, q, theta
-        # phi' = p + q tan th sin phi + r tan th cos phi
-        [q * tth * cph - r * tth * sph, 0.0, 0.0, 1.0, tth * cph, tth * sph, (q * sph + r * cph) / cth**2],
-        # alpha' = q - p beta + z_alpha dalpha + grav + z_de de
-        [g_phi, c.z_alpha, -p, -beta, 0.0, 1.0, g_th],
-        # beta' = y_beta beta + p (sin a0 + dalpha) - r cos a0 + (g0/V) cos th sin phi + y_da da + y_dr dr
-        [c.gV * cth * cph, p, c.y_beta, math.sin(c.alpha0) + dal, -math.cos(c.alpha0), 0.0,
-         -c.gV * sth * sph],
-        # p' (the l terms)
-        [0.0, c.l_betaalpha * beta + c.l_ralpha * r + c.l_alphada * da, c.l_beta + c.l_betaalpha * dal,
-         c.l_p, c.l_r + c.l_ralpha * dal - c.i1 * q, c.l_q - c.i1 * r, 0.0],
-        # r' (the n terms)
-        [0.0, c.n_palpha * p + c.n_alphada * da, c.n_beta, c.n_p + c.n_palpha * dal - c.i3 * q, c.n_r,
-         c.n_q - c.i3 * p, 0.0],
-        # q' (the m terms, with m_alphadot times the gravity term)
-        [mad * g_phi, c.mbar_alpha, -mad * p, c.i2 * r - mad * beta, c.i2 * p, c.mbar_q, mad * g_th],
-        # theta' = q cos phi - r sin phi
-        [-q * sph - r * cph, 0.0, 0.0, 0.0, -sph, cph, 0.0],
-    ])
-    B = np.array([  # columns: delta_a, delta_r, delta_e
-        [0.0, 0.0, 0.0],
-        [0.0, 0.0, c.z_de],
-        [c.y_da, c.y_dr, 0.0],
-        [c.l_da + c.l_alphada * dal, c.l_dr, 0.0],
-        [c.n_da + c.n_alphada * dal, c.n_dr, 0.0],
-        [0.0, 0.0, c.mbar_de],
-        [0.0, 0.0, 0.0],
-    ])
+    any ``x`` (7,) and ``delta`` (3,), exactly (CasADi's AD of :func:`~rcsim.model.plant.full_model`;
+    rows and columns in plant order)."""
+    _, A, B, _ = _plant()(x, delta, c)
     return A, B
+
+
+def coefficient_derivative(y: np.ndarray, delta: np.ndarray, c, name: str) -> np.ndarray:
+    """``d (rate model) / d c_name`` (5,) for a coefficient (or ``alpha0``) by name, exactly."""
+    return _plant()(embed(np.asarray(y, float), c), delta, c)[3][RATE_SLICE, Coefficients._fields.index(name)]
 
 
 def rate_jacobians(y: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:

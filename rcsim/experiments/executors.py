@@ -7,7 +7,7 @@ function and tasks and results picklable. Neither executor knows anything about 
 engine (:mod:`rcsim.experiments.sweeps.engine`) sends chunks of runs and records what comes back.
 
 - :class:`LocalExecutor` runs tasks in a :class:`concurrent.futures.ProcessPoolExecutor`. On
-  Linux the workers are forked, so code the parent compiled (numba) before the pool starts is
+  Linux the workers are forked, so the compiled code the parent loaded before the pool starts is
   inherited and not compiled or loaded again. ``workers=1`` runs the tasks inline, in order,
   in the calling process (no pool): the simplest and most debuggable mode.
 - :class:`DaskExecutor` submits tasks to a dask.distributed scheduler (``pip install

@@ -49,7 +49,7 @@ class Targets(Model):
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 CASADI_METHODS = ("cvodes", "idas")
 REMOVED_METHODS = {"auto": "cvodes", "radau5": "cvodes", "dopri5": "cvodes"}
-"""Methods of rcsim's former numba core -> what replaces them."""
+"""Methods of rcsim's former own solvers (before 0.2) -> what replaces them."""
 
 MAX_OUTPUT_SAMPLES = 10_000_000
 """Most output samples of a run (``duration_s / solver.output_dt_s + 1``): checked when a config

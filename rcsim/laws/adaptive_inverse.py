@@ -56,7 +56,7 @@ class AdaptiveInverse(AdaptiveStep1):
         default=None, description="w_hat(0), lambda_hat(0), lambda2_hat(0) from this model (default 0)"
     )
     det_B_rel_min: PosFloat = Field(
-        1e-6, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)|"
+        1e-3, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)| (docs/baselines.md)"
     )
 
 

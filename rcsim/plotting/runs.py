@@ -15,6 +15,11 @@ key            alias  contents
 ``w_norm``            ||w_a_hat||, ||w_a|| dashed
 =============  =====  ================================================================
 
+=============  =====  ================================================================
+
+References and estimates are found by the role the law declared for them
+(:class:`rcsim.model.layout.Role`), never by a law's signal names.
+
 Several results overlay on the same panels (a colour per result, a line style per signal):
 each panel's legend, beside it, names the signals by line style, and one legend under the
 title names the results by colour. A single result colours its signals instead.
@@ -47,7 +52,7 @@ from ..base.errors import InputError  # noqa: E402
 from ..io.result import Result  # noqa: E402
 from ..io.store import atomic_write  # noqa: E402
 from ..laws import get_law  # noqa: E402
-from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA  # noqa: E402
+from ..sim.metrics import estimate_trace  # noqa: E402
 
 FIG_WIDTH_IN = 7.0
 """Double-column journal width; each of the two panel columns is about one column wide."""
@@ -166,24 +171,35 @@ def _signal_panel(ax, results, signals, refs, ylabel, title):
             if label not in labels:
                 handles.append(line if single else _key(kw["linestyle"]))
                 labels.append(label)
-        for key, label in refs:
-            if key in res.signals:
-                (line,) = ax.plot(res.t, _deg(res[key]), **REF_STYLE)
+        for key in refs:  # the reference of a plant signal, found by its role
+            ref = res.reference_of(key)
+            if ref is not None:
+                (line,) = ax.plot(res.t, _deg(ref), **REF_STYLE)
                 if key not in drawn_refs:
                     drawn_refs.add(key)
                     handles.append(line)
-                    labels.append(f"{label} (ref)")
+                    labels.append(f"{key} (ref)")
     ax.set_ylabel(ylabel)
     ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
     return handles, labels
 
 
-def _estimate_panel(ax, results, extract, ylabel, title):
+def has_estimates(result: Result) -> bool:
+    """Whether ``result`` has the estimates of the paper's Figs. 5 and 7 (found by role and
+    column, :data:`rcsim.sim.metrics.ESTIMATE_COLUMNS`)."""
+    try:
+        estimate_trace(result, "w_a10")
+    except KeyError:
+        return False
+    return True
+
+
+def _estimate_panel(ax, results, name, ylabel, title):
     single = len(results) == 1
     for i, res in enumerate(results):
-        if "w_a_hat" not in res.signals:
+        if not has_estimates(res):
             continue
-        est, true = extract(res)
+        est, true = estimate_trace(res, name)
         (line,) = ax.plot(res.t, est, color=f"C{i}")
         _end_mark(ax, res, line)
         ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8)
@@ -194,30 +210,20 @@ def _estimate_panel(ax, results, extract, ylabel, title):
             ["estimate", "true"])
 
 
-def _w(index):
-    return lambda r: (r["w_a_hat"][:, index], float(np.asarray(r.attrs["w_a_true"])[index]))
-
-
 PANELS = {
     "rates": lambda ax, rs: _signal_panel(ax, rs, [("p", "p"), ("q", "q"), ("r", "r")], [],
                                           "angular velocity (deg/s)", "a) angular velocities"),
     "angles": lambda ax, rs: _signal_panel(ax, rs, [("alpha", "alpha"), ("beta", "beta")],
-                                           [("alpha_ref", "alpha")], "angle (deg)", "b) alpha, beta"),
+                                           ["alpha"], "angle (deg)", "b) alpha, beta"),
     "attitude": lambda ax, rs: _signal_panel(ax, rs, [("phi", "phi"), ("theta", "theta")],
-                                             [("phi_ref", "phi")], "angle (deg)", "c) phi, theta"),
+                                             ["phi"], "angle (deg)", "c) phi, theta"),
     "deflections": lambda ax, rs: _signal_panel(
         ax, rs, [("delta_a", "delta_a"), ("delta_r", "delta_r"), ("delta_e", "delta_e")], [],
         "deflection (deg)", "d) control surface deflections"),
-    "w_a10": lambda ax, rs: _estimate_panel(ax, rs, _w(S11_Z_ALPHA), "w_a10 (1/s)",
-                                            "a) w_a10 = s11*z_alpha"),
-    "w_a13": lambda ax, rs: _estimate_panel(ax, rs, _w(S12_Y_BETA), "w_a13 (1/s)",
-                                            "b) w_a13 = s12*y_beta"),
-    "u_s1": lambda ax, rs: _estimate_panel(
-        ax, rs, lambda r: (r["u_s1_hat"], float(r.attrs["u_s1_true"])), "u_s1 (-)", "c) u_s1"),
-    "w_norm": lambda ax, rs: _estimate_panel(
-        ax, rs, lambda r: (np.linalg.norm(r["w_a_hat"], axis=1),
-                           float(np.linalg.norm(r.attrs["w_a_true"]))),
-        "||w_a|| (mixed units)", "d) norm of w_a_hat"),
+    "w_a10": lambda ax, rs: _estimate_panel(ax, rs, "w_a10", "w_a10 (1/s)", "a) w_a10 = s11*z_alpha"),
+    "w_a13": lambda ax, rs: _estimate_panel(ax, rs, "w_a13", "w_a13 (1/s)", "b) w_a13 = s12*y_beta"),
+    "u_s1": lambda ax, rs: _estimate_panel(ax, rs, "u_s1", "u_s1 (-)", "c) u_s1"),
+    "w_norm": lambda ax, rs: _estimate_panel(ax, rs, "w_norm", "||w_a|| (mixed units)", "d) norm of w_a_hat"),
 }
 """Panel key -> function drawing it on an Axes from a list of results; it returns the panel
 legend's ``(handles, labels)``."""
@@ -228,10 +234,10 @@ def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) ->
     by default: the response panels (open loop: ``angles`` only, as the paper's Fig. 1) and,
     if any result is adaptive, the estimate panels."""
     if spec is None or spec == "" or spec == []:
-        if not any("phi_ref" in r.signals for r in results):  # open loop: no commands
+        if not any(r.reference_of("phi") is not None for r in results):  # open loop: no commands
             return ("angles",)
         keys = RESPONSE
-        if any("w_a_hat" in r.signals for r in results):
+        if any(has_estimates(r) for r in results):
             keys = keys + ESTIMATES
         return keys
     items = spec.split(",") if isinstance(spec, str) else list(spec)
@@ -242,7 +248,7 @@ def parse_panels(spec: str | Sequence[str] | None, results: Sequence[Result]) ->
             if key not in PANELS:
                 known = ", ".join([*PANELS, *ALIASES])
                 raise InputError("--panels", item, f"unknown panel (known: {known})")
-            if key in ESTIMATES and not any("w_a_hat" in r.signals for r in results):
+            if key in ESTIMATES and not any(has_estimates(r) for r in results):
                 raise InputError("--panels", item, "estimate panels need an adaptive-law result")
             if key not in out:
                 out.append(key)

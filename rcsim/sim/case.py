@@ -24,7 +24,7 @@ from ..base.errors import ConfigError
 from ..io.config import Actuators, Config, Solver, output_samples
 from ..laws import Law, get_law
 from ..model.aircraft import Aircraft, Known, known_of, resolve_aircraft
-from ..model.layout import ALPHA, BETA, N_PLANT, PHI, THETA, P, Q, R, Layout
+from ..model.layout import ALPHA, BETA, N_PLANT, PHI, THETA, Layout, P, Q, R
 from ..model.reference import initial_reference
 from ..model.truth import Analysis, true_analysis
 from . import closedloop

@@ -42,6 +42,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..base.buffers import Call, f64, signals_through_casadi
 from .closedloop import MARGINS, ClosedLoop
 
 CHUNK_INTERVALS = 20_000
@@ -181,28 +182,7 @@ def _key(settings: Settings) -> tuple:
     return tuple(sorted(METHODS[settings.method].options(settings).items()))
 
 
-# --- evaluation with buffers --------------------------------------------------------------------
-
-
-class _Call:
-    """A CasADi function bound to numpy buffers (zero-copy calls, :meth:`ca.Function.buffer`)."""
-
-    def __init__(self, fn: ca.Function) -> None:
-        self.fn = fn
-        self.buf, self.trigger = fn.buffer()
-        self._keep: list = []
-
-    def __call__(self, args: dict[int, np.ndarray], res: dict[int, np.ndarray]) -> None:
-        self._keep = [*args.values(), *res.values()]
-        for i, a in args.items():
-            self.buf.set_arg(i, memoryview(a))
-        for i, r in res.items():
-            self.buf.set_res(i, memoryview(r))
-        self.trigger()
-
-
-def _f64(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
+# --- evaluation -------------------------------------------------------------------------------
 
 
 def _outputs(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
@@ -210,8 +190,8 @@ def _outputs(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: n
     k = len(t)
     out = np.empty((k, loop.outputs.n))
     if k:
-        _Call(mapped(loop.functions.outputs, k))(
-            {0: _f64(t), 1: _f64(Y), 2: _f64(p), 3: _f64(U)}, {0: out})
+        Call(mapped(loop.functions.outputs, k))(
+            {0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: out})
     return out
 
 
@@ -221,13 +201,13 @@ def _margins(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: n
     k = len(t)
     m = np.empty((k, len(MARGINS)))
     if k:
-        _Call(mapped(loop.functions.margins, k))({0: _f64(t), 1: _f64(Y), 2: _f64(p), 3: _f64(U)}, {0: m})
+        Call(mapped(loop.functions.margins, k))({0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: m})
     return _smallest(m, Y)
 
 
 def _smallest(m: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    low = np.min(m, axis=1)
-    return np.where(np.isfinite(low) & np.all(np.isfinite(Y), axis=1), low, -np.inf)
+    low = np.min(m, axis=1)  # a law without a margin of its own has +inf there
+    return np.where(~np.isnan(low) & np.all(np.isfinite(Y), axis=1), low, -np.inf)
 
 
 def _margin_rows(loop: ClosedLoop, O: np.ndarray, Y: np.ndarray) -> np.ndarray:
@@ -245,13 +225,20 @@ def _flag(exc: RuntimeError) -> tuple[Outcome, str]:
 # --- the region exit ---------------------------------------------------------------------------
 
 
+REFINE_MAX_STEPS = 5_000
+"""Most steps of one trial integration while an exit is located (a trial that needs more is
+counted as failed: it lies past where the integrator gave up)."""
+
+
 def _advance(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
              h: float) -> np.ndarray | None:
     """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails)."""
-    seg = segment_integrator(loop, settings.method, _key(settings), 1)
+    key = dict(_key(settings))
+    key["max_num_steps"] = min(key.get("max_num_steps", REFINE_MAX_STEPS), REFINE_MAX_STEPS)
+    seg = segment_integrator(loop, settings.method, tuple(sorted(key.items())), 1)
     out = np.full(loop.n, np.nan)
     try:
-        _Call(seg)({0: _f64(y), 2: np.concatenate([p, [t_a, h]]), 3: _f64(u)}, {0: out})
+        Call(seg)({0: f64(y), 2: np.concatenate([p, [t_a, h]]), 3: f64(u)}, {0: out})
     except RuntimeError:
         return None
     return out if np.all(np.isfinite(out)) else None
@@ -261,20 +248,22 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
                  h: float) -> tuple[float, np.ndarray, int]:
     """The first time in ``(t_a, t_a + h]`` at which a margin is not positive, by the Illinois
     method on ``g(s) = min margin(x(t_a + s))`` (a failed integration counts as outside).
-    Returns ``(t, state there, index of the margin)``; the state is at or just past the edge."""
-    margins = _Call(loop.functions.margins)
+    Returns ``(t, state there, index of the margin)``; the state is at or just past the edge.
+    If the integration fails before any margin is crossed, ``(where it fails, the last state
+    reached before, -1)``."""
+    margins = Call(loop.functions.margins)
     m = np.empty(len(MARGINS))
 
     def g(s: float) -> tuple[float, np.ndarray | None]:
         x = _advance(loop, settings, y, p, u, t_a, s)
         if x is None:
             return -math.inf, None
-        margins({0: np.array([t_a + s]), 1: x, 2: _f64(p), 3: _f64(u)}, {0: m})
+        margins({0: np.array([t_a + s]), 1: x, 2: f64(p), 3: f64(u)}, {0: m})
         v = float(np.min(m))
-        return (v if math.isfinite(v) else -math.inf), x
+        return (-math.inf if math.isnan(v) else v), x
 
-    a, b = 0.0, h
-    margins({0: np.array([t_a]), 1: _f64(y), 2: _f64(p), 3: _f64(u)}, {0: m})
+    a, b, xa = 0.0, h, f64(y)
+    margins({0: np.array([t_a]), 1: xa, 2: f64(p), 3: f64(u)}, {0: m})
     ga = float(np.min(m))
     gb, xb = g(b)
     side = 0
@@ -286,7 +275,7 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
             s = 0.5 * (a + b)
         gs, xs = g(s)
         if gs > 0.0:
-            a, ga = s, gs
+            a, ga, xa = s, gs, xs
             if side == -1:
                 gb *= 0.5
             side = -1
@@ -295,42 +284,51 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
             if side == 1:
                 ga *= 0.5
             side = 1
-    if xb is None:  # even the closest integration failed: keep the last good state
-        return t_a + a, _advance(loop, settings, y, p, u, t_a, a) if a > 0 else y, -1
-    margins({0: np.array([t_a + b]), 1: xb, 2: _f64(p), 3: _f64(u)}, {0: m})
-    return t_a + b, xb, int(np.argmin(np.where(np.isfinite(m), m, -np.inf)))
+    if xb is None:  # the integration fails here before any margin is crossed
+        return t_a + a, xa, -1
+    margins({0: np.array([t_a + b]), 1: xb, 2: f64(p), 3: f64(u)}, {0: m})
+    return t_a + b, xb, int(np.argmin(np.where(np.isnan(m), -np.inf, m)))
 
 
 # --- continuous runs -----------------------------------------------------------------------------
 
 
-def _exit_result(loop, settings, t_out, Y, U, O, j, p, stats) -> Trajectory:
-    """Rows ``< j`` good, row ``j`` outside: locate the exit and end the trajectory there."""
-    t_exit, y_exit, which = _locate_exit(loop, settings, Y[j - 1], p, U[j - 1], t_out[j - 1],
-                                         t_out[j] - t_out[j - 1])
-    u_exit = U[j - 1]
-    o_exit = _outputs(loop, np.array([t_exit]), y_exit[None, :], p, u_exit[None, :])
-    t = np.append(t_out[:j], t_exit)
-    Y, U, O = np.vstack([Y[:j], y_exit]), np.vstack([U[:j], u_exit]), np.vstack([O[:j], o_exit])
-    return _ended(t, Y, U, O, t_exit, which, stats)
+def _stop_between(loop, settings, grid, X, U, j, p, stats, failure=None) -> tuple[float, np.ndarray, np.ndarray,
+                                                                                  np.ndarray, Trajectory]:
+    """Points ``< j`` of ``grid`` good, point ``j`` outside (or not reached: ``failure``, the
+    SUNDIALS error): locate the stop in between; returns ``(t, y, u, outputs)`` there and a
+    template trajectory with the outcome (its arrays are filled in by the caller)."""
+    t_stop, y_stop, which = _locate_exit(loop, settings, X[j - 1], p, U[j - 1], grid[j - 1], grid[j] - grid[j - 1])
+    u_stop = U[j - 1]
+    o_stop = _outputs(loop, np.array([t_stop]), y_stop[None, :], p, u_stop[None, :])[0]
+    empty = np.empty(0)
+    if which >= 0 and np.all(np.isfinite(y_stop)):
+        outcome = Outcome.LAW_MARGIN if MARGINS[which] == "law" else Outcome.LEFT_REGION
+        traj = Trajectory(outcome, empty, empty, empty, empty, t_stop, MARGINS[which], f"at t = {t_stop:.4g} s", stats)
+    elif failure is not None:
+        outcome, flag = failure
+        traj = Trajectory(outcome, empty, empty, empty, empty, t_stop, None,
+                          f"at t = {t_stop:.6g} s (SUNDIALS: {flag})", stats)
+    else:
+        traj = Trajectory(Outcome.NONFINITE, empty, empty, empty, empty, t_stop, None, f"at t = {t_stop:.6g} s",
+                          stats)
+    return t_stop, y_stop, u_stop, o_stop, traj
 
 
-def _ended(t, Y, U, O, t_exit: float, which: int, stats: dict) -> Trajectory:
-    """The trajectory of a run stopped at ``t_exit`` by margin ``which`` (-1: non-finite)."""
-    if which < 0 or not np.all(np.isfinite(Y[-1])):
-        return Trajectory(Outcome.NONFINITE, t, Y, U, O, t_exit, None, f"at t = {t_exit:.4g} s", stats)
-    outcome = Outcome.LAW_MARGIN if MARGINS[which] == "law" else Outcome.LEFT_REGION
-    return Trajectory(outcome, t, Y, U, O, t_exit, MARGINS[which], f"at t = {t_exit:.4g} s", stats)
+def _exit_result(loop, settings, t_out, Y, U, O, j, p, stats, failure=None) -> Trajectory:
+    """Rows ``< j`` good, row ``j`` outside or not reached: end the trajectory at the stop."""
+    t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, t_out, Y, U, j, p, stats, failure)
+    traj.t = np.append(t_out[:j], t_stop)
+    traj.Y, traj.U, traj.O = np.vstack([Y[:j], y_stop]), np.vstack([U[:j], u_stop]), np.vstack([O[:j], o_stop])
+    return traj
 
 
-def _add_stats(stats: dict, call: _Call) -> None:
-    try:
-        s = call.buf.stats()
-    except RuntimeError:  # no statistics (the call failed before the integrator ran)
-        return
-    for ours, theirs in (("nsteps", "nsteps"), ("nfev", "nfevals"), ("njev", "n_call_jacF"),
-                         ("nlinsetups", "nlinsetups"), ("nniters", "nniters"), ("netfails", "netfails"),
-                         ("nncfails", "nncfails")):
+def _add_stats(stats: dict, call: Call) -> None:
+    s = call.stats()
+    # per call (CasADi's n_call_* counters add up over the function's life); CVODES evaluates
+    # the exact Jacobian at every linear-solver setup, so njev = nlinsetups
+    for ours, theirs in (("nsteps", "nsteps"), ("nfev", "nfevals"), ("njev", "nlinsetups"),
+                         ("nniters", "nniters"), ("netfails", "netfails"), ("nncfails", "nncfails")):
         if theirs in s:
             stats[ours] = stats.get(ours, 0) + int(s[theirs])
 
@@ -353,9 +351,9 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
         k = i1 - i0
         seg = segment_integrator(loop, settings.method, key, k)
         p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
-        failure, call = None, _Call(seg)
+        failure, call = None, Call(seg)
         try:
-            call({0: _f64(Y[i0]), 2: p_seg, 3: _f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
+            call({0: f64(Y[i0]), 2: p_seg, 3: f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
         except RuntimeError as exc:
             failure = _flag(exc)
         _add_stats(stats, call)
@@ -366,13 +364,8 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
         bad = np.flatnonzero(_margin_rows(loop, O[i0 + 1:last + 1], Y[i0 + 1:last + 1]) <= 0.0)
         if bad.size:
             return _exit_result(loop, settings, t_out, Y, U, O, i0 + 1 + int(bad[0]), p, stats)
-        if failure is not None or last < i1:
-            outcome, flag = failure or (Outcome.NONFINITE, "")
-            if last < i1 and failure is None:
-                return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats)
-            detail = f"after t = {t_out[last]:.4g} s (SUNDIALS: {flag})"
-            return Trajectory(outcome, t_out[:last + 1], Y[:last + 1], U[:last + 1], O[:last + 1],
-                              float(t_out[last]), None, detail, stats)
+        if failure is not None or last < i1:  # the integrator stopped after row `last`: where, and why?
+            return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats, failure)
         i0 = i1
         if between_chunks is not None and i0 < m - 1:
             between_chunks()
@@ -408,7 +401,7 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     X = np.full((len(grid), loop.n), np.nan)
     Um = np.zeros((len(grid), loop.memory.n))
     X[0] = y0
-    _Call(loop.functions.sample)({0: grid[0:1], 1: _f64(y0), 2: _f64(p), 3: _f64(u0), 4: _f64(noise[0])},
+    Call(loop.functions.sample)({0: grid[0:1], 1: f64(y0), 2: f64(p), 3: f64(u0), 4: f64(noise[0])},
                                  {0: Um[0]})
     stats: dict[str, Any] = {"chunks": 0, "sample_intervals": n_int}
     key = _key(settings)
@@ -419,10 +412,10 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     while stop is None and failure is None and j0 < n_int:
         j1 = min(n_int, j0 + SAMPLED_CHUNK)
         k = j1 - j0
-        args = {0: _f64(X[j0]), 1: _f64(Um[j0]), 2: _f64(p), 3: _f64(grid[j0:j1]), 4: _f64(np.diff(grid[j0:j1 + 1])),
-                5: is_sample[j0 + 1:j1 + 1].astype(float), 6: _f64(noise[j0 + 1:j1 + 1])}
+        args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]), 4: f64(np.diff(grid[j0:j1 + 1])),
+                5: is_sample[j0 + 1:j1 + 1].astype(float), 6: f64(noise[j0 + 1:j1 + 1])}
         try:
-            _Call(sampled_loop(loop, settings.method, key, k))(args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
+            Call(sampled_loop(loop, settings.method, key, k))(args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
         except RuntimeError as exc:
             failure = _flag(exc)
         stats["chunks"] += 1
@@ -437,25 +430,21 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
         j0 = j1
         if between_chunks is not None and stop is None and failure is None and j0 < n_int:
             between_chunks()
-    limit = stop - 1 if stop is not None else (last if failure is not None else n_int)
+    if stop is None and failure is not None:
+        stop = last + 1  # not reached: locate where the integrator gives up
+    limit = stop - 1 if stop is not None else n_int
     rows = out_index[out_index <= limit]
     t, Y, U = grid[rows], X[rows], Um[rows]
     O = _outputs(loop, t, Y, p, U)
-    if stop is None and failure is None:
-        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s", stats)
     if stop is None:
-        outcome, flag = failure
-        return Trajectory(outcome, t, Y, U, O, float(grid[last]), None,
-                          f"after t = {grid[last]:.4g} s (SUNDIALS: {flag})", stats)
+        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s", stats)
     if stop == 0:
         return Trajectory(Outcome.LEFT_REGION, t, Y, U, O, float(grid[0]), None,
                           f"the initial state is outside the region (t = {grid[0]:.4g} s)", stats)
-    t_exit, y_exit, which = _locate_exit(loop, settings, X[stop - 1], p, Um[stop - 1], grid[stop - 1],
-                                         grid[stop] - grid[stop - 1])
-    o_exit = _outputs(loop, np.array([t_exit]), y_exit[None, :], p, Um[stop - 1][None, :])
-    t, Y = np.append(t, t_exit), np.vstack([Y, y_exit])
-    U, O = np.vstack([U, Um[stop - 1]]), np.vstack([O, o_exit])
-    return _ended(t, Y, U, O, t_exit, which, stats)
+    t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, grid, X, Um, stop, p, stats, failure)
+    traj.t, traj.Y = np.append(t, t_stop), np.vstack([Y, y_stop])
+    traj.U, traj.O = np.vstack([U, u_stop]), np.vstack([O, o_stop])
+    return traj
 
 
 # --- scipy's methods, as cross-checks -------------------------------------------------------------
@@ -464,35 +453,35 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
 def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
     from scipy.integrate import solve_ivp
 
-    ode = _Call(loop.functions.ode)
-    jac = _Call(loop.functions.ode.jacobian())
+    ode = Call(loop.functions.ode)
+    jac = Call(loop.functions.ode.jacobian())
     p_seg = np.concatenate([p, [0.0, 1.0]])
     xdot, J = np.empty(loop.n), np.empty((loop.n, loop.n))
     counts = {"nfev": 0, "njev": 0}
-    u0 = _f64(u0)
+    u0 = f64(u0)
     sp = loop.functions.ode.jacobian().sparsity_out(1)
 
     def fun(t, y):
         counts["nfev"] += 1
-        ode({0: np.array([t]), 1: _f64(y), 3: p_seg, 4: u0}, {0: xdot})
+        ode({0: np.array([t]), 1: f64(y), 3: p_seg, 4: u0}, {0: xdot})
         return xdot.copy()
 
     def jacobian(t, y):
         counts["njev"] += 1
         nz = np.empty(sp.nnz())
-        jac({0: np.array([t]), 1: _f64(y), 3: p_seg, 4: u0, 5: np.empty(loop.n)}, {1: nz})
+        jac({0: np.array([t]), 1: f64(y), 3: p_seg, 4: u0, 5: np.empty(loop.n)}, {1: nz})
         rows, cols = sp.get_triplet()
         J[:] = 0.0
         J[rows, cols] = nz
         return J.copy()
 
-    margins = _Call(loop.functions.margins)
+    margins = Call(loop.functions.margins)
     m = np.empty(len(MARGINS))
 
     def region(t, y):
-        margins({0: np.array([t]), 1: _f64(y), 2: _f64(p), 3: u0}, {0: m})
+        margins({0: np.array([t]), 1: f64(y), 2: f64(p), 3: u0}, {0: m})
         v = float(np.min(m))
-        return min(v, 1e300) if math.isfinite(v) else -1.0
+        return -1.0 if math.isnan(v) else min(v, 1e300)
 
     region.terminal = True
     implicit = settings.method in ("Radau", "BDF", "LSODA")
@@ -504,10 +493,12 @@ def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
     U = np.tile(u0, (len(t), 1))
     if sol.status == 1:
         t_exit, y_exit = float(sol.t_events[0][0]), sol.y_events[0][0]
-        margins({0: np.array([t_exit]), 1: _f64(y_exit), 2: _f64(p), 3: u0}, {0: m})
-        which = int(np.argmin(m))
+        margins({0: np.array([t_exit]), 1: f64(y_exit), 2: f64(p), 3: u0}, {0: m})
+        which = int(np.argmin(np.where(np.isnan(m), -np.inf, m)))
         t, Y, U = np.append(t, t_exit), np.vstack([Y, y_exit]), np.vstack([U, u0])
-        return _ended(t, Y, U, _outputs(loop, t, Y, p, U), t_exit, which, stats)
+        outcome = Outcome.LAW_MARGIN if MARGINS[which] == "law" else Outcome.LEFT_REGION
+        return Trajectory(outcome, t, Y, U, _outputs(loop, t, Y, p, U), t_exit, MARGINS[which],
+                          f"at t = {t_exit:.4g} s", stats)
     if sol.status == 0 and np.all(np.isfinite(Y)):
         return Trajectory(Outcome.SUCCESSFUL, t, Y, U, _outputs(loop, t, Y, p, U), float(t[-1]), None,
                           f"ran to t = {t[-1]:.4g} s", stats)
@@ -532,18 +523,19 @@ def integrate(loop: ClosedLoop, p: np.ndarray, y0: np.ndarray, t_out: np.ndarray
     ``stats['integration_s']`` is the wall time of the integration (compilation excluded)."""
     if settings.method not in METHODS:
         raise ValueError(f"unknown solver.method {settings.method!r} (known: {', '.join(METHODS)})")
-    t_out, y0, p = _f64(t_out), _f64(y0), _f64(p)
+    t_out, y0, p = f64(t_out), f64(y0), f64(p)
     u0 = np.zeros(loop.memory.n)
     start = time.perf_counter()
-    if METHODS[settings.method].plugin is None:
-        if sample_dt > 0.0:
-            raise ValueError("sampled-data control needs a CasADi method (solver.method: cvodes or idas)")
-        traj = _scipy(loop, settings, t_out, y0, p, u0)
-    elif sample_dt > 0.0:
-        traj = _sampled(loop, settings, t_out, y0, p, u0, sample_dt,
-                        np.zeros(7) if noise_sigma is None else _f64(noise_sigma), seed, between_chunks)
-    else:
-        traj = _continuous(loop, settings, t_out, y0, p, u0, between_chunks)
+    with signals_through_casadi():
+        if METHODS[settings.method].plugin is None:
+            if sample_dt > 0.0:
+                raise ValueError("sampled-data control needs a CasADi method (solver.method: cvodes or idas)")
+            traj = _scipy(loop, settings, t_out, y0, p, u0)
+        elif sample_dt > 0.0:
+            traj = _sampled(loop, settings, t_out, y0, p, u0, sample_dt,
+                            np.zeros(7) if noise_sigma is None else f64(noise_sigma), seed, between_chunks)
+        else:
+            traj = _continuous(loop, settings, t_out, y0, p, u0, between_chunks)
     traj.stats["integration_s"] = time.perf_counter() - start
     traj.stats["method"] = settings.method
     return traj

@@ -11,8 +11,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-import numpy as np
-
 from ..io.result import Result, Status
 from . import codegen
 from .case import Case

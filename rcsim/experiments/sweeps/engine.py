@@ -22,6 +22,7 @@ from ...io.result import Status
 from ...io.store import check_writable
 from ...io.sweep_file import file_fingerprint
 from ...sim.case import build_case
+from ...sim.linear import stiffness
 from ...sim.metrics import metrics
 from ...sim.simulate import simulate
 from ..executors import Executor, LocalExecutor
@@ -42,7 +43,8 @@ def run_point(index: int, cfg: Config, keep_history: bool = False) -> RunRecord:
     """Run one config; any exception becomes a ``failed`` record carrying its text."""
     start = time.perf_counter()
     try:
-        result = simulate(build_case(cfg, cfg.name or "<sweep run>"))
+        case = build_case(cfg, cfg.name or "<sweep run>")
+        result = simulate(case)
     except Exception as exc:  # one bad run must not end the sweep
         return RunRecord(index, Status.FAILED, f"{type(exc).__name__}: {exc}", math.nan,
                          time.perf_counter() - start, 0, dict(NAN_METRICS))
@@ -52,9 +54,12 @@ def run_point(index: int, cfg: Config, keep_history: bool = False) -> RunRecord:
         m = metrics(result, cfg.targets.phi_star_deg, cfg.targets.alpha_star_deg)
     except Exception as exc:
         m, detail = dict(NAN_METRICS), f"{detail}; metrics failed: {type(exc).__name__}: {exc}"
+    try:
+        rho = stiffness(case)
+    except Exception:  # noqa: BLE001 - the record says NaN; the run itself is recorded
+        rho = math.nan
     return RunRecord(index, result.status, detail, float(result.t_stop), time.perf_counter() - start,
-                     int(result.stats.get("nfev", 0)), m, result if keep_history else None,
-                     float(result.stats.get("stiffness_per_s", math.nan)))
+                     int(result.stats.get("nfev", 0)), m, result if keep_history else None, rho)
 
 
 def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
@@ -63,24 +68,19 @@ def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
 
 
 def warm_up(configs: Sequence[Config]) -> None:
-    """Compile (or load from numba's cache) the closed loop of every law among ``configs``,
-    with each compiled method, by running each for one output sample in this process.
-
-    Forked workers then inherit the machine code, and no two processes compile at once: numba
-    rewrites a cached function's index (one per function, every compiled type in it) without a
-    lock, so workers compiling different laws concurrently can drop each other's entries and
-    leave the next process to compile again."""
-    seen: set[type] = set()
+    """Build, compile (or load from the disk cache) and run once the closed loop of every
+    structure among ``configs`` in this process, so that forked workers inherit the loaded
+    code and the built integrators, and no two processes compile the same code at once."""
+    seen: set = set()
     for cfg in configs:
-        if type(cfg.controller) in seen:
+        try:
+            case = build_case(cfg, "<warm-up>")
+        except InputError:  # the run itself will report it
             continue
-        seen.add(type(cfg.controller))
-        for method in ("auto", "radau5", "dopri5"):
-            try:
-                short = cfg.with_updates({"duration_s": cfg.solver.output_dt_s, "solver.method": method})
-                simulate(build_case(short, "<warm-up>"))
-            except InputError:  # a method this config refuses (sgn without a sample rate: radau5)
-                continue
+        if case.structure in seen:
+            continue
+        seen.add(case.structure)
+        simulate(case)
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 
 import rcsim
-from rcsim.sim import closedloop as cl
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[2]
