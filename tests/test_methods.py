@@ -1,8 +1,15 @@
-"""The closed loop under rcsim's solver methods: ``auto`` picks the stiff method where the loop
-is stiff, every paper case agrees with the explicit method at tight tolerances, and the
-evaluation counts stay capped (a regression in efficiency fails here, as in scipy's tests)."""
+"""The integration of the closed loop (rcsim.sim.integrate) and its compiled code
+(rcsim.sim.codegen): results that do not depend on the integrator (SPEC 11), evaluation counts
+that stay capped (a regression in efficiency fails here, as in scipy's tests), a region exit
+located to 1e-9 s against an analytic crossing time, chunks, and the compiled-code cache."""
 
 from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -11,8 +18,10 @@ from conftest import CONFIGS
 import rcsim
 from rcsim.experiments import reproduce as rp
 from rcsim.io.config import load_config
+from rcsim.sim import codegen, integrate
+from rcsim.sim.simulate import compiled_loop
 
-TIGHT = {"solver.rtol": 1e-11, "solver.atol": 1e-13}
+TIGHT = {"solver.rtol": 1e-11, "solver.atol": 1e-13, "solver.max_steps": 200_000}
 COMPARED = ("phi", "alpha", "beta", "p", "q", "r", "theta", "delta_a", "delta_r", "delta_e")
 
 
@@ -22,46 +31,45 @@ def _case_config(name):
     return cfg.with_updates(dict(cd.overrides)) if cd.overrides else cfg
 
 
+def _deviation(a, b) -> float:
+    n = min(len(a.t), len(b.t))
+    return max(float(np.max(np.abs(a[k][:n] - b[k][:n]))) for k in COMPARED)
+
+
 @pytest.mark.parametrize("name", list(rp.CASES))
-def test_every_paper_case_agrees_across_methods_at_tight_tolerances(name):
-    """SPEC 11: results must not depend on the integrator. auto (radau5 on the stiff loops)
-    against dopri5, both at rtol 1e-11: every state and deflection within 1e-6 rad."""
+def test_every_paper_case_agrees_across_sundials_methods_at_tight_tolerances(name):
+    """CVODES (the ODE) against IDAS (the same ODE as a DAE, another BDF implementation), both
+    at rtol 1e-11: every state and deflection within 1e-6 rad."""
     cfg = _case_config(name).with_updates(TIGHT)
-    auto = rcsim.run(cfg.with_updates({"solver.method": "auto"}))
-    explicit = rcsim.run(cfg.with_updates({"solver.method": "dopri5"}))
-    assert auto.status is explicit.status
-    assert auto.t_stop == pytest.approx(explicit.t_stop, abs=1e-6)
-    n = min(len(auto.t), len(explicit.t))
-    for key in COMPARED:
-        assert np.max(np.abs(auto[key][:n] - explicit[key][:n])) <= 1e-6, key
+    a = rcsim.run(cfg.with_updates({"solver.method": "cvodes"}))
+    b = rcsim.run(cfg.with_updates({"solver.method": "idas"}))
+    assert a.status is b.status
+    assert a.t_stop == pytest.approx(b.t_stop, abs=1e-6)
+    assert _deviation(a, b) <= 1e-6
 
 
-@pytest.mark.parametrize("config,method", [
-    ("fc1_avsc.yaml", "radau5"), ("fc2_avsc.yaml", "radau5"), ("fc1_adaptive.yaml", "radau5"),
-    ("fc1_open_loop.yaml", "dopri5"),
-])
-def test_auto_picks_the_stiff_method_where_the_loop_is_stiff(config, method):
-    r = rcsim.run(CONFIGS / config)
-    assert r.attrs["solver_method"] == method
-    assert r.attrs["solver_method_requested"] == "auto"
-    assert "stiffness estimate" in r.stats["method_reason"]
+@pytest.mark.parametrize("config", ["fc1_avsc.yaml", "fc1_adaptive_gamma2_1.yaml"])
+def test_cvodes_agrees_with_scipys_radau(config):
+    """An independent method: scipy's Radau IIA (with the exact Jacobian) at rtol 1e-10
+    against CVODES at the default tolerances: within 1e-6 rad (the default's accuracy is
+    ~1e-8 rad, docs/solvers.md; Radau's own error at 1e-10 is smaller still)."""
+    cfg = load_config(CONFIGS / config)
+    ref = rcsim.run(cfg.with_updates({"solver.method": "Radau", "solver.rtol": 1e-10, "solver.atol": 1e-12}))
+    got = rcsim.run(cfg)
+    assert ref.status is got.status is rcsim.Status.COMPLETED
+    assert _deviation(got, ref) <= 1e-6
 
 
-def test_stiffness_estimate_is_the_z2_loop_eigenvalue():
-    """The FC1 AVSC loop's fastest mode is the q-channel z2 loop: |lambda| ~ 6,700 1/s
-    (a finite-difference Jacobian's eigenvalues give -6707.5 along the whole run)."""
-    r = rcsim.run(CONFIGS / "fc1_avsc.yaml")
-    assert r.stats["stiffness_per_s"] == pytest.approx(6707.5, rel=1e-3)
-
-
-@pytest.mark.parametrize("config,cap", [("fc1_avsc.yaml", 3000), ("fc2_avsc.yaml", 3000),
-                                        ("fc1_adaptive.yaml", 7000)])
+@pytest.mark.parametrize("config,cap", [("fc1_avsc.yaml", 600), ("fc2_avsc.yaml", 600), ("fc1_adaptive.yaml", 1000),
+                                        ("fc1_open_loop.yaml", 1500)])
 def test_evaluation_counts_stay_capped(config, cap):
-    """At the default tolerances: FC1 AVSC took ~2,100 evaluations and FC1 adaptive ~4,800
-    when this was written (dopri5 needs 135,000 and 24,800: the caps are far below both)."""
+    """At the default tolerances CVODES took 421 (FC1 AVSC), 409 (FC2 AVSC), 728 (FC1
+    adaptive) and 1,104 (open loop) evaluations when this was written; the numba core's radau5
+    took 2,145 and 4,828 for the first and third."""
     r = rcsim.run(CONFIGS / config)
     assert r.status is rcsim.Status.COMPLETED
-    assert r.stats["nfev"] <= cap
+    assert 0 < r.stats["nfev"] <= cap
+    assert r.stats["njev"] <= r.stats["nsteps"] and r.stats["nsteps"] > 0
 
 
 def test_sgn_switching_without_sampling_is_refused_up_front():
@@ -73,28 +81,131 @@ def test_sgn_switching_without_sampling_is_refused_up_front():
     assert rcsim.run(sampled).status is rcsim.Status.COMPLETED
 
 
-def test_compile_time_is_not_solver_time():
-    r = rcsim.run(CONFIGS / "fc1_avsc.yaml")
-    assert r.stats["compile_s"] == 0.0  # compiled by an earlier test of this process
-    assert r.stats["wall_s"] > 0.0
+def test_the_former_methods_are_refused_with_their_replacement():
+    cfg = load_config(CONFIGS / "fc1_avsc.yaml")
+    with pytest.raises(rcsim.ConfigError, match="method 'radau5' was rcsim's own solver.*use 'cvodes'"):
+        cfg.with_updates({"solver.method": "radau5"})
 
 
-def test_a_fresh_process_loads_the_bound_solvers_from_numba_cache():
-    """The kernels take the vector field as an argument; bound in small cached functions they
-    are still cached on disk (a function receiving another as a value would not be)."""
-    import subprocess
-    import sys
+# --- the region exit, against an analytic crossing time ------------------------------------------
 
-    rcsim.run(CONFIGS / "fc1_avsc.yaml")  # compiled (and cached) here if no earlier test did
-    rcsim.run(CONFIGS / "fc1_open_loop.yaml")
-    code = (
-        "import rcsim; from rcsim.sim import closedloop as cl\n"
-        f"rcsim.run({str(CONFIGS / 'fc1_avsc.yaml')!r}); rcsim.run({str(CONFIGS / 'fc1_open_loop.yaml')!r})\n"
-        "for f in (cl.advance_radau5, cl.advance_dopri5, cl.stiffness, cl.outputs):\n"
-        "    print(f.__name__, sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))\n"
-    )
-    out = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=600,
-                         check=True)
-    for line in out.stdout.splitlines():
-        name, hits, misses = line.split()
-        assert int(hits) >= 1 and int(misses) == 0, line
+# Every coefficient zero but mbar_de = -1 (1/s^2): with the open loop's constant elevator, from
+# trim, p = r = phi = 0 for ever and q' = mbar_de delta_e exactly, so theta = q' t^2 / 2 and
+# |theta| reaches theta_max at t* = sqrt(2 theta_max / |q'|).
+ZERO = {k: 0.0 for k in rcsim.Coefficients._fields[:29]}
+PULL_UP = {"flight_condition": "fc1", "duration_s": 6.0, "coefficient_overrides": {**ZERO, "mbar_de": -1.0},
+           "controller": {"law": "open_loop", "delta_e_deg": -10.0}}
+
+
+def _crossing_time(theta_max_deg: float = 85.0) -> float:
+    return math.sqrt(2 * math.radians(theta_max_deg) / math.radians(10.0))
+
+
+@pytest.mark.parametrize("method", ["cvodes", "idas"])
+@pytest.mark.parametrize("sampled", [False, True])
+def test_a_region_exit_is_located_to_1e_9_s(method, sampled):
+    """Located on the integrated trajectory to 1e-10 s; the trajectory's own error moves the
+    crossing by about rtol |theta| / theta', so the check against t* runs at rtol 1e-12
+    (at the default 1e-8 the crossing is 4e-8 s early). A sampled run restarts CVODES at each
+    of its 1,237 samples, and the restarts' errors add up: 4e-9 s at rtol 1e-12."""
+    extra = {"solver": {"method": method, "rtol": 1e-12, "atol": 1e-14}}
+    if sampled:
+        extra["actuators"] = {"sample_rate_hz": 300.0}
+    r = rcsim.run(rcsim.validate_config({**PULL_UP, **extra}))
+    assert r.status is rcsim.Status.LEFT_REGION and "theta" in r.status_detail
+    assert abs(r.t_stop - _crossing_time()) <= (1e-8 if sampled else 1e-9)
+    assert r.t[-1] == r.t_stop and np.degrees(abs(r["theta"][-1])) == pytest.approx(85.0, abs=1e-7)
+    assert np.all(np.abs(np.degrees(r["theta"][:-1])) < 85.0)
+
+
+def test_chunks_give_the_same_run(monkeypatch):
+    """A run cut into chunks (CVODES restarted at each) equals the one-call run to the solver's
+    accuracy, and ``between_chunks`` runs between them."""
+    case = rcsim.load_case(CONFIGS / "fc1_avsc.yaml")
+    whole = rcsim.simulate(case)
+    monkeypatch.setattr(integrate, "CHUNK_INTERVALS", 300)
+    calls = []
+    cut = rcsim.simulate(case, between_chunks=lambda: calls.append(1))
+    assert whole.stats["chunks"] == 1 and cut.stats["chunks"] == 7 and len(calls) == 6
+    assert _deviation(whole, cut) <= 1e-6
+
+
+# --- the compiled code and its cache -------------------------------------------------------------
+
+RUN = ("import json, sys, warnings, rcsim\n"
+       "warnings.simplefilter('always')\n"
+       "r = rcsim.run(sys.argv[1])\n"
+       "print(json.dumps({'compiled': r.attrs['compiled'], 'build_s': r.stats['build_s'],"
+       " 'phi': float(r['phi'][-1])}))\n")
+
+
+def _run_fresh(env_extra: dict, config=CONFIGS / "fc1_avsc.yaml") -> tuple[dict, str]:
+    """``rcsim.run`` in a fresh process (the rcsim this test imports: ``-P``)."""
+    import json
+
+    env = {**os.environ, **env_extra}
+    out = subprocess.run([sys.executable, "-P", "-c", RUN, str(config)], capture_output=True, text=True, env=env,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1]), out.stderr
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_a_second_process_loads_the_compiled_loop_from_the_cache(tmp_path):
+    env = {"RCSIM_CACHE_DIR": str(tmp_path)}
+    first, _ = _run_fresh(env)
+    files = sorted(tmp_path.rglob("*.so"))
+    assert first["compiled"] and len(files) == 1
+    stamp = files[0].stat().st_mtime_ns
+    second, err = _run_fresh(env)
+    assert second["compiled"] and files[0].stat().st_mtime_ns == stamp and sorted(tmp_path.rglob("*.so")) == files
+    assert second["build_s"] < 0.5 * first["build_s"]  # loading, not compiling (same test, same machine)
+    assert second["phi"] == first["phi"] and "Warning" not in err
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_an_unusable_cache_costs_one_warning_line_not_the_run(tmp_path):
+    blocker = tmp_path / "not_a_directory"
+    blocker.write_text("")
+    r, err = _run_fresh({"RCSIM_CACHE_DIR": str(blocker)})
+    assert r["compiled"] and r["phi"] == pytest.approx(6.2829, abs=1e-3)
+    lines = [s for s in err.splitlines() if "CompileWarning" in s]
+    assert len(lines) == 1 and "cannot use the cache" in lines[0]
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_a_damaged_cache_file_is_compiled_again(tmp_path):
+    env = {"RCSIM_CACHE_DIR": str(tmp_path)}
+    first, _ = _run_fresh(env)
+    so = next(tmp_path.rglob("*.so"))
+    so.write_bytes(b"not a shared object")
+    second, err = _run_fresh(env)
+    assert second["compiled"] and second["phi"] == first["phi"]
+    assert "damaged" in err and so.read_bytes()[:4] == b"\x7fELF"
+
+
+def test_without_compiled_code_the_same_functions_run_in_casadis_virtual_machine():
+    cfg = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"duration_s": 2.0})
+    vm = rcsim.run(cfg.with_updates({"solver.jit": "off"}))
+    assert not vm.attrs["compiled"]
+    if codegen.compiler() is not None:
+        c = rcsim.run(cfg.with_updates({"solver.jit": "on"}))
+        assert c.attrs["compiled"] and _deviation(vm, c) <= 1e-10  # the C compiler may reorder sums
+
+
+def test_one_build_serves_every_parameter_value():
+    """Gains, gamma_i, targets and airframe are parameters: one compiled loop for all."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml")
+    loops = {id(compiled_loop(rcsim.build_case(base.with_updates(u)))) for u in (
+        {}, {"controller.gamma": [1.0, 2.0, 3.0]}, {"controller.C2": 5.0}, {"targets.phi_star_deg": 90.0},
+        {"flight_condition": "fc2"}, {"coefficient_overrides": {"l_da": -40.0}})}
+    assert len(loops) == 1
+    other = compiled_loop(rcsim.build_case(base.with_updates({"plant": "design"})))
+    assert id(other) not in loops
+
+
+def test_compile_warnings_are_warnings_not_errors():
+    assert issubclass(codegen.CompileWarning, UserWarning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", codegen.CompileWarning)
+        assert rcsim.run(CONFIGS / "fc1_open_loop.yaml").status is rcsim.Status.COMPLETED

@@ -54,7 +54,7 @@ def compiler() -> str | None:
     """The C compiler to use, or None."""
     cc = os.environ.get("CC")
     if cc:
-        return shutil.which(cc) or cc
+        return shutil.which(cc)
     return next((p for p in map(shutil.which, ("cc", "gcc", "clang")) if p), None)
 
 
