@@ -83,8 +83,10 @@ class Functions(NamedTuple):
     margins: ca.Function
     sample: ca.Function | None
     jacobian: ca.Function
-    """``jac_ode``: every block of the derivative of ``ode`` (CasADi's ``Function.jacobian``);
-    output 1 is ``d ode / d x``."""
+    """``jac_ode``, the derivative of ``ode`` in CasADi's Jacobian scheme (what CVODES and
+    IDAS call): output 1, ``d ode / d x``, is the only block computed; the others are declared
+    structurally zero (rcsim never asks an integrator for sensitivities, and the derivative
+    with respect to the ~100 parameters cost as much as the one with respect to the state)."""
 
 
 @dataclass(frozen=True)
@@ -235,7 +237,22 @@ def build(st: Structure) -> ClosedLoop:
         sample = ca.Function("sample", [t, x, p, u, noise], [ca.vertcat(held, noise) if hw.noisy else held],
                              ["t", "x", "p", "u", "noise"], ["u_next"])
     return ClosedLoop(st, law, states, params, memory, signals, out_layout,
-                      Functions(ode, outputs, margins, sample, ode.jacobian()))
+                      Functions(ode, outputs, margins, sample, _state_jacobian(ode)))
+
+
+def _state_jacobian(ode: ca.Function) -> ca.Function:
+    """``jac_ode`` with only its ``d ode / d x`` block (see :attr:`Functions.jacobian`)."""
+    ins = ode.sx_in()
+    outs = ode.call(ins)
+    J = ca.jacobian(outs[0], ins[1])
+    nominal = [ca.SX(ca.Sparsity(o.size1(), o.size2())) for o in outs]
+    blocks, names = [], []
+    for i, out in enumerate(outs):
+        for j, arg in enumerate(ins):
+            blocks.append(J if (i, j) == (0, 1) else ca.SX(ca.Sparsity(out.numel(), arg.numel())))
+            names.append(f"jac_{ode.name_out(i)}_{ode.name_in(j)}")
+    return ca.Function(f"jac_{ode.name()}", [*ins, *nominal], blocks,
+                       [*ode.name_in(), *(f"out_{n}" for n in ode.name_out())], names)
 
 
 def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
