@@ -1,13 +1,14 @@
 """Which default tolerance keeps sweep metrics accurate? (docs/sweeps.md, "Accuracy").
 
 For FC1 AVSC and FC1 adaptive on a 4 x 4 x 4 log grid of gamma_i in [0.1, 100] (10 s runs),
-every metric of a run at ``solver.method: auto`` with rtol in RTOLS (atol = rtol / 100) is
-compared with the same config run by the explicit dopri5 at rtol 1e-11, atol 1e-13 (another
-method: the reference does not share radau5's errors). A run is outside the bound if any
-metric differs by more than 1e-3 deg (0.1 % for the efforts, one output sample for the times
-to reach), or if the two runs end differently. Prints one table row per case and rtol.
+every metric of a run with the default ``solver.method: cvodes`` at rtol in RTOLS (atol =
+rtol / 100) is compared with the same config run by IDAS at rtol 1e-11, atol 1e-13 (another
+implementation and error control: the reference does not share CVODES's errors). A run is
+outside the bound if any metric differs by more than 1e-3 deg (0.1 % for the efforts, one
+output sample for the times to reach), or if the two runs end differently. Prints one table
+row per case and rtol.
 
-    python benchmarks/tolerance_study.py            # about 2-4 minutes on 2 cores
+    python benchmarks/tolerance_study.py            # about 1-2 minutes on 2 cores
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import rcsim
 from rcsim.io.config import packaged_configs_dir
 from rcsim.sim.metrics import METRICS, metrics
 
-RTOLS = (1e-7, 1e-8, 1e-9)
+RTOLS = (1e-6, 1e-7, 1e-8, 1e-9)
 GRID = np.logspace(-1, 2, 4)
 EFFORTS = ("effort_deg2s", "tv_delta_deg")
 ABS_DEG, REL_EFFORT = 1e-3, 1e-3
@@ -52,16 +53,16 @@ def main() -> None:
                 for g in itertools.product(GRID, GRID, GRID)]
         refs = []
         for cfg in cfgs:
-            tight = {"solver.method": "dopri5", "solver.rtol": 1e-11, "solver.atol": 1e-13}
+            tight = {"solver.method": "idas", "solver.rtol": 1e-11, "solver.atol": 1e-13, "solver.max_steps": 200_000}
             r = rcsim.run(cfg.with_updates(tight))
             refs.append((r.status, metrics(r)))
         for rtol in RTOLS:
-            n_out, worst, worst_key, radau, wall = 0, 0.0, "", 0, 0.0
+            n_out, worst, worst_key, steps, wall = 0, 0.0, "", 0, 0.0
             for cfg, (status, ref) in zip(cfgs, refs, strict=True):
                 start = time.perf_counter()
                 r = rcsim.run(cfg.with_updates({"solver.rtol": rtol, "solver.atol": rtol / 100}))
                 wall += time.perf_counter() - start
-                radau += "radau5" in r.stats["method"]
+                steps += r.stats["nsteps"]
                 if r.status is not status:
                     n_out += 1
                     continue
@@ -70,7 +71,7 @@ def main() -> None:
                 if score > worst:
                     worst, worst_key = score, key
             print(f"{name:13s} rtol {rtol:g}: {n_out} of {len(cfgs)} outside the bound; worst {worst_key} "
-                  f"at {worst:.3f} x its bound; radau5 chosen in {radau} runs; serial time {wall:.2f} s",
+                  f"at {worst:.3f} x its bound; {steps / len(cfgs):.0f} steps a run; serial time {wall:.2f} s",
                   flush=True)
 
 

@@ -40,6 +40,7 @@ from .io.store import read_result, write_result
 from .io.sweep_file import SweepFile, read_sweep
 from .laws import Built, Law, get_law, load_law_module, register
 from .model.aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
+from .model.layout import Role, SignalSpec
 from .model.sdu import SDU, sdu
 from .sim.case import Analysis, Case, build_case, true_analysis
 from .sim.simulate import simulate
@@ -48,7 +49,7 @@ __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
     "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "ParameterFileError",
     "RcsimError",
-    "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
+    "Result", "ResultFileError", "Role", "SDU", "SignalSpec", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
     "sdu", "simulate", "true_analysis", "validate_config", "write_result",
     "Built", "Law", "get_law", "load_law_module", "register",
