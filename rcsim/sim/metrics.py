@@ -7,6 +7,8 @@ a :class:`~rcsim.io.result.Result`'s stored signals only. Tracking metrics need 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..base.jit import jit
@@ -121,6 +123,50 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
 # Everything `rcsim reproduce` reads from a run, by name: the run summary (signed peaks and
 # finals, :meth:`Result.summary`), the :data:`METRICS` above, and the quantities below. Pure
 # functions of a stored result (and, for the elevator trim, of the aircraft it flew).
+
+@dataclass(frozen=True)
+class SettleBand:
+    """A settling band, per channel: an absolute width (``deg``) or a ``fraction`` of the
+    channel's step (its target minus its command's initial value: 360 deg for phi, alpha* -
+    alpha0 for alpha). ``label`` names it in the report, ``source`` says where it comes from."""
+
+    label: str
+    source: str
+    deg: float | None = None
+    fraction: float | None = None
+
+    def width_deg(self, step_deg: float) -> float:
+        """The band's half-width (deg) for a channel whose step is ``step_deg``."""
+        return float(self.deg) if self.deg is not None else float(self.fraction) * abs(step_deg)
+
+
+SETTLE_BANDS: dict[str, SettleBand] = {
+    "1deg": SettleBand(
+        "1 deg", deg=1.0,
+        source="rcsim's time-to-target band (TARGET_BAND_DEG, issue 5's 'time to reach 1 deg'); not a "
+               "textbook settling criterion"),
+    "2pct": SettleBand(
+        "2 % of the step", fraction=0.02,
+        source="the common textbook settling time: the response reaches and stays within a band of a "
+               "percentage of its final value, 'usually 2 % or 5 %' (Ogata, Modern Control Engineering, "
+               "chapter on transient and steady-state response analyses, definitions of transient-response "
+               "specifications); 2 % is the criterion of Ogata's four-time-constant settling time"),
+    "5pct": SettleBand(
+        "5 % of the step", fraction=0.05,
+        source="the other common textbook criterion (Ogata, as for 2 %; three time constants)"),
+}
+"""The settling bands the report and the readings search know (``measurements(...,
+settle_band=...)``; the search varies it: docs/readings.md)."""
+
+SETTLE_BAND = "2pct"
+"""The band the report adopts for the paper's "within 5 s" (Figs. 2 and 4). Decided, with this
+reason, before the settling times under 2 % and 5 % were computed (the 1 deg result was known,
+and the issue reported two 5 % times): the paper does not say what "within 5 s" means, and in a
+control paper an unqualified settling time is the textbook one, a band of a percentage of the
+step; of the two common percentages, 2 % is the one Ogata's settling-time rule uses and the
+stricter. A relative band treats the 360 deg roll and the 8.5 deg angle-of-attack step alike,
+which the former absolute 1 deg band (0.28 % of the one, 12 % of the other) does not. The 1 deg
+and 5 % results are reported beside it."""
 
 ESTIMATE_BOUND = (10.0, 1.0)
 """An estimate counts as bounded when finite and ``max |estimate| < 10 |true| + 1`` (a
