@@ -21,6 +21,36 @@ def test_settle_time():
     assert mt.settle_time(t, np.array([-1.5, -1.0, 0.0, 0.0, 0.0, 0.0]), band=1.0) == 1.0
 
 
+def _filter_time(fraction: float, lam: float) -> float:
+    """When the triple-pole command filter's step response, 1 - exp(-x)(1 + x + x^2/2) with
+    x = lam t, enters a band of ``fraction`` of its step for good (it is monotonic)."""
+    from scipy.optimize import brentq
+
+    return brentq(lambda x: np.exp(-x) * (1 + x + x * x / 2) - fraction, 1.0, 40.0) / lam
+
+
+def test_settling_bands_on_the_command_filters_closed_form():
+    """A response that is exactly the command (phi 0 -> 360 deg, alpha 1.5 -> 10 deg through the
+    triple pole at -1.5): every band's time is the filter's own, from the closed form; the
+    relative bands are 2 % and 5 % of each step, the absolute one 1 deg for both."""
+    lam, dt = 1.5, 0.005
+    t = np.arange(0.0, 10.0 + dt / 2, dt)
+    x = lam * t
+    shape = 1 - np.exp(-x) * (1 + x + x * x / 2)
+    sig = {"phi": np.radians(360.0 * shape), "alpha": np.radians(1.5 + 8.5 * shape)}
+    sig |= {"phi_ref": sig["phi"], "alpha_ref": sig["alpha"]}
+    for key, fraction in (("2pct", 0.02), ("5pct", 0.05)):
+        widths, t_resp, t_ref = mt.settling(t, sig, (360.0, 10.0), mt.SETTLE_BANDS[key])
+        assert widths == pytest.approx((fraction * 360.0, fraction * 8.5), rel=1e-12)
+        assert t_resp == t_ref
+        assert 0.0 < t_ref - _filter_time(fraction, lam) <= dt  # the first sample inside for good
+    widths, _, t_ref = mt.settling(t, sig, (360.0, 10.0), mt.SETTLE_BANDS["1deg"])
+    assert widths == (1.0, 1.0)  # 1/360 of the roll step decides, not 1/8.5 of alpha's
+    assert 0.0 < t_ref - _filter_time(1.0 / 360.0, lam) <= dt
+    late = sig | {"alpha": sig["alpha"] + np.radians(0.5) * (t > 7.0)}  # alpha leaves 2 % after 7 s
+    assert np.isnan(mt.settling(t, late, (360.0, 10.0), mt.SETTLE_BANDS["2pct"])[1])
+
+
 def test_extrema_count():
     t = np.linspace(0.0, 4 * np.pi, 4001)
     assert mt.extrema_count(np.sin(t)) == 4  # pi/2, 3pi/2, 5pi/2, 7pi/2
@@ -83,6 +113,13 @@ def test_measurements_from_signals(runs):
     assert m["est_u_s1_final"] == r["u_s1_hat"][-1] and m["est_u_s1_true"] == m["u_s1_true"]
     assert m["est_w_norm_true"] == pytest.approx(np.linalg.norm(w))
     assert m["lambda_r"] == 1.5 and m["phi_star_deg"] == 360.0 and m["band_deg"] == mt.TARGET_BAND_DEG
+    assert m["settle_band"] == mt.SETTLE_BANDS[mt.SETTLE_BAND].label
+    assert m["t_settle_ref_s"] == pytest.approx(m[f"t_settle_ref_{mt.SETTLE_BAND}_s"], nan_ok=True)
+    five = mt.measurements(r, settle_band="5pct")
+    assert five["t_settle_ref_s"] == pytest.approx(m["t_settle_ref_5pct_s"], nan_ok=True)
+    assert five["settle_band_phi_deg"] == pytest.approx(18.0)  # 5 % of the 360 deg roll
+    with pytest.raises(ValueError, match="unknown settling band"):
+        mt.measurements(r, settle_band="3pct")
     assert mt.signal_at_deg(r, "phi", r.t[10]) == pytest.approx(deg(r["phi"][10]))
 
 

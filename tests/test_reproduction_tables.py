@@ -120,7 +120,7 @@ def test_no_number_in_the_prose_outside_a_field():
     ("the command filter alone needs 6.7 s", ["6.7"]),
     ("peaks at about -12.7 deg", ["12.7"]),
     ("gamma (100, 1, 0.2) gives 0.16650", ["100", "1", "0.2", "0.16650"]),
-    ("needs {t_settle_phi_ref_s:.1f} s within {band_deg:g} deg", []),
+    ("needs {t_settle_ref_s:.1f} s within {band_deg:g} deg", []),
     ("FC1 and FC2, gamma2 and gamma3, w_a10, u_s1, s11*l_betaalpha", []),
     ("Fig. 2/4 settling, Figs. 4-7, Eq. 29, Eqs. 35, docs/model.md, section 3.5", []),
     ("FC2 at M = 0.7", ["0.7"]),

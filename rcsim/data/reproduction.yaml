@@ -132,7 +132,7 @@ specs:
     case: fig2
     measure: t_settle_s
     tolerance: time_bound
-    note: "rcsim: time after which phi and alpha stay within {band_deg:g} deg of {phi_star_deg:g} and {alpha_star_deg:g} deg; the command generator alone needs {t_settle_phi_ref_s:.1f} s to bring phi_r within {band_deg:g} deg of {phi_star_deg:g} deg"
+    note: "rcsim: time after which phi and alpha stay within {settle_band} of their targets ({settle_band_phi_deg:.3g} deg about {phi_star_deg:g} deg, {settle_band_alpha_deg:.2g} deg about {alpha_star_deg:g} deg; why this band: the notes); the command generator alone needs {t_settle_ref_s:.2f} s. Beside it: {t_settle_1deg_s:.2f} s within {settle_band_1deg}, {t_settle_5pct_s:.2f} s within {settle_band_5pct}"
   - {path: fig2_avsc_fc1.beta_peak_abs_max_deg, case: fig2, measure: beta_peak_abs_deg, tolerance: bound}
   - {path: "fig2_avsc_fc1.delta_peak_deg.{key}", keys: [a, r, e], case: fig2, measure: "delta_{key}_peak_deg",
      tolerance: deflection}
@@ -158,7 +158,7 @@ specs:
     case: fig4
     measure: t_settle_s
     tolerance: time_bound
-    note: "rcsim: time after which phi and alpha stay within {band_deg:g} deg of {phi_star_deg:g} and {alpha_star_deg:g} deg; the command generator alone needs {t_settle_phi_ref_s:.1f} s to bring phi_r within {band_deg:g} deg of {phi_star_deg:g} deg"
+    note: "rcsim: time after which phi and alpha stay within {settle_band} of their targets ({settle_band_phi_deg:.3g} deg about {phi_star_deg:g} deg, {settle_band_alpha_deg:.2g} deg about {alpha_star_deg:g} deg; why this band: the notes); the command generator alone needs {t_settle_ref_s:.2f} s. Beside it: {t_settle_1deg_s:.2f} s within {settle_band_1deg}, {t_settle_5pct_s:.2f} s within {settle_band_5pct}"
   - {path: fig4_adaptive_fc1.beta_peak_abs_max_deg, case: fig4, measure: beta_peak_abs_deg, tolerance: bound}
   - {path: "fig4_adaptive_fc1.delta_peak_deg.{key}", keys: [a, r, e], case: fig4, measure: "delta_{key}_peak_deg",
      tolerance: deflection}
@@ -273,16 +273,30 @@ steady_rolls:
 
 notes:
   - text: >-
-      Fig. 2/4 settling: the paper's 'within {paper.fig2_avsc_fc1.settle_within_s:g} s' cannot hold for a
-      {cases.fig2.band_deg:g} deg band: the command filter (triple pole at -{cases.fig2.lambda_r:g}) itself
-      brings phi_r within {cases.fig2.band_deg:g} deg of {cases.fig2.phi_star_deg:g} deg only at
-      {cases.fig2.t_settle_phi_ref_s:.1f} s, and rcsim's phi tracks phi_r within {cases.fig2.phi_err_peak_deg:.3f}
-      deg throughout (Fig. 2); at t = {paper.fig2_avsc_fc1.settle_within_s:g} s phi = {values.phi_at_paper_time:.1f} deg.
+      Fig. 2/4 settling, the band: the paper does not say what 'within {paper.fig2_avsc_fc1.settle_within_s:g} s'
+      means. The report adopts {cases.fig2.settle_band} per channel ({cases.fig2.settle_band_phi_deg:.3g} deg of
+      roll, {cases.fig2.settle_band_alpha_deg:.2g} deg of angle of attack): in a control paper an unqualified
+      settling time is the textbook one, the time after which the response stays within a percentage of its step
+      (Ogata, Modern Control Engineering, definitions of transient-response specifications); of the two common
+      percentages this is the stricter one and the one of Ogata's settling-time rule, and a relative band treats
+      the roll and the angle-of-attack step alike. The band was chosen, with this reason, before any settling
+      time under it was computed. Under it Fig. 2 settles at
+      {cases.fig2.t_settle_s:.2f} s and Fig. 4 at {cases.fig4.t_settle_s:.2f} s, and the command generator alone
+      (triple pole at -{cases.fig2.lambda_r:g}) needs {cases.fig2.t_settle_ref_s:.2f} s, {values.ref_excess_s:.3f}
+      s more than the paper's time. With {cases.fig2.settle_band_5pct} the three are
+      {cases.fig2.t_settle_5pct_s:.2f}, {cases.fig4.t_settle_5pct_s:.2f} and {cases.fig2.t_settle_ref_5pct_s:.2f}
+      s. With the absolute {cases.fig2.settle_band_1deg} band the report used before they are
+      {cases.fig2.t_settle_1deg_s:.2f}, {cases.fig4.t_settle_1deg_s:.2f} and {cases.fig2.t_settle_ref_1deg_s:.2f}
+      s: for that band 'within {paper.fig2_avsc_fc1.settle_within_s:g} s' cannot hold, since the filter itself
+      needs longer and rcsim's phi tracks phi_r within {cases.fig2.phi_err_peak_deg:.3f} deg throughout (Fig. 2);
+      at t = {paper.fig2_avsc_fc1.settle_within_s:g} s phi = {values.phi_at_paper_time:.1f} deg.
     values:
       phi_at_paper_time: {signal_at: phi, case: fig2, t_s: paper.fig2_avsc_fc1.settle_within_s}
+      ref_excess_s: "cases.fig2.t_settle_ref_s - paper.fig2_avsc_fc1.settle_within_s"
     when:
-      - "cases.fig2.t_settle_phi_ref_s > paper.fig2_avsc_fc1.settle_within_s"
-      - "cases.fig4.t_settle_phi_ref_s > paper.fig4_adaptive_fc1.settle_within_s"
+      - "values.ref_excess_s > 0"
+      - "cases.fig2.t_settle_ref_1deg_s > paper.fig2_avsc_fc1.settle_within_s"
+      - "cases.fig4.t_settle_ref_1deg_s > paper.fig4_adaptive_fc1.settle_within_s"
       - "cases.fig2.phi_err_peak_deg < cases.fig2.band_deg"
   - text: >-
       Fig. 2 peak abs(beta): rcsim {cases.fig2.beta_peak_abs_deg:.4f} deg on the full model against the paper's

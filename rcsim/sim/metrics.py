@@ -142,7 +142,7 @@ class SettleBand:
 
 SETTLE_BANDS: dict[str, SettleBand] = {
     "1deg": SettleBand(
-        "1 deg", deg=1.0,
+        "1 deg", deg=TARGET_BAND_DEG,
         source="rcsim's time-to-target band (TARGET_BAND_DEG, issue 5's 'time to reach 1 deg'); not a "
                "textbook settling criterion"),
     "2pct": SettleBand(
@@ -194,7 +194,7 @@ MEASUREMENTS: dict[str, str] = {
     "status": "how the run ended (completed, left_region, failed)",
     "completed": "whether the run completed",
     "flight_condition": "the flight condition's name (FC1, FC2, ...)",
-    "band_deg": "the band of the time-to-target and settling measurements",
+    "band_deg": "the band of the time-to-target measurements (TARGET_BAND_DEG)",
     "beta_min_deg": "most negative beta",
     "t_beta_min_s": "when beta is most negative",
     "extrema_alpha": "number of local extrema of alpha",
@@ -206,8 +206,14 @@ MEASUREMENTS: dict[str, str] = {
     "phi_star_deg": "the roll target phi*",
     "alpha_star_deg": "the angle-of-attack target alpha*",
     "lambda_r": "the command generator's triple pole is at -lambda_r (1/s)",
-    "t_settle_s": "time after which phi and alpha stay within the band of their targets",
-    "t_settle_phi_ref_s": "time after which the command phi_ref stays within the band of phi*",
+    "settle_band": "the settling band of t_settle_s (SETTLE_BANDS; default SETTLE_BAND)",
+    "settle_band_phi_deg": "its half-width for phi",
+    "settle_band_alpha_deg": "its half-width for alpha",
+    "t_settle_s": "time after which phi and alpha stay within the settling band of their targets",
+    "t_settle_ref_s": "the same for the commands phi_ref and alpha_ref (the command generator alone)",
+    **{f"settle_band_{k}": f"the name of the band {k} ({b.label})" for k, b in SETTLE_BANDS.items()},
+    **{f"t_settle_{k}_s": f"t_settle_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
+    **{f"t_settle_ref_{k}_s": f"t_settle_ref_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
     "elevator_trim_deg": "quasi-static elevator for alpha*, -mbar_alpha (alpha* - alpha0) / mbar_de",
     "gamma": "the SDU design parameters (gamma1, gamma2, gamma3)",
     "gamma12_ratio": "gamma1 / gamma2",
@@ -231,6 +237,22 @@ def settle_time(t: np.ndarray, err: np.ndarray, band: float = TARGET_BAND_DEG) -
     if outside.size == 0:
         return float(t[0])
     return float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else float("nan")
+
+
+def settling(t: np.ndarray, signals, targets_deg: tuple[float, float],
+             band: SettleBand) -> tuple[tuple[float, float], float, float]:
+    """Settling of phi and alpha (``signals`` with ``phi``, ``alpha``, ``phi_ref``,
+    ``alpha_ref``, rad) on their targets (deg) within ``band``: the two half-widths (deg), the
+    time after which both stay within them, and the same for the commands alone (NaN: not
+    settled by the end)."""
+    widths, response, command = [], [], []
+    for channel, target in zip(("phi", "alpha"), targets_deg, strict=True):
+        ref = np.degrees(signals[f"{channel}_ref"])
+        w = band.width_deg(target - ref[0])
+        widths.append(float(w))
+        response.append(settle_time(t, np.degrees(signals[channel]) - target, w))
+        command.append(settle_time(t, ref - target, w))
+    return (widths[0], widths[1]), float(np.max(response)), float(np.max(command))
 
 
 def extrema_count(v: np.ndarray, flat: float = 1e-12) -> int:
@@ -312,10 +334,13 @@ def _aircraft_of(result: Result):
     return build_case(cfg, result.name).aircraft
 
 
-def measurements(result: Result, aircraft=None) -> dict:
+def measurements(result: Result, aircraft=None, settle_band: str = SETTLE_BAND) -> dict:
     """Every applicable :data:`MEASUREMENTS` entry of ``result`` (numbers, bools, names;
     ``gamma`` a list). ``aircraft``: the :class:`~rcsim.model.aircraft.Aircraft` the run flew,
-    for the elevator trim (rebuilt from the stored config if not given)."""
+    for the elevator trim (rebuilt from the stored config if not given); ``settle_band``: a key
+    of :data:`SETTLE_BANDS`, the band of ``t_settle_s`` and ``t_settle_ref_s``."""
+    if settle_band not in SETTLE_BANDS:
+        raise ValueError(f"unknown settling band {settle_band!r} (known: {', '.join(SETTLE_BANDS)})")
     m: dict = {**result.summary(), **metrics(result)}
     s, a = result.signals, result.attrs
     t, deg = s["t"], np.degrees
@@ -332,9 +357,14 @@ def measurements(result: Result, aircraft=None) -> dict:
         phi_star, alpha_star = _targets(result)
         m["phi_star_deg"], m["alpha_star_deg"] = phi_star, alpha_star
         m["lambda_r"] = float(_config_value(result, "targets.lambda_r", float("nan")))
-        m["t_settle_s"] = max(settle_time(t, deg(s["phi"]) - phi_star),
-                              settle_time(t, deg(s["alpha"]) - alpha_star))
-        m["t_settle_phi_ref_s"] = settle_time(t, deg(s["phi_ref"]) - phi_star)
+        for key, band in SETTLE_BANDS.items():
+            m[f"settle_band_{key}"] = band.label
+            widths, m[f"t_settle_{key}_s"], m[f"t_settle_ref_{key}_s"] = settling(
+                t, s, (phi_star, alpha_star), band)
+            if key == settle_band:
+                m["settle_band"] = band.label
+                m["settle_band_phi_deg"], m["settle_band_alpha_deg"] = widths
+                m["t_settle_s"], m["t_settle_ref_s"] = m[f"t_settle_{key}_s"], m[f"t_settle_ref_{key}_s"]
         c = (aircraft or _aircraft_of(result)).coefficients
         m["elevator_trim_deg"] = quasi_static_elevator_deg(c.mbar_alpha, c.mbar_de, c.alpha0,
                                                            np.radians(alpha_star))

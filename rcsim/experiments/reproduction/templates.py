@@ -6,7 +6,7 @@ Pure string logic, no rcsim imports. Three notions:
   indexes a list): ``beta_peak_abs_deg``, ``cases.fig2_design.beta_peak_abs_deg``,
   ``paper.fig2_avsc_fc1.delta_peak_deg.e``, ``gamma.2``;
 - a **template** is a :meth:`str.format` string whose fields are references, with an optional
-  format spec: ``"the command filter alone needs {t_settle_phi_ref_s:.1f} s"``; a list renders
+  format spec: ``"the command filter alone needs {t_settle_ref_s:.1f} s"``; a list renders
   as ``(a, b, c)`` with the spec applied to each item;
 - an **expression** is a reference or a number, or two of them joined by one operator
   (``<  <=  >  >=  ==  !=  +  -  *  /``), written with spaces: ``"beta_min_deg < limits.beta_deg"``,
