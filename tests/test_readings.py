@@ -18,6 +18,7 @@ from typer.testing import CliRunner
 from rcsim.base.errors import InputError
 from rcsim.cli import app
 from rcsim.experiments import readings as rd
+from rcsim.experiments.report import Tolerance
 from rcsim.experiments.reproduce import load_cases
 from rcsim.experiments.reproduction import readings_report
 from rcsim.experiments.reproduction import readings_search as rs
@@ -146,6 +147,43 @@ def test_explains_breaks_and_explains_all_on_a_known_table():
     assert rs.combine(a, readings, "d").id == "r5"  # the same values: the reading already there
 
 
+def test_approximate_rows_are_broken_apart_and_cost_nothing():
+    """The table above with row y of approximate data (FC2): r3, which broke only y, now breaks
+    nothing that counts, ranks before r2 (one FC1 break) and lists y apart."""
+    statements = {"s2": ["b", "c"]}
+    verdicts = {
+        "d": {"b": "close", "c": "matches", "x": "matches", "y": "matches"},
+        "r2": {"b": "matches", "c": "matches", "x": "differs", "y": "matches"},
+        "r3": {"b": "matches", "c": "matches", "x": "matches", "y": "close"},
+    }
+    plain = rs.analyse(verdicts, "d", statements)
+    assert [(e.reading, e.broken) for e in plain.statements["s2"]] == [("r2", ("x",)), ("r3", ("y",))]
+    a = rs.analyse(verdicts, "d", statements, approximate=["y"])
+    r3, r2 = a.statements["s2"]
+    assert (r3.reading, r3.broken, r3.broken_approx) == ("r3", (), ("y",))
+    assert (r2.reading, r2.broken, r2.broken_approx) == ("r2", ("x",), ())
+    assert [e.reading for e in a.clear] == ["r3"]
+
+
+def test_chance_permutes_the_target_over_the_grid():
+    """Hand-counted: with |value - target| <= 0.5 matching, the paper's 1.2 is explained by a and b;
+    each reading's own value as a target: a and b explain 1.0 and 1.1, c alone 5.0, and d (never
+    settled) lends none. Only c breaks nothing."""
+    tol = Tolerance("abs", 0.5, 1.0)
+    values = {"a": [1.0], "b": [1.1], "c": [5.0], "d": [float("nan")]}
+    c = rs.chance(values, [1.2], [tol], free={"c"})
+    assert (c.n, c.explained, c.counts, c.free) == (4, 2, (2, 2, 1), (False, False, True))
+    assert c.median == 2.0 and c.at_least == pytest.approx(2 / 3) and c.free_share == pytest.approx(1 / 3)
+    assert rs.chance(values, [9.0], [tol]).explained == 0
+    # two rows, bounds ("within"): a reading explains a target when both its values are within it
+    bound = Tolerance("upper", close=1.5)
+    two = {"x": [4.0, 6.0], "y": [5.0, 5.0], "z": [3.0, 4.0]}
+    c = rs.chance(two, [5.0, 5.0], [bound, bound])
+    assert (c.explained, c.counts) == (2, (2, 2, 1))  # y, z; x: x, z; y: y, z; z: z
+    # 'close' explains when asked to
+    assert rs.chance(values, [1.2], [tol], explained_by=("matches", "close")).counts == (2, 2, 1)
+
+
 # --- the reduced grid end to end ------------------------------------------------------------
 
 
@@ -174,6 +212,37 @@ def test_a_reading_moves_the_rows_of_the_cases_it_affects_only(outcome):
     assert (
         eps.verdicts["fig4_adaptive_fc1.settle_within_s"] == d.verdicts["fig4_adaptive_fc1.settle_within_s"]
     )
+
+
+def test_the_settling_band_remeasures_the_same_runs(outcome):
+    """A measurement, not an input: under the 5 % band only the settling rows can change, and the
+    runs are the same (every other statement's value is the default's)."""
+    d, five = outcome.default, _reading(outcome, settle_band="5pct")
+    settling = set(outcome.search.statements["settling"].rows)
+    assert {r for r, v in five.verdicts.items() if v != d.verdicts[r]} <= settling
+    assert five.verdicts != d.verdicts
+    assert all(five.values[r] == d.values[r] for r in five.values if r not in settling)
+    assert all(five.values[r] < d.values[r] for r in settling)  # a wider band is entered sooner
+
+
+def test_airframe_scales_act_on_each_cases_own_coefficients():
+    configs = rd.base_configs()
+    own = []
+    for case in ("fig2", "fig3"):  # FC1 and the FC2 approximation: each its own l_da, times 1.05
+        base = rd.resolve(configs[case], {}, "t").aircraft.coefficients
+        scaled = rd.resolve(configs[case], {"aircraft.l_da_scale": 1.05}, "t").aircraft.coefficients
+        assert scaled.l_da == pytest.approx(1.05 * base.l_da, rel=1e-15)
+        assert scaled._replace(l_da=base.l_da) == base
+        own.append(base.l_da)
+    assert own[0] != own[1]
+    for overrides, match in (
+        ({"aircraft.l_dax_scale": 1.05}, r"aircraft\.l_dax_scale: unknown airframe key"),
+        ({"aircraft.l_da_scale": "x"}, r"aircraft\.l_da_scale: must be a finite factor"),
+        ({"measure.settle_band": "3pct"}, r"measure\.settle_band: unknown settling band '3pct'"),
+        ({"measure.band": "5pct"}, r"measure\.band: unknown measurement option"),
+    ):
+        with pytest.raises(InputError, match=match):
+            rd.resolve(configs["fig2"], overrides, "t")
 
 
 def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome, tmp_path):

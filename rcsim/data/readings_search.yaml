@@ -116,6 +116,47 @@ quantities:
     why: >-
       the adaptive runs' printed gamma2 = 100 (applied to the cases that use the printed gamma2);
       1.00 if the decimal point was lost (docs/model.md, section 10.4), 10.0 if one digit was
+  settle_band:
+    key: measure.settle_band
+    laws: [avsc, adaptive]
+    current: 2pct
+    reduced: [1deg, 5pct]
+    full: [1deg, 5pct]
+    why: >-
+      the paper's 'within 5 s' names no band; 2 % of each channel's step (adopted before the
+      settling times under it were computed: rcsim.sim.metrics.SETTLE_BAND) and 5 % are the common
+      textbook criteria (Ogata, Modern Control Engineering, definitions of transient-response
+      specifications), 1 deg the absolute band the report used before (rcsim's time-to-target band);
+      a measurement, not an input: the runs are the same
+  l_da_scale:
+    key: aircraft.l_da_scale
+    laws: [open_loop, avsc, adaptive]
+    current: 1.0
+    reduced: [1.05]
+    full: [0.9, 0.95, 1.05, 1.1]
+    why: >-
+      the aileron's rolling power l_da, a factor on each case's own value; the airframe data are a
+      public tabulation of the paper's refs. 35-36, not printed in the paper (docs/model.md, section 3),
+      and Fig. 1 sits near the open loop's jump threshold, where the aileron's power decides the
+      sideslip; 5-10 % either way
+  n_dr_scale:
+    key: aircraft.n_dr_scale
+    laws: [open_loop, avsc, adaptive]
+    current: 1.0
+    reduced: [0.95]
+    full: [0.9, 0.95, 1.05, 1.1]
+    why: >-
+      the rudder's yawing power n_dr, as l_da (the rudder is the sideslip's control in the closed
+      loops; the open loop holds it at zero); 5-10 % either way
+  mbar_de_scale:
+    key: aircraft.mbar_de_scale
+    laws: [open_loop, avsc, adaptive]
+    current: 1.0
+    reduced: [1.05]
+    full: [0.9, 0.95, 1.05, 1.1]
+    why: >-
+      the elevator's pitching power mbar_de, as l_da (it sets the elevator each alpha needs, and
+      Fig. 1's trim under its -3.1 deg); 5-10 % either way
   fig1_ramp:
     key: controller.ramp_s
     laws: [open_loop]
@@ -140,7 +181,8 @@ quantities:
 joint:
   settling:
     statement: settling
-    full: {phi_star: [270.0, 300.0, 330.0], lambda_r: [1.75, 2.0, 2.25, 2.5, 3.0], alpha_star: [8.0, 9.0, 11.0, 12.0]}
+    full: {phi_star: [270.0, 300.0, 330.0], lambda_r: [1.75, 2.0, 2.25, 2.5, 3.0], alpha_star: [8.0, 9.0, 11.0, 12.0],
+           settle_band: [1deg, 5pct]}
     reduced: {phi_star: [270.0], lambda_r: [2.0]}
   avsc_gamma50:
     statement: avsc_gamma50

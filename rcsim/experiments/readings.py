@@ -34,22 +34,29 @@ from ..analysis.rolls import with_alpha0
 from ..base.errors import InputError, RcsimError
 from ..io.config import Config
 from ..io.store import atomic_write, check_writable, code_provenance
-from ..model.aircraft import resolve_aircraft
+from ..model.aircraft import COEFFICIENT_NAMES, Aircraft, resolve_aircraft
 from ..sim.case import build_case
+from ..sim.metrics import SETTLE_BANDS
 from ..sim.simulate import simulate
 from .executors import LocalExecutor, available_cores
-from .report import Row, load_paper
+from .report import Row, load_paper, lookup
 from .reproduce import case_configs
 from .reproduction.readings_report import Outcome, Scored, evidence, summary, to_csv, to_json, to_markdown
 from .reproduction.readings_search import (
+    AIRCRAFT_PREFIX,
     ALPHA0_KEY,
+    MEASURE_PREFIX,
+    SCALE_SUFFIX,
+    Chance,
     Grid,
     Reading,
     SearchDef,
     affected_cases,
     analyse,
     case_overrides,
+    chance,
     combine,
+    explanation,
     load_search,
     plan,
 )
@@ -67,16 +74,67 @@ def base_configs(tables: Tables | None = None, configs_dir: Path | None = None) 
     return {name: cfg for name, (cfg, _) in case_configs(configs_dir, tables).items()}
 
 
+def split_keys(overrides: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """A reading's keys for one case as (config keys, airframe changes, measurement options);
+    the last two without their prefixes (:data:`AIRCRAFT_PREFIX`, :data:`MEASURE_PREFIX`)."""
+    config, airframe, options = {}, {}, {}
+    for k, v in overrides.items():
+        if k.startswith(AIRCRAFT_PREFIX):
+            airframe[k[len(AIRCRAFT_PREFIX) :]] = v
+        elif k.startswith(MEASURE_PREFIX):
+            options[k[len(MEASURE_PREFIX) :]] = v
+        else:
+            config[k] = v
+    return config, airframe, options
+
+
+def _number(value: Any, source: str, key: str, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(source, key, f"must be {what}, got {value!r}")
+    return float(value)
+
+
+def airframe(aircraft: Aircraft, changes: Mapping[str, Any], source: str) -> Aircraft:
+    """``aircraft`` with a reading's airframe changes: ``alpha0_deg`` (deg) and
+    ``<coefficient>_scale`` (a factor on that coefficient)."""
+    scaled = {}
+    for name, value in changes.items():
+        key = AIRCRAFT_PREFIX + name
+        if name == ALPHA0_KEY[len(AIRCRAFT_PREFIX) :]:
+            aircraft = with_alpha0(
+                aircraft, math.radians(_number(value, source, key, "a finite number of degrees"))
+            )
+        elif name.endswith(SCALE_SUFFIX) and name[: -len(SCALE_SUFFIX)] in COEFFICIENT_NAMES:
+            coef = name[: -len(SCALE_SUFFIX)]
+            scaled[coef] = getattr(aircraft.coefficients, coef) * _number(
+                value, source, key, "a finite factor"
+            )
+        else:
+            raise InputError(source, key, "unknown airframe key (alpha0_deg or <coefficient>_scale)")
+    return aircraft.with_coefficients(**scaled)
+
+
+def measure_options(options: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """A reading's measurement options, checked: ``settle_band``, a key of
+    :data:`rcsim.sim.metrics.SETTLE_BANDS`."""
+    for name, value in options.items():
+        key = MEASURE_PREFIX + name
+        if name != "settle_band":
+            raise InputError(source, key, "unknown measurement option (settle_band)")
+        if value not in SETTLE_BANDS:
+            raise InputError(
+                source, key, f"unknown settling band {value!r} (known: {', '.join(SETTLE_BANDS)})"
+            )
+    return dict(options)
+
+
 def resolve(cfg: Config, overrides: Mapping[str, Any], source: str):
-    """The case of ``cfg`` with a reading's keys set (:data:`ALPHA0_KEY` changes the airframe)."""
-    keys = {k: v for k, v in overrides.items() if k != ALPHA0_KEY}
+    """The case of ``cfg`` with a reading's config and airframe keys set (measurement options,
+    :data:`MEASURE_PREFIX`, are checked and otherwise ignored here: :func:`run_task` applies them)."""
+    keys, changes, options = split_keys(overrides)
+    measure_options(options, source)
     cfg = cfg.with_updates(keys, source) if keys else cfg
-    aircraft = None
-    if ALPHA0_KEY in overrides:
-        value = overrides[ALPHA0_KEY]
-        if not isinstance(value, int | float) or not math.isfinite(value):
-            raise InputError(source, ALPHA0_KEY, f"must be a finite number of degrees, got {value!r}")
-        aircraft = with_alpha0(resolve_aircraft(cfg), math.radians(float(value)))
+    aircraft = airframe(resolve_aircraft(cfg), changes, source) if changes else None
     return build_case(cfg, source, aircraft=aircraft)
 
 
@@ -93,7 +151,8 @@ def run_task(task: Task) -> tuple[str, dict[str, dict], float]:
     for name, (cfg, overrides) in cases.items():
         try:
             case = resolve(cfg, overrides, f"reading {rid}")
-            measured.update(measure({name: simulate(case)}, {name: case.aircraft}))
+            options = split_keys(overrides)[2]
+            measured.update(measure({name: simulate(case)}, {name: case.aircraft}, **options))
         except RcsimError as exc:
             measured[name] = {"status": f"error: {exc}"}
     return rid, measured, time.perf_counter() - t0
@@ -212,14 +271,19 @@ def run_search(
     execute(readings[1:])
     scored = {r.id: scored[r.id] for r in readings}  # plan order
     statements = {s: d.rows for s, d in search.statements.items()}
+    approximate = tuple(s.path for s in tables.expanded if s.qualitative)
     verdicts = {rid: s.verdicts for rid, s in scored.items()}
-    analysis = analyse(verdicts, default.id, statements, search.explained_by)
+    analysis = analyse(verdicts, default.id, statements, search.explained_by, approximate)
     combined = combine(analysis, {r.id: r for r in readings}, default.id)
     if combined is not None and combined.id not in scored:
         total += 1
         execute([combined])
         analysis = analyse(
-            {rid: s.verdicts for rid, s in scored.items()}, default.id, statements, search.explained_by
+            {rid: s.verdicts for rid, s in scored.items()},
+            default.id,
+            statements,
+            search.explained_by,
+            approximate,
         )
     meta = {
         **code_provenance(),
@@ -235,7 +299,38 @@ def run_search(
         runs,
         workers,
         meta,
+        approximate=approximate,
+        chance=chances(search, tables, paper, scored, default.id, approximate),
     )
+
+
+def chances(
+    search: SearchDef,
+    tables: Tables,
+    paper: Mapping[str, Any],
+    scored: Mapping[str, Scored],
+    default_id: str,
+    approximate: Sequence[str] = (),
+) -> dict[str, Chance]:
+    """Per statement, :func:`~rcsim.experiments.reproduction.readings_search.chance` over the
+    readings that rerun its rows' cases (the others repeat the default's values)."""
+    specs = {s.path: s for s in tables.expanded}
+    base = scored[default_id].verdicts
+    free = {rid for rid, x in scored.items() if not explanation(rid, x.verdicts, base, approximate).broken}
+    out = {}
+    for name, st in search.statements.items():
+        cases = {specs[r].case for r in st.rows}
+        values = {
+            rid: [x.values.get(r) for r in st.rows] for rid, x in scored.items() if cases & set(x.cases)
+        }
+        out[name] = chance(
+            values,
+            [lookup(paper, r) for r in st.rows],
+            [tables.tolerance(specs[r]) for r in st.rows],
+            free,
+            search.explained_by,
+        )
+    return out
 
 
 def write_outputs(o: Outcome, out_dir: Path, force: bool = False) -> list[Path]:
@@ -276,14 +371,18 @@ __all__ = [
     "OUTPUTS",
     "Outcome",
     "Scored",
+    "airframe",
     "base_configs",
+    "chances",
     "check_output",
     "default_workers",
     "evidence",
+    "measure_options",
     "readings",
     "resolve",
     "run_search",
     "run_task",
+    "split_keys",
     "summary",
     "to_csv",
     "to_json",

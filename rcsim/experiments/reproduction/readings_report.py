@@ -9,10 +9,10 @@ import io
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
-from .readings_search import Analysis, Reading, SearchDef
+from .readings_search import Analysis, Chance, Reading, SearchDef, explanation
 
 
 @dataclass
@@ -46,6 +46,10 @@ class Outcome:
     workers: int
     meta: dict[str, Any]
     """The code that ran it (:func:`rcsim.io.store.code_provenance`) and when."""
+    approximate: tuple[str, ...] = ()
+    """The rows of approximate data (FC2): their breaks are reported apart from the others."""
+    chance: dict[str, Chance] = field(default_factory=dict)
+    """Per statement, how many readings would explain it by chance."""
 
     @property
     def default(self) -> Scored:
@@ -84,12 +88,23 @@ def summary(o: Outcome) -> dict[str, Any]:
                     "label": o.scored[e.reading].reading.label(),
                     "values": {r: o.scored[e.reading].values.get(r) for r in o.search.statements[s].rows},
                     "breaks": list(e.broken),
+                    "breaks_approximate_data": list(e.broken_approx),
                     "fixes": list(e.fixed),
                     "matches": e.matches,
                 }
                 for e in cands[:10]
             ],
         }
+        if s in o.chance:
+            c = o.chance[s]
+            per[s]["chance"] = {
+                "readings": c.n,
+                "explained": c.explained,
+                "pseudo_targets": len(c.counts),
+                "median_explained": c.median,
+                "share_at_least_as_often": c.at_least,
+                "share_explained_without_breaks": c.free_share,
+            }
     most = max(o.scored.values(), key=lambda x: (_explained_count(o, x), x.tally["matches"]))
     return {
         "statements": per,
@@ -132,7 +147,7 @@ def evidence(o: Outcome) -> str:
     if a.clear:
         text += (
             f"{len(a.clear)} of the {n} readings explain every open statement without breaking a "
-            "matching row "
+            "matching FC1 row "
             f"(first: {o.scored[a.clear[0].reading].reading.label()}): that would be evidence for a change, "
             "which is not made here; it needs a review of the paper's text and a deliberate edit of "
             "the configs."
@@ -141,7 +156,7 @@ def evidence(o: Outcome) -> str:
         e = a.explains_all[0]
         text += (
             f"{len(a.explains_all)} readings explain every open statement, but each breaks rows that match "
-            f"now (the least: {o.scored[e.reading].reading.label()}, {len(e.broken)} rows)."
+            f"now (the least: {o.scored[e.reading].reading.label()}, {len(e.broken)} FC1 rows)."
         )
     else:
         text += f"No reading of the {n} explains every open statement."
@@ -158,10 +173,17 @@ def evidence(o: Outcome) -> str:
         free = [e for e in cands if not e.broken]
         if free and not a.default_explained[st]:
             x = o.scored[free[0].reading]
+            c = o.chance.get(st)
+            luck = (
+                f"; by chance {_pct(c.free_share)} of the targets the grid itself produces have such an "
+                "explanation (below)"
+                if c and c.counts
+                else ""
+            )
             text += (
-                f" Statement {st} is explained without breaking a matching row by {len(free)} reading(s) "
-                f"(best: {x.reading.label()}, {x.tally['matches']} matches); that explains one statement, "
-                "not all, and is reported as a candidate, not adopted."
+                f" Statement {st} is explained without breaking a matching FC1 row by {len(free)} reading(s) "
+                f"(best: {x.reading.label()}, {x.tally['matches']} matches){luck}; that explains one "
+                "statement, not all, and is reported as a candidate, not adopted."
             )
     return text
 
@@ -223,6 +245,7 @@ def to_csv(o: Outcome) -> str:
             "differs",
             "explains",
             "broken",
+            "broken_approximate_data",
             *[f"{r} value" for r in rows],
             *[f"{r} verdict" for r in rows],
         ]
@@ -230,7 +253,7 @@ def to_csv(o: Outcome) -> str:
     base = o.default.verdicts
     for x in o.scored.values():
         vals = [json.dumps(x.reading.values.get(q, o.search.quantities[q].current)) for q in qs]
-        broken = sum(v == "matches" and x.verdicts.get(r) != "matches" for r, v in base.items())
+        e = explanation(x.reading.id, x.verdicts, base, o.approximate)
         w.writerow(
             [
                 x.reading.id,
@@ -240,7 +263,8 @@ def to_csv(o: Outcome) -> str:
                 x.tally["close"],
                 x.tally["differs"],
                 " ".join(_explained(o, x)),
-                broken,
+                len(e.broken),
+                len(e.broken_approx),
                 *[_fmt(x.values.get(r)) for r in rows],
                 *[x.verdicts.get(r) for r in rows],
             ]
@@ -272,39 +296,25 @@ def to_markdown(o: Outcome) -> str:
     L += [
         "",
         f"A statement is explained when every one of its rows has the verdict {' or '.join(s.explained_by)} "
-        "under the report's own tolerance; 'breaks' lists the rows that match at the current readings and no "
-        "longer do.",
+        "under the report's own tolerance; 'breaks' lists the FC1 rows that match at the current readings "
+        "and no longer do, and the FC2 rows (approximate data, compared qualitatively) that do so are listed "
+        "apart and cost nothing. 'By chance': each reading that reruns the statement's cases lends its own "
+        "values as a pseudo-target, judged with the same tolerances as the paper's; how many readings "
+        "explain such a target is what a search of this grid finds for a statement whatever its value.",
         "",
     ]
     for st, cands in a.statements.items():
         L += [f"## {_statement_text(o, st)}", ""]
         if a.default_explained[st]:
             L += ["Explained at the current readings already.", ""]
-        L.append(
+        head = (
             f"{len(cands)} of {len(o.scored)} readings explain it. Over the grid, "
             + "; ".join(_range(o, r) for r in s.statements[st].rows)
             + "."
         )
-        if cands:
-            rows = s.statements[st].rows
-            L += [
-                "",
-                "| reading | " + " | ".join(_short(r) for r in rows) + " | matches | breaks |",
-                "|---|" + "---|" * len(rows) + "---|---|",
-            ]
-            for e in cands[:10]:
-                x = o.scored[e.reading]
-                broke = ", ".join(_short(b) for b in e.broken) or "nothing"
-                L.append(
-                    f"| {x.reading.label()} | "
-                    + " | ".join(_fmt(x.values.get(r)) for r in rows)
-                    + f" | {e.matches} | {len(e.broken)}: {broke} |"
-                )
-            if len(cands) > 10:
-                L.append(f"| ... {len(cands) - 10} more in readings.json | | | |")
-        else:
+        if not cands:
             best = min(o.scored.values(), key=lambda x: _distance(x, s.statements[st].rows))
-            L.append(
+            head += (
                 f" Nearest: {best.reading.label()} ("
                 + ", ".join(
                     f"{_short(r)} = {_fmt(best.values.get(r))}, {best.verdicts.get(r)}"
@@ -312,13 +322,37 @@ def to_markdown(o: Outcome) -> str:
                 )
                 + ")."
             )
+        L.append(head)
+        if st in o.chance:
+            L += ["", _chance_text(o.chance[st])]
+        if cands:
+            rows = s.statements[st].rows
+            L += [
+                "",
+                "| reading | "
+                + " | ".join(_short(r) for r in rows)
+                + " | matches | breaks (FC1) | FC2 rows no longer matching (approximate data) |",
+                "|---|" + "---|" * len(rows) + "---|---|---|",
+            ]
+            for e in cands[:10]:
+                x = o.scored[e.reading]
+                broke = ", ".join(_short(b) for b in e.broken) or "nothing"
+                approx = ", ".join(_short(b) for b in e.broken_approx) or "none"
+                L.append(
+                    f"| {x.reading.label()} | "
+                    + " | ".join(_fmt(x.values.get(r)) for r in rows)
+                    + f" | {e.matches} | {len(e.broken)}: {broke} | {len(e.broken_approx)}: {approx} |"
+                )
+            if len(cands) > 10:
+                L.append(f"| ... {len(cands) - 10} more in readings.json | | | | |")
         L.append("")
     L += ["## One reading for all of them?", ""]
     if a.explains_all:
         for e in a.explains_all[:5]:
             L.append(
-                f"- {o.scored[e.reading].reading.label()}: breaks {len(e.broken)} "
-                f"({', '.join(_short(b) for b in e.broken) or 'nothing'}), {e.matches} matches"
+                f"- {o.scored[e.reading].reading.label()}: breaks {len(e.broken)} FC1 rows "
+                f"({', '.join(_short(b) for b in e.broken) or 'nothing'}), FC2 rows {len(e.broken_approx)}, "
+                f"{e.matches} matches"
             )
     else:
         most = max(o.scored.values(), key=lambda x: (_explained_count(o, x), x.tally["matches"]))
@@ -329,13 +363,16 @@ def to_markdown(o: Outcome) -> str:
         )
     if o.combined:
         x = o.scored[o.combined]
-        broke = [r for r, v in d.verdicts.items() if v == "matches" and x.verdicts.get(r) != "matches"]
+        e = explanation(x.reading.id, x.verdicts, d.verdicts, o.approximate)
         how = "a new reading, run" if x.reading.origin == "combined" else "a reading of the grid"
         L += [
             "",
             f"The best explanations merged into one reading ({x.reading.label()}; {how}) explain "
-            f"{', '.join(_explained(o, x)) or 'none'}; {x.tally['matches']} matches, breaks {len(broke)}"
-            f"{': ' + ', '.join(_short(b) for b in broke) if broke else ''}.",
+            f"{', '.join(_explained(o, x)) or 'none'}; {x.tally['matches']} matches, "
+            f"breaks {len(e.broken)} FC1 rows"
+            f"{': ' + ', '.join(_short(b) for b in e.broken) if e.broken else ''}"
+            f" and {len(e.broken_approx)} FC2 rows"
+            f"{': ' + ', '.join(_short(b) for b in e.broken_approx) if e.broken_approx else ''}.",
         ]
     L += [
         "",
@@ -367,6 +404,23 @@ def to_markdown(o: Outcome) -> str:
             "(a run that left the model's region is measured up to where it stopped; see readings.json).",
         ]
     return "\n".join(L) + "\n"
+
+
+def _pct(share: float) -> str:
+    return "n/a" if not math.isfinite(share) else f"{100 * share:.0f} %"
+
+
+def _chance_text(c: Chance) -> str:
+    """One paragraph: how many readings explain the statement, against how many would by chance."""
+    if not c.counts:
+        return f"By chance: none of the {c.n} readings that rerun its cases gives a value to permute."
+    return (
+        f"By chance: {c.n} readings rerun its cases. With the target permuted over them (each reading's "
+        f"own values in turn, {len(c.counts)} pseudo-targets), a median of {c.median:g} readings explain a "
+        f"pseudo-target, {_pct(c.at_least)} of the pseudo-targets are explained at least as often as the "
+        f"paper's value ({c.explained} readings), and {_pct(c.free_share)} are explained by a reading that "
+        "breaks no FC1 row."
+    )
 
 
 def _code(meta: Mapping[str, Any]) -> str:

@@ -24,19 +24,30 @@ from __future__ import annotations
 import functools
 import itertools
 import json
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ...base.errors import InputError
+from ..report import Tolerance
 
+AIRCRAFT_PREFIX = "aircraft."
+"""Keys that change the airframe a case flies rather than its config: :data:`ALPHA0_KEY`, and
+``aircraft.<coefficient>_scale``, a factor on one of the case's own coefficients (FC1 and FC2
+alike: a control power 5 % larger at both)."""
 ALPHA0_KEY = "aircraft.alpha0_deg"
-"""The one key that is not a config key: the airframe's reference angle of attack (deg)."""
+"""The airframe's reference angle of attack (deg)."""
+SCALE_SUFFIX = "_scale"
+MEASURE_PREFIX = "measure."
+"""Keys that change how a case's runs are measured, not the runs: ``measure.settle_band``, the
+settling band (:data:`rcsim.sim.metrics.SETTLE_BANDS`)."""
 
 Grid = Literal["reduced", "full"]
 GRIDS: tuple[Grid, ...] = ("reduced", "full")
@@ -258,7 +269,8 @@ def affected_cases(search: SearchDef, quantity: str, laws_by_case: Mapping[str, 
 def case_overrides(
     search: SearchDef, reading: Reading, laws_by_case: Mapping[str, str]
 ) -> dict[str, dict[str, Any]]:
-    """Case -> the keys the reading sets in it (config keys and :data:`ALPHA0_KEY`), for the
+    """Case -> the keys the reading sets in it (config keys, :data:`AIRCRAFT_PREFIX` and
+    :data:`MEASURE_PREFIX` keys), for the
     cases it affects only (a quantity at its current reading affects nothing)."""
     out: dict[str, dict[str, Any]] = {}
     for q, v in reading.values.items():
@@ -276,10 +288,13 @@ class Explanation:
 
     reading: str
     broken: tuple[str, ...]
-    """Rows that match at the current readings and do not under this one."""
+    """FC1 rows (exact data) that match at the current readings and do not under this one: the
+    cost that ranks explanations."""
     fixed: tuple[str, ...]
     """Rows that do not match at the current readings and do under this one."""
     matches: int
+    broken_approx: tuple[str, ...] = ()
+    """The same for the rows of approximate data (FC2, qualitative), reported apart."""
 
 
 @dataclass(frozen=True)
@@ -298,10 +313,20 @@ def explains(verdicts: Mapping[str, str], rows: Sequence[str], explained_by: Seq
     return all(verdicts.get(r) in explained_by for r in rows)
 
 
-def explanation(rid: str, verdicts: Mapping[str, str], default: Mapping[str, str]) -> Explanation:
-    broken = tuple(r for r, v in default.items() if v == "matches" and verdicts.get(r) != "matches")
+def explanation(
+    rid: str, verdicts: Mapping[str, str], default: Mapping[str, str], approximate: Collection[str] = ()
+) -> Explanation:
+    """What reading ``rid`` breaks and fixes against the default; rows in ``approximate``
+    (FC2) are broken apart from the others."""
+    lost = [r for r, v in default.items() if v == "matches" and verdicts.get(r) != "matches"]
     fixed = tuple(r for r, v in verdicts.items() if v == "matches" and default.get(r) != "matches")
-    return Explanation(rid, broken, fixed, sum(v == "matches" for v in verdicts.values()))
+    return Explanation(
+        rid,
+        tuple(r for r in lost if r not in approximate),
+        fixed,
+        sum(v == "matches" for v in verdicts.values()),
+        tuple(r for r in lost if r in approximate),
+    )
 
 
 def _order(e: Explanation) -> tuple[int, int, str]:
@@ -313,14 +338,17 @@ def analyse(
     default: str,
     statements: Mapping[str, Sequence[str]],
     explained_by: Sequence[str] = ("matches",),
+    approximate: Collection[str] = (),
 ) -> Analysis:
     """``verdicts``: reading id -> row path -> verdict (every row of the report); ``default``:
-    the id of the current readings; ``statements``: statement -> its rows."""
+    the id of the current readings; ``statements``: statement -> its rows; ``approximate``: the
+    rows of approximate data (FC2), whose breaks are reported apart and cost nothing."""
     base = verdicts[default]
+    approximate = frozenset(approximate)
     per: dict[str, list[Explanation]] = {s: [] for s in statements}
     every: list[Explanation] = []
     for rid, v in verdicts.items():
-        e = explanation(rid, v, base)
+        e = explanation(rid, v, base, approximate)
         hits = [s for s, rows in statements.items() if explains(v, rows, explained_by)]
         for s in hits:
             per[s].append(e)
@@ -335,6 +363,78 @@ def analyse(
         [e for e in every if not e.broken],
         {s: explains(base, rows, explained_by) for s, rows in statements.items()},
     )
+
+
+@dataclass(frozen=True)
+class Chance:
+    """How many readings would explain a statement by chance: its target permuted over the
+    grid. Each of the ``n`` readings that rerun the statement's cases lends its own values of
+    the statement's rows as a pseudo-target, judged with the rows' tolerances as if the paper
+    had printed them; ``counts`` are the readings that explain each pseudo-target (the reading
+    itself included, as the paper's reading would be, were it in the grid), ``free`` whether one
+    of them breaks no exact-data row. ``explained``: the readings that explain the paper's own
+    target."""
+
+    n: int
+    explained: int
+    counts: tuple[int, ...]
+    free: tuple[bool, ...]
+
+    @property
+    def median(self) -> float:
+        return float(np.median(self.counts)) if self.counts else math.nan
+
+    @property
+    def at_least(self) -> float:
+        """The share of pseudo-targets explained at least as often as the paper's target."""
+        return float(np.mean([c >= self.explained for c in self.counts])) if self.counts else math.nan
+
+    @property
+    def free_share(self) -> float:
+        """The share of pseudo-targets that a reading explains without breaking an exact-data row."""
+        return float(np.mean(self.free)) if self.free else math.nan
+
+
+def _explains_target(
+    values: Sequence[Any], target: Sequence[Any], tolerances: Sequence[Tolerance], explained_by: Sequence[str]
+) -> bool:
+    for v, t, tol in zip(values, target, tolerances, strict=True):
+        if not _finite(v):
+            return False
+        try:
+            if tol.verdict(float(t), float(v)) not in explained_by:
+                return False
+        except ZeroDivisionError:
+            return False
+    return True
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def chance(
+    values: Mapping[str, Sequence[Any]],
+    target: Sequence[Any],
+    tolerances: Sequence[Tolerance],
+    free: Collection[str] = (),
+    explained_by: Sequence[str] = ("matches",),
+) -> Chance:
+    """:class:`Chance` of a statement: ``values`` reading -> its values of the statement's rows
+    (the readings that rerun the statement's cases, default included), ``target`` the paper's
+    values of those rows, ``tolerances`` theirs, ``free`` the readings that break no exact-data
+    row. A pseudo-target with a value that is not a finite number (a run that never settled) is
+    left out."""
+    rows = {rid: tuple(v) for rid, v in values.items()}
+    explained = sum(_explains_target(v, target, tolerances, explained_by) for v in rows.values())
+    counts, frees = [], []
+    for pseudo in rows.values():
+        if not all(_finite(v) for v in pseudo):
+            continue
+        hits = [rid for rid, v in rows.items() if _explains_target(v, pseudo, tolerances, explained_by)]
+        counts.append(len(hits))
+        frees.append(any(h in free for h in hits))
+    return Chance(len(rows), explained, tuple(counts), tuple(frees))
 
 
 def combine(analysis: Analysis, readings: Mapping[str, Reading], default_id: str) -> Reading | None:
@@ -364,9 +464,13 @@ def combine(analysis: Analysis, readings: Mapping[str, Reading], default_id: str
 
 
 __all__ = [
+    "AIRCRAFT_PREFIX",
     "ALPHA0_KEY",
+    "MEASURE_PREFIX",
+    "SCALE_SUFFIX",
     "GRIDS",
     "Analysis",
+    "Chance",
     "Explanation",
     "Grid",
     "JointDef",
@@ -379,6 +483,7 @@ __all__ = [
     "analyse",
     "canonical",
     "case_overrides",
+    "chance",
     "combine",
     "explains",
     "explanation",

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ...io.result import Result
-from ...sim.metrics import measurements, signal_at_deg
+from ...sim.metrics import SETTLE_BAND, measurements, signal_at_deg
 from ..report import VERDICTS, Row, Tolerance, load_paper, lookup
 from .tables import NoteDef, SignalAt, SpecDef, Tables, load_tables
 from .templates import Expr, TemplateError, render, resolve
@@ -25,10 +25,11 @@ NOT_RUN = "n/a"
 """What a note shows for a value of a case that was not scored (partial scoring only)."""
 
 
-def measure(results: Mapping[str, Result], aircraft: Mapping[str, Any] | None = None) -> dict[str, dict]:
+def measure(results: Mapping[str, Result], aircraft: Mapping[str, Any] | None = None,
+            settle_band: str = SETTLE_BAND) -> dict[str, dict]:
     """:func:`rcsim.sim.metrics.measurements` of every result, by case name."""
     aircraft = aircraft or {}
-    return {name: measurements(r, aircraft.get(name)) for name, r in results.items()}
+    return {name: measurements(r, aircraft.get(name), settle_band) for name, r in results.items()}
 
 
 def _scope(measured: Mapping[str, Mapping[str, Any]], paper: Mapping[str, Any],
