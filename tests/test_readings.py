@@ -258,6 +258,17 @@ def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome
     assert len(data["readings"]) == len(outcome.scored)
     with (tmp_path / "readings.csv").open() as f:
         assert len(list(csv.reader(f))) == len(outcome.scored) + 1
+    # Fig. 1 near its threshold: every run of every curve of the reduced grid, the figure, the section
+    d = outcome.search.fig1_threshold
+    curves = data["fig1_threshold"]["curves"]
+    assert {p: len(v) for p, v in curves.items()} == {
+        p: g.reduced.n * len(d.durations_s) for p, g in d.curves.items()
+    }
+    assert (tmp_path / rd.FIG1_FIGURE).stat().st_size > 10_000
+    assert "## Fig. 1 near its jump threshold" in md and readings_report.describe(outcome.fig1) in md
+    for c in outcome.fig1.curves.values():
+        assert c.threshold(min(c.durations)) is not None
+    assert md.count("By chance:") == len(outcome.search.statements)
     with pytest.raises(InputError, match="already holds a readings search"):
         rd.check_output(tmp_path)
 

@@ -107,6 +107,31 @@ def analyse_jump(result: Result, aircraft: Aircraft, diagram: SteadyRolls | None
                         beta_min=float(s["beta"][k]), t_beta_min=float(t[k]))
 
 
+def high_rate_roll(steady: tuple[SteadyState, ...], near: SteadyState) -> SteadyState | None:
+    """The steady roll of largest roll rate on ``near``'s side (same sign of p) other than
+    ``near`` itself: the isolated high-roll-rate branch's roll, where an open loop past its jump
+    threshold is captured (None if there is none)."""
+    side = [st for st in steady if np.sign(st.p) == np.sign(near.p) and abs(st.p) > abs(near.p)]
+    return max(side, key=lambda st: abs(st.p)) if side else None
+
+
+def linger(result: Result, near: SteadyState, away: SteadyState,
+           smooth_s: float = 1.0) -> tuple[float, float] | None:
+    """When an open-loop run is about ``near`` rather than ``away`` (two steady rolls at its
+    controls, told apart by their roll rates): the first and the last time (s) at which the
+    run's roll rate, averaged over ``smooth_s`` (centred), is nearer ``near.p`` than ``away.p``;
+    None if it never is. The averaging keeps the oscillation about a steady roll from
+    counting as leaving it."""
+    t, p = result.signals["t"], result.signals["p"]
+    if t.size < 2:
+        return None
+    n = min(t.size, max(1, int(round(smooth_s / float(np.median(np.diff(t)))))))
+    box = np.ones(n)
+    mean = np.convolve(p, box, mode="same") / np.convolve(np.ones(p.size), box, mode="same")  # ends: fewer
+    inside = np.flatnonzero(np.abs(mean - near.p) < np.abs(mean - away.p))
+    return (float(t[inside[0]]), float(t[inside[-1]])) if inside.size else None
+
+
 def _deg(x: float) -> str:
     return f"{np.degrees(x):.1f}"
 

@@ -200,3 +200,19 @@ joint:
     statement: fig1_beta
     full: {alpha0: [0.0, 0.5, 1.0, 2.0, 2.5, 3.0], fig1_ramp: [0.1, 0.25, 0.5, 1.0],
            fig1_hold: [0.5, 1.0, 1.5, 2.0, 3.0, 5.0]}
+
+# Fig. 1 near the open loop's jump threshold (docs/rolls.md): the case's open loop rerun over
+# these values of the aileron and of the aileron's power, each for every run length, over the
+# steady rolls; its sideslip minimum, what each run ends about, and when it is near the
+# isolated high-roll-rate steady roll (rcsim/experiments/reproduction/fig1_threshold.py).
+fig1_threshold:
+  case: fig1
+  durations_s: [10.0, 60.0]
+  curves:
+    delta_a_deg: {reduced: {lo: 19.0, hi: 23.0, n: 9}, full: {lo: 19.0, hi: 23.0, n: 81}}
+    l_da_scale: {reduced: {lo: 0.9, hi: 1.1, n: 5}, full: {lo: 0.9, hi: 1.1, n: 41}}
+  why: >-
+    the run's 20 deg lies 1 deg short of the open loop's jump threshold, where the sideslip
+    minimum changes by degrees within a hundredth of a degree of aileron or a percent of its
+    power; 10 s is the report's run length (the paper gives none), 60 s shows what the runs do
+    after it

@@ -41,7 +41,17 @@ from ..sim.simulate import simulate
 from .executors import LocalExecutor, available_cores
 from .report import Row, load_paper, lookup
 from .reproduce import case_configs
-from .reproduction.readings_report import Outcome, Scored, evidence, summary, to_csv, to_json, to_markdown
+from .reproduction.fig1_threshold import Threshold, curve
+from .reproduction.readings_report import (
+    FIG1_FIGURE,
+    Outcome,
+    Scored,
+    evidence,
+    summary,
+    to_csv,
+    to_json,
+    to_markdown,
+)
 from .reproduction.readings_search import (
     AIRCRAFT_PREFIX,
     ALPHA0_KEY,
@@ -63,7 +73,7 @@ from .reproduction.readings_search import (
 from .reproduction.scoring import measure, score_measured, tally
 from .reproduction.tables import Tables, load_tables
 
-OUTPUTS = ("readings.md", "readings.json", "readings.csv")
+OUTPUTS = ("readings.md", "readings.json", "readings.csv", FIG1_FIGURE)
 
 
 # --- running a reading -----------------------------------------------------------------------
@@ -285,6 +295,7 @@ def run_search(
             search.explained_by,
             approximate,
         )
+    fig1 = threshold(search, grid, configs, tables, paper)
     meta = {
         **code_provenance(),
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
@@ -301,7 +312,31 @@ def run_search(
         meta,
         approximate=approximate,
         chance=chances(search, tables, paper, scored, default.id, approximate),
+        fig1=fig1,
     )
+
+
+def threshold(
+    search: SearchDef,
+    grid: Grid,
+    configs: Mapping[str, Config],
+    tables: Tables,
+    paper: Mapping[str, Any],
+) -> Threshold | None:
+    """The curves of Fig. 1 near its jump threshold (``fig1_threshold`` of the search table), on
+    the given grid, with the paper's sideslip and the report's tolerance for it."""
+    d = search.fig1_threshold
+    if d is None:
+        return None
+    cfg = configs[d.case]
+    if cfg.controller.law != "open_loop":
+        raise InputError("readings_search.yaml", "fig1_threshold.case", f"{d.case} is not an open-loop case")
+    aircraft = build_case(cfg, d.case).aircraft
+    spec = next(s for s in tables.expanded if s.case == d.case and s.measure == "beta_min_deg")
+    curves = {
+        p: curve(cfg, p, axis.grid(grid).values(), d.durations_s, aircraft) for p, axis in d.curves.items()
+    }
+    return Threshold(curves, float(lookup(paper, spec.path)), tables.tolerance(spec))
 
 
 def chances(
@@ -334,13 +369,22 @@ def chances(
 
 
 def write_outputs(o: Outcome, out_dir: Path, force: bool = False) -> list[Path]:
-    """readings.md, readings.json, readings.csv in ``out_dir``, each written atomically."""
+    """readings.md, readings.json, readings.csv in ``out_dir``, each written atomically, and
+    fig1_threshold.png when the search has the Fig. 1 curves."""
     out_dir = Path(out_dir)
     texts = {"readings.md": to_markdown(o), "readings.json": to_json(o), "readings.csv": to_csv(o)}
-    return [
+    paths = [
         atomic_write(out_dir / name, lambda p, t=text: p.write_text(t), force=force)
         for name, text in texts.items()
     ]
+    if o.fig1 is not None:
+        from ..plotting.png import save_png
+        from ..plotting.rolls import threshold_figure
+        from ..plotting.runs import DPI
+
+        fig = threshold_figure(list(o.fig1.curves.values()), o.fig1.paper_beta_deg)
+        paths.append(save_png(fig, out_dir / FIG1_FIGURE, DPI))
+    return paths
 
 
 def check_output(out_dir: Path, force: bool = False) -> None:
@@ -384,6 +428,7 @@ __all__ = [
     "run_task",
     "split_keys",
     "summary",
+    "threshold",
     "to_csv",
     "to_json",
     "to_markdown",

@@ -211,3 +211,70 @@ def plot_rolls(paths: Sequence[Path | str], out_dir: Path | str, fmt: str = "png
     else:
         fig, name = comparison_figure(diagrams), f"{'+'.join(p.stem for p in paths)}_diagrams.{fmt}"
     return [save_figure(fig, Path(out_dir) / name)]
+
+
+RUN_STYLES = {10.0: {"marker": "o", "markersize": 3.0, "color": "C3"},
+              60.0: {"marker": "x", "markersize": 3.5, "color": "k"}}
+OTHER_RUN_STYLE = {"marker": "+", "markersize": 3.5, "color": "C2"}
+
+
+def threshold_figure(curves: Sequence, paper_beta_deg: float = -20.0) -> Figure:
+    """Fig. 1 near its jump threshold, one column per curve
+    (:class:`rcsim.experiments.reproduction.fig1_threshold.Curve`): the runs' sideslip minimum
+    (top) and late-time mean roll rate (middle) against the parameter, one marker per run length,
+    over the steady rolls' beta and p (stable solid, unstable dashed); and when the longest runs
+    are about the high-roll-rate steady roll (bottom: a bar from the first to the last time),
+    against the report's run length."""
+    with rc_context(STYLE):
+        fig = Figure(figsize=(FIG_WIDTH_IN, 7.0), dpi=DPI)
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(3, len(curves), squeeze=False)
+        for j, c in enumerate(curves):
+            values = [r.value for r in c.runs]
+            lo, hi = min(values), max(values)
+            for ax, state, field in ((axes[0][j], "beta", "beta_min_deg"), (axes[1][j], "p", "late_p_degps")):
+                seen = [getattr(r, field) for r in c.runs]
+                for b in c.diagram.branches:
+                    x, y = b.mu / c.base, np.degrees(b[state])
+                    seen += list(y[(x >= lo) & (x <= hi)])
+                    for a, z, st in _runs(b.stable):
+                        ax.plot(x[a:z + 1], y[a:z + 1], color="0.45", linestyle="-" if st else "--",
+                                linewidth=1.0 if st else 0.8, zorder=1)
+                for d in c.durations:
+                    runs = c.window(d)
+                    ax.plot([r.value for r in runs], [getattr(r, field) for r in runs], linestyle="none",
+                            zorder=3, **RUN_STYLES.get(d, OTHER_RUN_STYLE))
+                pad = 0.06 * (max(seen) - min(seen))
+                ax.set_ylim(min(seen) - pad, max(seen) + pad)
+            longest = max(c.durations)
+            for r in c.window(longest):
+                if r.linger_s is not None:
+                    axes[2][j].plot([r.value, r.value], r.linger_s, color="k", linewidth=1.2,
+                                    solid_capstyle="butt")
+                axes[2][j].plot(r.value, r.t_stop_s, "_", color="0.45", markersize=4)
+            for d in c.durations:
+                axes[2][j].axhline(d, color=RUN_STYLES.get(d, OTHER_RUN_STYLE)["color"], linestyle=":",
+                                   linewidth=0.8)
+            for ax in axes[:, j]:
+                ax.axvline(c.current, color="0.7", linewidth=0.6, zorder=0)
+                ax.set_xlim(lo, hi)
+                ax.set_xlabel(c.label)
+            axes[0][j].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8)
+        axes[0][0].set_ylabel("beta (deg)")
+        axes[1][0].set_ylabel("p (deg/s)")
+        durations = sorted({d for c in curves for d in c.durations})
+        axes[2][0].set_ylabel(f"t (s), {durations[-1]:g} s runs")
+        handles = [Line2D([], [], linestyle="none", label=f"{d:g} s run: beta minimum, late mean p",
+                          **RUN_STYLES.get(d, OTHER_RUN_STYLE)) for d in durations]
+        handles += [Line2D([], [], color="0.45", label="stable steady roll"),
+                    Line2D([], [], color="0.45", linestyle="--", linewidth=0.8, label="unstable steady roll"),
+                    Line2D([], [], color="C3", linestyle=":", linewidth=0.8,
+                           label=f"paper: beta -> {paper_beta_deg:g} deg"),
+                    Line2D([], [], color="k", linewidth=1.2, label="about the high-roll-rate roll (bottom)"),
+                    Line2D([], [], color="0.45", marker="_", linestyle="none", label="run's end (bottom)"),
+                    Line2D([], [], color="0.7", linewidth=0.6, label="Fig. 1's own setting")]
+        bottom = _legend_below(fig, handles, ncol=3)
+        fig.suptitle("Fig. 1's open loop near its jump threshold: the same run against the aileron and its "
+                     "power, over the steady rolls", fontsize=7)
+        fig.tight_layout(rect=(0, bottom, 1, 1))
+    return fig

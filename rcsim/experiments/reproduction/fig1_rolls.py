@@ -16,16 +16,22 @@ from ...analysis import continuation as cont
 from ...analysis.jump import JumpAnalysis, analyse_jump, describe
 from ...analysis.rolls import SteadyRolls, steady_rolls
 from ...io.result import Result
+from .fig1_threshold import Run, rerun
+
+LONG_RUN_S = 60.0
+"""How long the rerun at the jump threshold runs, to see what the run's own length hides."""
 
 
 @dataclass(frozen=True)
 class Fig1Rolls:
-    """The diagram (rad), the jump analysis of the run, and the bracket (rad) of aileron
-    settings between which the rerun switches from no jump to a jump (None if not found)."""
+    """The diagram (rad), the jump analysis of the run, the bracket (rad) of aileron settings
+    between which the rerun switches from no jump to a jump (None if not found), and the
+    rerun at the bracket's jumping end for :data:`LONG_RUN_S` (None without a bracket)."""
 
     diagram: SteadyRolls
     analysis: JumpAnalysis
     threshold: tuple[float, float] | None
+    long_run: Run | None = None
 
 
 def _config(result: Result):
@@ -74,7 +80,12 @@ def fig1_rolls(result: Result, aircraft=None, threshold: bool = True) -> Fig1Rol
     diagram = steady_rolls(aircraft, delta_e=de, delta_r=dr)
     analysis = analyse_jump(result, aircraft, diagram)
     bracket = jump_threshold(result, aircraft, diagram) if threshold else None
-    return Fig1Rolls(diagram=diagram, analysis=analysis, threshold=bracket)
+    long_run = None
+    if bracket is not None:
+        jumping = bracket[1] if not analysis.jump else bracket[0]
+        long_run = rerun(_config(result), float(np.degrees(jumping)), "delta_a_deg", LONG_RUN_S,
+                         aircraft.coefficients.l_da, diagram)
+    return Fig1Rolls(diagram=diagram, analysis=analysis, threshold=bracket, long_run=long_run)
 
 
 def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
@@ -98,7 +109,19 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
         gap = min(abs(lo - da0), abs(hi - da0))
         text += (f" Rerun with other aileron settings, the same open loop {word} between delta_a = "
                  f"{lo:.1f} and {hi:.1f} deg: the run's {da0:g} deg is {gap:.1f} deg {rel} rcsim's jump "
-                 "threshold.")
+                 f"threshold, over the run's {f.analysis.window[1]:g} s.")
+    r = f.long_run
+    if r is not None:
+        text += (f" Over {r.duration_s:g} s the same open loop at {r.value:.2f} deg is "
+                 + ("a jump too" if r.jump else "no jump") + ": ")
+        if r.linger_s is not None:
+            text += (f"it is about the unstable high-roll-rate steady roll (p = {r.high_p_degps:.0f} deg/s) "
+                     f"from t = {r.linger_s[0]:.1f} to {r.linger_s[1]:.1f} s, then ")
+        text += ("ends about it" if r.jump else "ends about the stable roll of the trim branch") + (
+            f", its sideslip reaching {r.beta_min_deg:.1f} deg at t = {r.t_beta_min_s:.1f} s and theta "
+            f"{r.theta_min_deg:.0f} deg" + (f" (the run stops on the model's region at {r.t_stop_s:.1f} s)"
+                                            if r.status == "left_region" else "")
+            + "; the readings search maps this over delta_a and l_da (docs/rolls.md).")
     return text
 
 

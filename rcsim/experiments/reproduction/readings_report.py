@@ -5,6 +5,7 @@ what is searched and the analysis are :mod:`.readings_search` (docs/readings.md)
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -12,7 +13,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from .fig1_threshold import Threshold, describe
 from .readings_search import Analysis, Chance, Reading, SearchDef, explanation
+
+FIG1_FIGURE = "fig1_threshold.png"
+"""The figure of Fig. 1 near its jump threshold, beside the report."""
 
 
 @dataclass
@@ -50,6 +55,8 @@ class Outcome:
     """The rows of approximate data (FC2): their breaks are reported apart from the others."""
     chance: dict[str, Chance] = field(default_factory=dict)
     """Per statement, how many readings would explain it by chance."""
+    fig1: Threshold | None = None
+    """Fig. 1 near its jump threshold (the search table's ``fig1_threshold``)."""
 
     @property
     def default(self) -> Scored:
@@ -201,6 +208,13 @@ def to_json(o: Outcome) -> str:
         "explained_by": list(o.search.explained_by),
         "quantities": {q: d.model_dump(mode="json") for q, d in o.search.quantities.items()},
         "findings": summary(o),
+        "fig1_threshold": None
+        if o.fig1 is None
+        else {
+            "paper_beta_deg": o.fig1.paper_beta_deg,
+            "tolerance": o.fig1.tolerance.describe(),
+            "curves": {p: [dataclasses.asdict(r) for r in c.runs] for p, c in o.fig1.curves.items()},
+        },
         "readings": [
             {
                 "id": x.reading.id,
@@ -346,6 +360,19 @@ def to_markdown(o: Outcome) -> str:
             if len(cands) > 10:
                 L.append(f"| ... {len(cands) - 10} more in readings.json | | | | |")
         L.append("")
+    if o.fig1 is not None:
+        curves = list(o.fig1.curves.values())
+        over = " and ".join(c.name for c in curves)
+        durations = " and ".join(f"{d:g} s" for d in curves[0].durations)
+        L += [
+            "## Fig. 1 near its jump threshold",
+            "",
+            f"{FIG1_FIGURE}: the open loop of Fig. 1 rerun over {over}, each for {durations}, over the "
+            f"steady rolls ({' '.join(o.search.fig1_threshold.why.split())}).",
+            "",
+            describe(o.fig1),
+            "",
+        ]
     L += ["## One reading for all of them?", ""]
     if a.explains_all:
         for e in a.explains_all[:5]:

@@ -112,6 +112,41 @@ class JointDef(_Strict):
         return self.full if grid == "full" else self.reduced
 
 
+class LinspaceDef(_Strict):
+    """``n`` evenly spaced values from ``lo`` to ``hi`` (both included)."""
+
+    lo: float
+    hi: float
+    n: int = Field(ge=2)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> LinspaceDef:
+        if not self.lo < self.hi:
+            raise ValueError(f"need lo < hi, got {self.lo:g}, {self.hi:g}")
+        return self
+
+    def values(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.round(np.linspace(self.lo, self.hi, self.n), 12))
+
+
+class CurveGridDef(_Strict):
+    reduced: LinspaceDef
+    full: LinspaceDef
+
+    def grid(self, grid: Grid) -> LinspaceDef:
+        return self.reduced if grid == "reduced" else self.full
+
+
+class Fig1ThresholdDef(_Strict):
+    """Fig. 1 near its jump threshold (:mod:`.fig1_threshold`): the open-loop case, the run
+    lengths (s) and, per parameter (``delta_a_deg``, ``l_da_scale``), its values in each grid."""
+
+    case: str
+    durations_s: tuple[float, ...] = Field(min_length=1)
+    curves: dict[Literal["delta_a_deg", "l_da_scale"], CurveGridDef] = Field(min_length=1)
+    why: str = Field(min_length=1)
+
+
 class SearchDef(_Strict):
     """The whole of ``readings_search.yaml``."""
 
@@ -119,6 +154,7 @@ class SearchDef(_Strict):
     statements: dict[str, StatementDef] = Field(min_length=1)
     quantities: dict[str, QuantityDef] = Field(min_length=1)
     joint: dict[str, JointDef] = Field(default_factory=dict)
+    fig1_threshold: Fig1ThresholdDef | None = None
 
     @model_validator(mode="after")
     def _refs(self) -> SearchDef:
@@ -167,6 +203,8 @@ def parse_search(
         loc = ".".join(str(x) for x in err["loc"]) or None
         raise SearchError(source, loc, err["msg"]) from None
     if case_names is not None:
+        if search.fig1_threshold is not None and search.fig1_threshold.case not in case_names:
+            raise SearchError(source, "fig1_threshold.case", f"unknown case {search.fig1_threshold.case!r}")
         for name, q in search.quantities.items():
             for c in q.cases:
                 if c not in case_names:
@@ -472,6 +510,7 @@ __all__ = [
     "Analysis",
     "Chance",
     "Explanation",
+    "Fig1ThresholdDef",
     "Grid",
     "JointDef",
     "QuantityDef",
