@@ -51,6 +51,16 @@ def test_settling_bands_on_the_command_filters_closed_form():
     assert np.isnan(mt.settling(t, late, (360.0, 10.0), mt.SETTLE_BANDS["2pct"])[1])
 
 
+def test_persistence_of_a_decaying_and_a_steady_error():
+    """An error decaying as exp(-t/tau) keeps exp(-2/tau) of its RMS over two seconds, whatever
+    the window; a constant error all of it (a steady-state error)."""
+    t = np.arange(0.0, 10.0 + 1e-9, 0.005)
+    for tau in (0.5, 1.0, 4.0):
+        assert mt.persistence(t, np.exp(-t / tau)) == pytest.approx(np.exp(-2.0 / tau), rel=1e-9)
+    assert mt.persistence(t, np.full(t.size, 0.67)) == pytest.approx(1.0)
+    assert np.isnan(mt.persistence(t[t < 2.5], np.ones(int(np.sum(t < 2.5)))))  # too short
+
+
 def test_extrema_count():
     t = np.linspace(0.0, 4 * np.pi, 4001)
     assert mt.extrema_count(np.sin(t)) == 4  # pi/2, 3pi/2, 5pi/2, 7pi/2

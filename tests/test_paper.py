@@ -64,3 +64,41 @@ def test_results_do_not_depend_on_the_integrator(config, method):
     assert theirs.status is rcsim.Status.COMPLETED
     for k in ("phi", "alpha", "beta"):
         assert np.max(np.abs(np.degrees(ours[k] - theirs[k]))) <= 1e-3, k
+
+
+def test_i3_is_over_Iz_not_Ix_as_the_nomenclature_prints():
+    """The nomenclature prints i3 = (Iy - Ix)/Ix; Euler's equations in principal axes give
+    Iz r' = (Ix - Iy) p q, i.e. i3 = (Iy - Ix)/Iz (docs/model.md, section 10.3). The three
+    coefficients are functions of two inertia ratios, a = Iy/Ix and b = Iz/Ix, so i1 and i3 fix
+    i2: with /Iz they give FC1's i2 = 0.949 within the rounding of its three printed digits, with
+    the printed /Ix they give 0.841. And the plant's p q term of r' is -i3 p q (Eq. 1)."""
+    import itertools
+
+    from rcsim.analysis import rate_model
+
+    c = rcsim.flight_condition("fc1").coefficients
+
+    def i2_over_iz(i1: float, i3: float) -> float:  # b - a = i1, (a - 1)/b = i3
+        a = (1 + i3 * i1) / (1 - i3)
+        return (a + i1 - 1) / a
+
+    def i2_printed(i1: float, i3: float) -> float:  # b - a = i1, a - 1 = i3
+        a = 1 + i3
+        return (a + i1 - 1) / a
+
+    box = list(itertools.product((c.i1 - 5e-4, c.i1 + 5e-4), (c.i3 - 5e-4, c.i3 + 5e-4)))
+    over_iz = [i2_over_iz(*v) for v in box]
+    assert min(over_iz) <= c.i2 <= max(over_iz) and max(over_iz) - min(over_iz) < 1e-3
+    assert all(abs(i2_printed(*v) - c.i2) > 0.1 for v in box)
+    assert i2_printed(c.i1, c.i3) == pytest.approx(0.841, abs=5e-4)
+    # the inertias these ratios give satisfy Euler's yaw equation with the plant's coefficient
+    a = (1 + c.i3 * c.i1) / (1 - c.i3)
+    ix, iy, iz = 1.0, a, a + c.i1
+    assert (ix - iy) / iz == pytest.approx(-c.i3, rel=1e-12)
+    p, q, delta = 2.0, 0.5, np.zeros(3)
+
+    def rdot(p_: float, q_: float) -> float:  # y = (alpha, beta, p, r, q) at trim alpha
+        return float(rate_model(np.array([c.alpha0, 0.0, p_, 0.0, q_]), delta, c)[3])
+
+    bilinear = rdot(p, q) - rdot(p, 0.0) - rdot(0.0, q) + rdot(0.0, 0.0)
+    assert bilinear == pytest.approx(-c.i3 * p * q, rel=1e-12)

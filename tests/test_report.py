@@ -90,6 +90,45 @@ def test_rows_from_synthetic_measurements():
     assert row.verdict == "differs" and row.rcsim is None and row.difference is None
 
 
+def test_like_claims_judge_one_case_against_another():
+    """A comparison claim: the row's case against another with the tables' tolerances, the other
+    standing in for the paper; 'unlike' holds when at least one measurement falls outside."""
+    paper = {"g": {"claims": ["similar", "different"]}}
+    tols = {"claim": Tolerance("claim"), "deflection": Tolerance("abs", 0.5, 1.5, "deg"),
+            "rate": Tolerance("rel", 0.05, 0.15)}
+    like = {"case": "ref", "within": {"deflection": ["delta_a_peak_deg"], "rate": ["p_peak_degps"]}}
+    specs = [SpecDef(path="g.claims.0", case="c", tolerance="claim",
+                     claim={"like": {**like, "verdict": "close"}, "shows": "outside: {like.failing}"}),
+             SpecDef(path="g.claims.1", case="c", tolerance="claim",
+                     claim={"like": {**like, "expect": "unlike"}, "shows": "outside: {like.failing}"})]
+    ref = {"delta_a_peak_deg": -13.0, "p_peak_degps": 100.0}
+    near = {"c": {"delta_a_peak_deg": -14.0, "p_peak_degps": 110.0}, "ref": ref}  # both 'close'
+    far = {"c": {"delta_a_peak_deg": -15.0, "p_peak_degps": 110.0}, "ref": ref}   # delta_a 2 deg off
+    rows = scoring.build_rows(specs, tols, paper, near)
+    assert [(r.verdict, r.rcsim) for r in rows] == [("matches", "outside: none"),
+                                                     ("matches", "outside: delta_a_peak_deg, p_peak_degps")]
+    rows = scoring.build_rows(specs, tols, paper, far)
+    assert [(r.verdict, r.rcsim) for r in rows] == [("differs", "outside: delta_a_peak_deg"),
+                                                     ("matches", "outside: delta_a_peak_deg, p_peak_degps")]
+    same = {"c": dict(ref), "ref": ref}
+    assert [r.verdict for r in scoring.build_rows(specs, tols, paper, same)] == ["matches", "differs"]
+
+
+def test_assigned_entries_are_matched_one_to_one():
+    """Printed values without names against a list of named entries: the assignment that
+    minimizes the total difference (1.0 takes 0.7 so that 1.2 can have 1.17, which greedy
+    nearest-first would give to 1.0), each entry used once (two printed zeros, two entries)."""
+    paper = {"a": {"w": [1.0, 1.2, 0.0, 0.0]}}
+    tol = {"e": Tolerance("abs", 0.05, 0.15)}
+    specs = SpecDef(path="a.w.{key}", keys=["0", "1", "2", "3"], case="c", measure="w_a", assign=True,
+                    tolerance="e", note="{assigned.name}").expand()
+    measured = {"c": {"w_a": [1.17, 0.7, 0.0, 3.0, 0.01], "w_a_names": ["p", "q", "r", "s", "t"]}}
+    rows = scoring.build_rows(specs, tol, paper, measured)
+    assert [(r.rcsim, r.note, r.verdict) for r in rows] == [
+        (0.7, "q", "differs"), (1.17, "p", "matches"), (0.0, "r", "matches"), (0.01, "t", "matches")]
+    assert scoring.build_rows(specs, tol, paper, {"c": {}}, missing="n/a")[0].verdict == "differs"
+
+
 def test_the_tables_must_cover_every_reported_quantity():
     tables, paper = load_tables(), load_paper()
     paper["fig2_avsc_fc1"]["new_quantity_deg"] = 1.0

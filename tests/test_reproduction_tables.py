@@ -42,7 +42,7 @@ def _error(data) -> str:
 def test_the_packaged_tables_load():
     t = load_tables()
     assert load_tables() is t  # parsed once per file version
-    assert len(t.expanded) == 43 and len(t.cases) == 13 and len(t.figures) == 7
+    assert len(t.expanded) == 84 and len(t.cases) == 16 and len(t.figures) == 7
     assert {f"fig{i}" for i in range(1, 8)} == set(t.figures)
 
 
@@ -83,7 +83,21 @@ def test_unknown_keys_are_refused_with_one_line_naming_the_key(raw):
     (lambda d: d["readings"].update(rank_by="fig5_adaptive_fc1_estimates"), "readings.rank_by"),
     (lambda d: d["readings"].update(text="{ranked.2.label}"), "unknown ranked entry"),
     (lambda d: d["tolerances"]["deflection"].update(match=2.0), "need 0 <= match <= close"),
+    (lambda d: _like(d).update(case="fig9"), "claim.like.case: unknown case 'fig9'"),
+    (lambda d: _like(d)["within"].update(claim=["x"]), "'claim' is not a numeric tolerance"),
+    (lambda d: _like(d)["within"].update(rate=["p_peek_degps"]), "unknown measurement 'p_peek_degps'"),
+    (lambda d: _spec(d, "fig4_adaptive_fc1.claims.0")["claim"].update(like=None), "a claim needs all"),
+    (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(measure="gamma"), "no measurement gamma_names"),
+    (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(note="{assigned.value}"), "unknown assigned entry"),
 ])
+def _spec(data, path):
+    return next(s for s in data["specs"] if s["path"] == path)
+
+
+def _like(data):
+    return _spec(data, "fig4_adaptive_fc1.claims.0")["claim"]["like"]
+
+
 def test_cross_references_are_checked(raw, edit, expected):
     data = copy.deepcopy(raw)
     edit(data)

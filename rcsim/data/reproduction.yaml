@@ -19,6 +19,8 @@ tolerances:
   input: {kind: abs, match: 1.0e-9, close: 1.0e-9, unit: deg}    # an input the run must reproduce
   beta_min: {kind: abs, match: 2.0, close: 5.0, unit: deg}       # Fig. 1's sideslip excursion
   appendix: {kind: rel, match: 0.001, close: 0.05}               # the appendix's printed digits
+  appendix_entry: {kind: abs, match: 0.05, close: 0.15}          # an entry printed to 0.1: half a unit
+  count: {kind: abs, match: 0.0, close: 0.0}                     # a number of parameters
 
 cases:
   fig1:
@@ -66,6 +68,18 @@ cases:
     config: fc1_adaptive_gamma2_1.yaml
     overrides: {controller.gamma: [1.0, 1.0, 50.0]}
     title: "sensitivity: adaptive law, FC1, gamma = {gamma:g} (the gamma2 reading)"
+  sens_avsc_gamma5:
+    config: fc1_avsc.yaml
+    overrides: {controller.gamma: [5.0, 5.0, 5.0]}
+    title: "sensitivity: AVSC, FC1, gamma = {gamma:g} (between Fig. 2's gamma and the paper's larger example)"
+  sens_adaptive_10_100_05:
+    config: fc1_adaptive.yaml
+    overrides: {controller.gamma: [10.0, 100.0, 0.5]}
+    title: "sensitivity: adaptive law, FC1, gamma = {gamma:g} (between Fig. 4's printed gamma and the paper's larger example)"
+  fig2_no_integral:
+    config: fc1_avsc.yaml
+    overrides: {controller.K0: [1.0e-6, 1.0e-6, 1.0e-6]}
+    title: "the Fig. 2 law with its integral action K0 nearly off (what the boundary layer alone leaves)"
 
 figures:
   fig1:
@@ -164,6 +178,16 @@ specs:
      tolerance: deflection}
   - {path: "fig4_adaptive_fc1.rate_peak_degps.{key}", keys: [p, q, r], case: fig4, measure: "{key}_peak_degps",
      tolerance: rate}
+  - path: fig4_adaptive_fc1.claims.0
+    case: fig4
+    tolerance: claim
+    claim:
+      like:
+        case: fig2
+        verdict: close
+        within: {deflection: [delta_a_peak_deg, delta_r_peak_deg, delta_e_peak_deg], rate: [p_peak_degps, q_peak_degps, r_peak_degps]}
+      shows: "peak delta ({delta_a_peak_deg:.1f}, {delta_r_peak_deg:.1f}, {delta_e_peak_deg:.1f}) deg and p, q, r ({p_peak_degps:.0f}, {q_peak_degps:.1f}, {r_peak_degps:.1f}) deg/s against the adaptive VSC's ({cases.fig2.delta_a_peak_deg:.1f}, {cases.fig2.delta_r_peak_deg:.1f}, {cases.fig2.delta_e_peak_deg:.1f}) and ({cases.fig2.p_peak_degps:.0f}, {cases.fig2.q_peak_degps:.1f}, {cases.fig2.r_peak_degps:.1f}); beyond 'close': {like.failing}"
+    note: "printed gamma {gamma:g}; 'somewhat similar' read as every peak deflection and rate of the adaptive run within the report's 'close' tolerance of the adaptive VSC's (Fig. 2, both rcsim's runs); the gamma readings: see the gamma2 section"
 
   # --- Fig. 5: the estimates at FC1 ----------------------------------------------------------
   - path: "fig5_adaptive_fc1_estimates.panels.{key}"
@@ -219,6 +243,77 @@ specs:
       shows: "peak abs(alpha - alpha_ref) = {alpha_err_peak_deg:.2f} deg"
     note: "printed gamma1, gamma2 with gamma3 = {gamma.2:g}; 'poorly' read as a peak error above {limits.alpha_err_peak_min_deg:g} deg"
 
+  - path: sensitivity.avsc_gamma_shapes_deflections.note
+    case: sens_avsc_gamma50
+    tolerance: claim
+    claim:
+      like: {case: fig2, expect: unlike, within: {deflection: [delta_a_peak_deg, delta_r_peak_deg, delta_e_peak_deg]}}
+      shows: "peak delta ({delta_a_peak_deg:.2f}, {delta_r_peak_deg:.2f}, {delta_e_peak_deg:.2f}) deg at gamma {gamma:g} against ({cases.fig2.delta_a_peak_deg:.2f}, {cases.fig2.delta_r_peak_deg:.2f}, {cases.fig2.delta_e_peak_deg:.2f}) deg at {cases.fig2.gamma:g}; beyond the deflection match tolerance: {like.failing}"
+    note: "'flexibility in shaping the surface deflections' read as a peak deflection moving by more than the report's deflection match tolerance from Fig. 2's gamma to the paper's gamma = {gamma.0:g}"
+  - path: sensitivity.avsc_larger_gamma.note
+    case: sens_avsc_gamma50
+    tolerance: claim
+    claim:
+      all: ["cases.fig2.beta_peak_abs_deg < cases.sens_avsc_gamma5.beta_peak_abs_deg",
+            "cases.sens_avsc_gamma5.beta_peak_abs_deg < beta_peak_abs_deg"]
+      shows: "peak abs(beta) {cases.fig2.beta_peak_abs_deg:.3g}, {cases.sens_avsc_gamma5.beta_peak_abs_deg:.3g} and {beta_peak_abs_deg:.3g} deg at gamma {cases.fig2.gamma:g}, {cases.sens_avsc_gamma5.gamma:g} and {gamma:g}"
+    note: "a trend: read as the peak sideslip growing from Fig. 2's gamma through an intermediate one to the paper's example"
+  - path: sensitivity.avsc_gamma_50_other_responses.note
+    case: sens_avsc_gamma50
+    tolerance: claim
+    claim:
+      like:
+        case: fig2
+        within: {deflection: [delta_a_peak_deg, delta_r_peak_deg, delta_e_peak_deg], rate: [p_peak_degps, q_peak_degps, r_peak_degps]}
+      all: ["phi_err_final_deg < band_deg", "alpha_err_final_deg < band_deg"]
+      shows: "peak delta ({delta_a_peak_deg:.2f}, {delta_r_peak_deg:.2f}, {delta_e_peak_deg:.2f}) deg and p, q, r ({p_peak_degps:.1f}, {q_peak_degps:.2f}, {r_peak_degps:.2f}) deg/s against Fig. 2's ({cases.fig2.delta_a_peak_deg:.2f}, {cases.fig2.delta_r_peak_deg:.2f}, {cases.fig2.delta_e_peak_deg:.2f}) and ({cases.fig2.p_peak_degps:.1f}, {cases.fig2.q_peak_degps:.2f}, {cases.fig2.r_peak_degps:.2f}), beyond the match tolerances: {like.failing}; but peak abs(phi - phi_r) {phi_err_peak_deg:.2f} deg against {cases.fig2.phi_err_peak_deg:.3f} deg, settled at {t_settle_s:.2f} s against {cases.fig2.t_settle_s:.2f} s"
+    note: "'no significant changes in other responses' read as the quantities the paper prints for Fig. 2 (peak deflections and rates) matching Fig. 2's under the report's tolerances, with phi and alpha on target at the end (within {band_deg:g} deg); the roll tracking error, which the paper's plots cannot show at their scale, is not part of it"
+  - path: sensitivity.adaptive_larger_gamma.note
+    case: sens_adaptive_100_100_1
+    tolerance: claim
+    claim:
+      all: ["cases.fig4.beta_peak_abs_deg < cases.sens_adaptive_10_100_05.beta_peak_abs_deg",
+            "cases.sens_adaptive_10_100_05.beta_peak_abs_deg < beta_peak_abs_deg"]
+      shows: "peak abs(beta) {cases.fig4.beta_peak_abs_deg:.3g}, {cases.sens_adaptive_10_100_05.beta_peak_abs_deg:.3g} and {beta_peak_abs_deg:.3g} deg at gamma {cases.fig4.gamma:g}, {cases.sens_adaptive_10_100_05.gamma:g} and {gamma:g}; the gamma2 reading {cases.fig4_gamma2_1.gamma:g}: {cases.fig4_gamma2_1.beta_peak_abs_deg:.3g} deg"
+    note: "a trend: read as the peak sideslip growing from Fig. 4's printed gamma through an intermediate one to the paper's example"
+  - path: sensitivity.adaptive_small_gamma23.note
+    case: fig4_gamma2_1
+    tolerance: claim
+    claim:
+      all: ["beta_peak_abs_deg <= paper.fig4_adaptive_fc1.beta_peak_abs_max_deg", "phi_err_final_deg < band_deg",
+            "alpha_err_final_deg < band_deg"]
+      shows: "gamma {gamma:g}: peak abs(beta) {beta_peak_abs_deg:.3g} deg, at the end abs(phi - phi_r) {phi_err_final_deg:.2g} and abs(alpha - alpha_r) {alpha_err_final_deg:.2g} deg; the printed gamma {cases.fig4.gamma:g}, whose gamma2 is not small: peak abs(beta) {cases.fig4.beta_peak_abs_deg:.3g} deg"
+    note: "judged on the gamma2 = {gamma.1:.2f} reading, whose gamma2 and gamma3 are small; 'excellent results' read as Fig. 4's printed sideslip bound held and phi and alpha on target at the end (within {band_deg:g} deg)"
+
+  # --- the SDU decomposition (section III.A) ---------------------------------------------------
+  - path: sdu_fc1.claims.0
+    case: fig2
+    tolerance: claim
+    claim:
+      all: ["minor_abs_min > 0"]
+      shows: "Delta_1, Delta_2, Delta_3 = {minors:.5g}"
+    note: "of the true B at {flight_condition} (l_da, l_da n_dr - n_da l_dr, mbar_de Delta_2)"
+
+  # --- the comparison of the two laws (section IV.B) -------------------------------------------
+  - path: comparison.adapted_parameters.adaptive
+    case: fig4
+    measure: n_w_a_hat
+    tolerance: count
+    note: "rcsim adapts w_a's complete parameterisation, {n_w_a_hat} entries (docs/model.md, section 9.3; the paper's count is its m), and {n_adapted} parameters with lambda_hat and u_s1_hat"
+  - path: comparison.adapted_parameters.avsc
+    case: fig2
+    measure: n_adapted
+    tolerance: count
+    note: "lambda_hat of Step 1 (Eq. 19), {n_lambda_hat} entries"
+  - path: comparison.claims.0
+    case: fig2
+    tolerance: claim
+    limits: {persistence_min: 0.5}
+    claim:
+      all: ["err_persistence >= limits.persistence_min"]
+      shows: "with sat: at the end abs(phi - phi_r) = {phi_err_final_deg:.2g} deg and abs(alpha - alpha_r) = {alpha_err_final_deg:.2g} deg, still falling (persistence {err_persistence:.2f}); with K0 nearly off: abs(alpha - alpha_r) = {cases.fig2_no_integral.alpha_err_final_deg:.2f} deg (persistence {cases.fig2_no_integral.err_persistence:.2f})"
+    note: "'may yield': read as a tracking error of phi or alpha that persists in Fig. 2's run, its RMS over the last second at least {limits.persistence_min:g} of its RMS two seconds earlier; the integral term K0 of z1 (Eq. 13) removes the offset the boundary layer leaves, and without it the error persists"
+
   # --- the appendix (FC1) --------------------------------------------------------------------
   - path: appendix_fc1.u_s1
     case: fig4
@@ -230,6 +325,29 @@ specs:
     measure: w_a_largest
     tolerance: appendix
     note: "printed gamma: {w_a_largest_name}; gamma {cases.fig4_appendix.gamma:g} gives {cases.fig4_appendix.w_a_largest_name} = {cases.fig4_appendix.w_a_largest:.1f} (see the gamma2 section)"
+  # every printed entry: the paper does not say which product each is, so the printed values are
+  # matched one to one to rcsim's entries, nearest first (scoring.assignments)
+  - path: "appendix_fc1.w_a1.{key}"
+    keys: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+    case: fig4
+    measure: w_a
+    assign: true
+    tolerance: appendix_entry
+    note: "printed gamma; rcsim's entry assigned to it: {assigned.name}"
+  - path: "appendix_fc1.w_a2.{key}"
+    keys: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+    case: fig4
+    measure: w_a
+    assign: true
+    tolerance: appendix_entry
+    note: "printed gamma; rcsim's entry assigned to it: {assigned.name}"
+  - path: "appendix_fc1.w_a3.{key}"
+    keys: [0, 1, 2, 3, 4]
+    case: fig4
+    measure: w_a
+    assign: true
+    tolerance: appendix_entry
+    note: "printed gamma; rcsim's entry assigned to it: {assigned.name}"
 
 readings:
   title: "The adaptive law's gamma2: printed {readings.printed.gamma.1:g} or {readings.gamma2_1.gamma.1:.2f}?"
@@ -255,15 +373,22 @@ readings:
     {ranked.1.beta_peak_abs_deg:.3g} deg). Neither reproduces the appendix: its u_s1 = {paper.appendix_fc1.u_s1:g}
     and largest entry {paper.appendix_fc1.w_a_largest_entry:g} ({readings.appendix.w_a_largest_name}) need
     gamma1/gamma2 = {readings.appendix.gamma12_ratio:g}, i.e. gamma = {readings.appendix.gamma:g}, which gives
-    u_s1 = {readings.appendix.u_s1_true:.5f} and {readings.appendix.w_a_largest:.1f} but a response unlike Fig. 4
-    (peak delta_a {readings.appendix.delta_a_peak_deg:.0f} deg; {readings.appendix.matched.fig4_adaptive_fc1} of
+    u_s1 = {readings.appendix.u_s1_true:.5f} and {readings.appendix.w_a_largest:.1f} and matches
+    {readings.appendix.matched.appendix_fc1} of the {readings.appendix.scored.appendix_fc1} appendix rows, against
+    {readings.printed.matched.appendix_fc1} and {readings.gamma2_1.matched.appendix_fc1} for the printed and the
+    gamma2 readings. Most of the entries the appendix prints are zero at its precision, and
+    {readings.printed.w_a_entries_printing_zero}, {readings.gamma2_1.w_a_entries_printing_zero} and
+    {readings.appendix.w_a_entries_printing_zero} of rcsim's entries print as zero under the three readings, so
+    those rows match by chance whatever the gamma; the nonzero entries (such as {paper.appendix_fc1.w_a1.2:g},
+    {paper.appendix_fc1.w_a1.5:g} and {paper.appendix_fc1.w_a1.7:g}) tell the readings apart. But gamma =
+    {readings.appendix.gamma:g} gives a response unlike Fig. 4 (peak delta_a
+    {readings.appendix.delta_a_peak_deg:.0f} deg; {readings.appendix.matched.fig4_adaptive_fc1} of
     {readings.appendix.scored.fig4_adaptive_fc1} Fig. 4 quantities match): the appendix and the figures were
     evidently not computed with the same gamma.
   when:
     - "ranked.0.matched.fig4_adaptive_fc1 > ranked.1.matched.fig4_adaptive_fc1"
-    - "readings.printed.matched.appendix_fc1 < readings.printed.scored.appendix_fc1"
-    - "readings.gamma2_1.matched.appendix_fc1 < readings.gamma2_1.scored.appendix_fc1"
-    - "readings.appendix.matched.appendix_fc1 == readings.appendix.scored.appendix_fc1"
+    - "readings.printed.matched.appendix_fc1 < readings.appendix.matched.appendix_fc1"
+    - "readings.gamma2_1.matched.appendix_fc1 < readings.appendix.matched.appendix_fc1"
     - "readings.appendix.matched.fig4_adaptive_fc1 < ranked.1.matched.fig4_adaptive_fc1"
 
 steady_rolls:

@@ -168,6 +168,10 @@ stricter. A relative band treats the 360 deg roll and the 8.5 deg angle-of-attac
 which the former absolute 1 deg band (0.28 % of the one, 12 % of the other) does not. The 1 deg
 and 5 % results are reported beside it."""
 
+APPENDIX_HALF_UNIT = 0.05
+"""Half a unit of the appendix's last printed digit: it prints w_a as 10^3 x [0.0022 ...], four
+decimals inside the factor, so an entry prints as 0.0 when its magnitude is below 0.05."""
+
 ESTIMATE_BOUND = (10.0, 1.0)
 """An estimate counts as bounded when finite and ``max |estimate| < 10 |true| + 1`` (a
 generous envelope: the paper only says its Fig. 5/7 estimates stay bounded)."""
@@ -214,12 +218,23 @@ MEASUREMENTS: dict[str, str] = {
     **{f"settle_band_{k}": f"the name of the band {k} ({b.label})" for k, b in SETTLE_BANDS.items()},
     **{f"t_settle_{k}_s": f"t_settle_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
     **{f"t_settle_ref_{k}_s": f"t_settle_ref_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
+    "err_persistence": "how much of the tracking error of phi and alpha persists: the larger of their "
+                       "persistence() ratios (near 1: a steady-state error; small: the error decays)",
     "elevator_trim_deg": "quasi-static elevator for alpha*, -mbar_alpha (alpha* - alpha0) / mbar_de",
     "gamma": "the SDU design parameters (gamma1, gamma2, gamma3)",
     "gamma12_ratio": "gamma1 / gamma2",
     "u_s1_true": "the true u_s1 of the SDU factor Us",
     "w_a_largest": "the true w_a entry of largest magnitude",
     "w_a_largest_name": "the name of that entry",
+    "w_a": "the true w_a, every entry (a list)",
+    "w_a_names": "the names of its entries (a list)",
+    "w_a_entries_printing_zero": "entries of the true w_a that print as 0.0 at the appendix's precision "
+                                 f"(|x| < {APPENDIX_HALF_UNIT:g})",
+    "minors": "the leading principal minors of the true B (a list)",
+    "minor_abs_min": "the smallest magnitude among them",
+    "n_lambda_hat": "number of adapted entries of lambda_hat (Step 1)",
+    "n_w_a_hat": "number of adapted entries of w_a_hat (the adaptive law)",
+    "n_adapted": "number of adapted parameters in all (lambda_hat, w_a_hat, u_s1_hat)",
     # adaptive law
     **{f"est_{k}_{part}": f"{what}: {desc}" for k, desc in ESTIMATES.items()
        for part, what in (("final", "final estimate"), ("true", "true value"),
@@ -253,6 +268,20 @@ def settling(t: np.ndarray, signals, targets_deg: tuple[float, float],
         response.append(settle_time(t, np.degrees(signals[channel]) - target, w))
         command.append(settle_time(t, ref - target, w))
     return (widths[0], widths[1]), float(np.max(response)), float(np.max(command))
+
+
+def persistence(t: np.ndarray, err: np.ndarray, window_s: float = 1.0, lag_s: float = 2.0) -> float:
+    """How much of an error is left: its RMS over the last ``window_s`` of the run over its RMS
+    over the ``window_s`` that ends ``lag_s`` earlier. Near 1 (or above) for an error that
+    persists, a steady-state error; small for one that decays (an error decaying with time
+    constant tau gives about exp(-lag_s / tau)). NaN if the run is too short or the earlier RMS is 0."""
+    end = t[-1]
+    last = (t > end - window_s) & (t <= end)
+    before = (t > end - lag_s - window_s) & (t <= end - lag_s)
+    if t[0] > end - lag_s - window_s or not last.any() or not before.any():
+        return float("nan")
+    earlier = float(np.sqrt(np.mean(err[before] ** 2)))
+    return float(np.sqrt(np.mean(err[last] ** 2)) / earlier) if earlier > 0 else float("nan")
 
 
 def extrema_count(v: np.ndarray, flat: float = 1e-12) -> int:
@@ -365,6 +394,7 @@ def measurements(result: Result, aircraft=None, settle_band: str = SETTLE_BAND) 
                 m["settle_band"] = band.label
                 m["settle_band_phi_deg"], m["settle_band_alpha_deg"] = widths
                 m["t_settle_s"], m["t_settle_ref_s"] = m[f"t_settle_{key}_s"], m[f"t_settle_ref_{key}_s"]
+        m["err_persistence"] = float(np.max([persistence(t, s[k] - s[f"{k}_ref"]) for k in ("phi", "alpha")]))
         c = (aircraft or _aircraft_of(result)).coefficients
         m["elevator_trim_deg"] = quasi_static_elevator_deg(c.mbar_alpha, c.mbar_de, c.alpha0,
                                                            np.radians(alpha_star))
@@ -378,6 +408,18 @@ def measurements(result: Result, aircraft=None, settle_band: str = SETTLE_BAND) 
         i = int(np.argmax(np.abs(w)))
         m["u_s1_true"] = float(a["u_s1_true"])
         m["w_a_largest"], m["w_a_largest_name"] = float(w[i]), W_A_NAMES[i]
+        m["w_a"], m["w_a_names"] = [float(v) for v in w], list(W_A_NAMES)
+        m["w_a_entries_printing_zero"] = int(np.sum(np.abs(w) < APPENDIX_HALF_UNIT))
+    if "minors" in a:
+        minors = [float(v) for v in np.asarray(a["minors"])]
+        m["minors"], m["minor_abs_min"] = minors, float(np.min(np.abs(minors)))
+    if "lambda_hat" in s:
+        sizes = {k: (int(np.asarray(s[k]).shape[1]) if np.ndim(s[k]) == 2 else 1)
+                 for k in ("lambda_hat", "w_a_hat", "u_s1_hat") if k in s}
+        m["n_lambda_hat"] = sizes["lambda_hat"]
+        if "w_a_hat" in sizes:
+            m["n_w_a_hat"] = sizes["w_a_hat"]
+        m["n_adapted"] = sum(sizes.values())
     if "w_a_hat" in s:
         for name in ESTIMATES:
             for part, v in estimate_summary(*estimate_trace(result, name)).items():

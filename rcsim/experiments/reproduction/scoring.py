@@ -15,10 +15,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ...io.result import Result
 from ...sim.metrics import SETTLE_BAND, measurements, signal_at_deg
 from ..report import VERDICTS, Row, Tolerance, load_paper, lookup
-from .tables import NoteDef, SignalAt, SpecDef, Tables, load_tables
+from .tables import LikeDef, NoteDef, SignalAt, SpecDef, Tables, load_tables
 from .templates import Expr, TemplateError, render, resolve
 
 NOT_RUN = "n/a"
@@ -39,24 +41,51 @@ def _scope(measured: Mapping[str, Mapping[str, Any]], paper: Mapping[str, Any],
 
 
 def build_row(spec: SpecDef, tolerance: Tolerance, paper: Mapping[str, Any],
-              measured: Mapping[str, Mapping[str, Any]], missing: str | None = None) -> Row:
+              measured: Mapping[str, Mapping[str, Any]], missing: str | None = None,
+              tolerances: Mapping[str, Tolerance] | None = None,
+              assigned: tuple[float, str] | None = None) -> Row:
     """Measure and judge one reported quantity; ``measured[spec.case]`` must be there (a
-    measurement it lacks is a ``differs`` row without a value)."""
+    measurement it lacks is a ``differs`` row without a value). ``tolerances``: the tables'
+    (a ``like`` claim needs them); ``assigned``: an ``assign`` spec's entry and its name
+    (:func:`assignments`)."""
     value_paper = lookup(paper, spec.path)
     scope = _scope(measured, paper, spec.case, limits=spec.limits)
-    note = render(spec.note, scope, missing)
+    if spec.assign:
+        scope["assigned"] = {"name": assigned[1] if assigned else missing or NOT_RUN}
     figure, _, quantity = spec.path.partition(".")
     if spec.claim is not None:
         ok = all(_holds(e, scope) for e in spec.conditions())
+        if spec.claim.like is not None:
+            failing = _unlike(spec.claim.like, measured, spec.case, tolerances or {})
+            scope["like"] = {"failing": ", ".join(failing) or "none"}
+            ok = ok and (not failing) == (spec.claim.like.expect == "alike")
         text = render(spec.claim.shows, scope, missing)
         return Row(figure, quantity, value_paper, text, None, tolerance.verdict(value_paper, ok),
-                   tolerance.describe(), spec.case, spec.qualitative, note)
-    value = measured[spec.case].get(spec.measure)  # absent (a run without it): differs
+                   tolerance.describe(), spec.case, spec.qualitative, render(spec.note, scope, missing))
+    note = render(spec.note, scope, missing)
+    if spec.assign:
+        value = None if assigned is None else assigned[0]
+    else:
+        value = measured[spec.case].get(spec.measure)  # absent (a run without it): differs
     value = None if value is None else float(value)
     diff = value - float(value_paper) if value is not None and isinstance(value_paper, int | float) else None
     verdict = tolerance.verdict(float(value_paper), value)
     return Row(figure, quantity, value_paper, value, diff, verdict, tolerance.describe(), spec.case,
                spec.qualitative, note)
+
+
+def _unlike(like: LikeDef, measured: Mapping[str, Mapping[str, Any]], case: str,
+            tolerances: Mapping[str, Tolerance]) -> list[str]:
+    """The measurements of ``case`` that do not reach ``like.verdict`` against ``like.case``'s
+    (a missing one never does)."""
+    allowed = ("matches",) if like.verdict == "matches" else ("matches", "close")
+    own, other = measured.get(case, {}), measured.get(like.case, {})
+    out = []
+    for tol, m in like.pairs():
+        a, b = own.get(m), other.get(m)
+        if a is None or b is None or tolerances[tol].verdict(float(b), float(a)) not in allowed:
+            out.append(m)
+    return out
 
 
 def _holds(expr: Expr, scope: Mapping[str, Any]) -> bool:
@@ -67,10 +96,35 @@ def _holds(expr: Expr, scope: Mapping[str, Any]) -> bool:
     return bool(v) and not (isinstance(v, float) and math.isnan(v))
 
 
+def assignments(specs: Sequence[SpecDef], paper: Mapping[str, Any],
+                measured: Mapping[str, Mapping[str, Any]]) -> dict[str, tuple[float, str]]:
+    """The ``assign`` specs' values: per (case, measure), the paper's values matched one to one
+    to the measured list's entries, minimizing the total absolute difference (each entry used
+    at most once); path -> (entry, its name). Specs whose case was not measured are left out."""
+    from scipy.optimize import linear_sum_assignment
+
+    groups: dict[tuple[str, str], list[SpecDef]] = {}
+    for s in specs:
+        if s.assign and s.case in measured:
+            groups.setdefault((s.case, s.measure), []).append(s)
+    out = {}
+    for (case, name), group in groups.items():
+        entries = measured[case].get(name)
+        names = measured[case].get(f"{name}_names")
+        if entries is None or names is None or len(entries) < len(group):
+            continue
+        want = np.array([float(lookup(paper, s.path)) for s in group])
+        got = np.asarray(entries, float)
+        rows, cols = linear_sum_assignment(np.abs(want[:, None] - got[None, :]))
+        out.update({group[i].path: (float(got[j]), str(names[j])) for i, j in zip(rows, cols, strict=True)})
+    return out
+
+
 def build_rows(specs: Sequence[SpecDef], tolerances: Mapping[str, Tolerance], paper: Mapping[str, Any],
                measured: Mapping[str, Mapping[str, Any]], missing: str | None = None) -> list[Row]:
     """The rows of the specs whose case was measured (in spec order)."""
-    return [build_row(s, tolerances[s.tolerance], paper, measured, missing)
+    assigned = assignments(specs, paper, measured)
+    return [build_row(s, tolerances[s.tolerance], paper, measured, missing, tolerances, assigned.get(s.path))
             for s in specs if s.case in measured]
 
 
@@ -156,7 +210,7 @@ def _reading_scope(measured, tables: Tables, paper) -> tuple[dict[str, Any], lis
                                  "matched": {}, "scored": {}}
         for g, specs in groups.items():
             # each spec of the group judged on this reading's case, as if it were the spec's case
-            rows = [build_row(s, tols[s.tolerance], paper, {s.case: m}, missing=NOT_RUN) for s in specs]
+            rows = build_rows(specs, tols, paper, {**measured, **{s.case: m for s in specs}}, NOT_RUN)
             entry["matched"][g] = sum(row.verdict == "matches" for row in rows)
             entry["scored"][g] = len(rows)
         ns[rid] = entry
@@ -286,6 +340,6 @@ def build_report(results: Mapping[str, Result], measured: Mapping[str, Mapping[s
     )
 
 
-__all__ = ["NOT_RUN", "Readings", "build_report", "build_row", "build_rows", "case_titles", "figure_titles",
-           "matched_tree", "measure", "notes", "premise_failures", "readings", "score", "score_measured",
-           "tally"]
+__all__ = ["NOT_RUN", "Readings", "assignments", "build_report", "build_row", "build_rows", "case_titles",
+           "figure_titles", "matched_tree", "measure", "notes", "premise_failures", "readings", "score",
+           "score_measured", "tally"]

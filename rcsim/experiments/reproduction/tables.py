@@ -19,11 +19,14 @@ Schema (unknown keys are errors; every error is one line naming the key):
     one entry per reported quantity of ``paper_figures.yaml``: ``path`` (its dotted key there),
     ``case`` (the case that measures it), ``tolerance`` (a name above), and either ``measure``
     (a measurement name, :data:`rcsim.sim.metrics.MEASUREMENTS`) or ``claim``
-    (``{all: [expressions], shows: template}``: the predicate and what rcsim shows), optional
-    ``limits`` (named numbers the claim and the note use), ``qualitative`` and a ``note``
-    template. ``keys`` expands one entry into several: a list (``[a, r, e]``) or a mapping
-    (``{0: w_a10}``); ``{key}`` and ``{item}`` in ``path``, ``measure``, ``claim`` and ``note``
-    are replaced before anything else.
+    (``{all: [expressions], like: comparison, shows: template}``: the predicate and what rcsim
+    shows; ``like: {case, within: {tolerance: [measurements]}, verdict, expect}`` judges the
+    row's case against another case with the tables' tolerances), optional ``limits`` (named
+    numbers the claim and the note use), ``qualitative`` and a ``note`` template. ``keys``
+    expands one entry into several: a list (``[a, r, e]``) or a mapping (``{0: w_a10}``);
+    ``{key}`` and ``{item}`` in ``path``, ``measure``, ``claim`` and ``note`` are replaced before
+    anything else. ``assign: true``: the measurement is a list whose entries are matched one to
+    one to the paper's values of all the specs sharing it (the appendix's w_a entries).
 ``readings``
     the gamma readings section: ``readings`` (id -> ``{case, label}``), the paper groups
     ``scored`` for each reading (group -> column heading), ``rank_by`` (the group that ranks the
@@ -60,7 +63,8 @@ from ...sim.metrics import MEASUREMENTS
 from ..report import Tolerance, lookup, paper_leaves
 from .templates import Expr, TemplateError, references
 
-RESERVED = ("cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked")
+RESERVED = ("cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked", "like",
+            "assigned")
 """Roots of references that are not measurement names."""
 
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -115,11 +119,36 @@ class FigureDef(_Strict):
         return tuple(k for p in self.panels for k in groups.get(p, (p,)))
 
 
+class LikeDef(_Strict):
+    """A comparison of the row's case with another: each named measurement judged by the named
+    tolerance of the tables, the other case standing in for the paper."""
+
+    case: str
+    within: dict[str, tuple[str, ...]] = Field(min_length=1)
+    """Tolerance name -> the measurements it judges."""
+    verdict: Literal["matches", "close"] = "matches"
+    """The verdict each must reach (``close`` admits ``matches`` too)."""
+    expect: Literal["alike", "unlike"] = "alike"
+    """``alike``: the claim needs every measurement to reach it; ``unlike``: at least one not to."""
+
+    def pairs(self) -> list[tuple[str, str]]:
+        return [(tol, m) for tol, ms in self.within.items() for m in ms]
+
+
 class ClaimDef(_Strict):
-    all: tuple[str, ...] = Field(min_length=1)
+    all: tuple[str, ...] = ()
     """Expressions that must all hold for the claim to match."""
+    like: LikeDef | None = None
+    """A comparison with another case that must come out as ``like.expect`` says."""
     shows: str
-    """Template: what rcsim shows (the report's rcsim column)."""
+    """Template: what rcsim shows (the report's rcsim column); a ``like`` claim also sees
+    ``like.failing``, the measurements that do not reach the verdict (or ``none``)."""
+
+    @model_validator(mode="after")
+    def _something(self) -> ClaimDef:
+        if not self.all and self.like is None:
+            raise ValueError("a claim needs all (expressions) or like (a comparison)")
+        return self
 
 
 class SpecDef(_Strict):
@@ -134,6 +163,11 @@ class SpecDef(_Strict):
     qualitative: bool = False
     note: str = ""
     keys: list[str] | dict[str, str] | None = None
+    assign: bool = False
+    """``measure`` is a list (with ``<measure>_names`` beside it) and the paper's values of the
+    specs that share it and the case are matched to its entries one to one, nearest first (the
+    paper does not say which entry is which); the row's value is the entry assigned to it, and
+    its note sees ``assigned.name``."""
 
     @field_validator("keys", mode="before")
     @classmethod
@@ -148,6 +182,8 @@ class SpecDef(_Strict):
     def _one_kind(self) -> SpecDef:
         if (self.measure is None) == (self.claim is None):
             raise ValueError("give either measure or claim")
+        if self.assign and self.measure is None:
+            raise ValueError("assign needs a measure (a list)")
         return self
 
     def expand(self) -> list[SpecDef]:
@@ -165,7 +201,8 @@ class SpecDef(_Strict):
             if self.measure is not None:
                 data["measure"] = sub(self.measure)
             if self.claim is not None:
-                data["claim"] = {"all": [sub(e) for e in self.claim.all], "shows": sub(self.claim.shows)}
+                data["claim"] = {**self.claim.model_dump(), "all": [sub(e) for e in self.claim.all],
+                                 "shows": sub(self.claim.shows)}
             out.append(SpecDef.model_validate(data))
         return out
 
@@ -337,9 +374,23 @@ def check_tables(tables: Tables, paper: Mapping[str, Any]) -> None:
             raise ValueError(f"{key}.path: no such quantity in paper_figures.yaml") from None
         if spec.measure is not None and not _known_measure(spec.measure):
             raise ValueError(f"{key}.measure: unknown measurement {spec.measure!r}")
+        if spec.assign and not _known_measure(f"{spec.measure}_names"):
+            raise ValueError(f"{key}.assign: no measurement {spec.measure}_names beside {spec.measure!r}")
         roots = {"": True, "cases": None, "paper": None, "limits": tuple(spec.limits)}
+        if spec.assign:
+            roots["assigned"] = ("name",)
         _check_template(spec.note, f"{key}.note", roots, tables, paper)
         if spec.claim is not None:
+            like = spec.claim.like
+            if like is not None:
+                if like.case not in case_names:
+                    raise ValueError(f"{key}.claim.like.case: unknown case {like.case!r}")
+                for tol, m in like.pairs():
+                    if tol not in tables.tolerances or tables.tolerances[tol].kind == "claim":
+                        raise ValueError(f"{key}.claim.like.within: {tol!r} is not a numeric tolerance")
+                    if not _known_measure(m):
+                        raise ValueError(f"{key}.claim.like.within.{tol}: unknown measurement {m!r}")
+                roots = {**roots, "like": ("failing",)}
             _check_template(spec.claim.shows, f"{key}.claim.shows", roots, tables, paper)
             for i, e in enumerate(spec.claim.all):
                 _check_expr(e, f"{key}.claim.all.{i}", roots, tables, paper)
@@ -457,6 +508,6 @@ def load_tables(path: str | Path | None = None) -> Tables:
     return _load(str(p), mtime)
 
 
-__all__ = ["CaseDef", "ClaimDef", "FigureDef", "NoteDef", "ReadingDef", "ReadingsDef", "SignalAt",
+__all__ = ["CaseDef", "ClaimDef", "FigureDef", "LikeDef", "NoteDef", "ReadingDef", "ReadingsDef", "SignalAt",
            "SpecDef", "SteadyRollsDef", "Tables", "TablesError", "ToleranceDef", "check_tables",
            "load_tables", "packaged_tables_path", "validate_tables"]
