@@ -227,11 +227,18 @@ def test_drawing_inline_gives_the_same_report_and_figures(reproduction, tmp_path
 
 def test_score_judges_results_run_with_other_overrides(reproduction):
     """score() on the gamma2 = 1.00 result in the printed case's place: the Fig. 4, Fig. 5 and
-    appendix rows, judged as the readings table counts them."""
+    appendix rows (and the adaptive law's parameter count), judged as the readings table counts
+    them; Fig. 4's comparison with the adaptive VSC needs Fig. 2's run beside it, and fails
+    without it."""
     _, report, _, results = reproduction
     rows = scoring.score({"fig4": results["fig4_gamma2_1"]})
-    assert {r.figure for r in rows} == {"fig4_adaptive_fc1", "fig5_adaptive_fc1_estimates", "appendix_fc1"}
+    assert {r.figure for r in rows} == {"fig4_adaptive_fc1", "fig5_adaptive_fc1_estimates", "appendix_fc1",
+                                        "comparison"}
+    alone = next(r for r in rows if r.quantity == "claims.0" and r.figure == "fig4_adaptive_fc1")
+    rows = scoring.score({"fig4": results["fig4_gamma2_1"], "fig2": results["fig2"]})
     fig4 = [r for r in rows if r.figure == "fig4_adaptive_fc1"]
+    beside = next(r for r in fig4 if r.quantity == "claims.0")
+    assert alone.verdict == "differs" and beside.verdict == "matches"
     reading = next(rd for rd in report.readings if rd["case"] == "fig4_gamma2_1")
     matches = sum(r.verdict == "matches" for r in fig4)
     assert f"{matches} of {len(fig4)}" == reading["matched"]["fig4_adaptive_fc1"]

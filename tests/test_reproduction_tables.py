@@ -61,6 +61,14 @@ def test_unknown_keys_are_refused_with_one_line_naming_the_key(raw):
     assert _error(data) == "t.yaml: cases.fig2.config: required key is missing"
 
 
+def _spec(data, path):
+    return next(s for s in data["specs"] if s["path"] == path)
+
+
+def _like(data):
+    return _spec(data, "fig4_adaptive_fc1.claims.0")["claim"]["like"]
+
+
 @pytest.mark.parametrize("edit,expected", [
     (lambda d: d["specs"][0].update(case="fig9"),
      "specs[fig1_open_loop_fc1.inputs.delta_a_deg].case: unknown case"),
@@ -90,14 +98,6 @@ def test_unknown_keys_are_refused_with_one_line_naming_the_key(raw):
     (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(measure="gamma"), "no measurement gamma_names"),
     (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(note="{assigned.value}"), "unknown assigned entry"),
 ])
-def _spec(data, path):
-    return next(s for s in data["specs"] if s["path"] == path)
-
-
-def _like(data):
-    return _spec(data, "fig4_adaptive_fc1.claims.0")["claim"]["like"]
-
-
 def test_cross_references_are_checked(raw, edit, expected):
     data = copy.deepcopy(raw)
     edit(data)
@@ -144,7 +144,8 @@ def test_stray_numbers_finds_literal_values_only(text, numbers):
 
 
 def test_every_field_of_the_prose_names_a_known_value():
-    roots = {"cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked"}
+    roots = {"cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked", "like",
+             "assigned"}
     for key, text in _prose(load_tables()):
         for ref in references(text):
             head = ref.split(".")[0]

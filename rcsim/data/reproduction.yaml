@@ -304,7 +304,7 @@ specs:
     case: fig2
     measure: n_adapted
     tolerance: count
-    note: "lambda_hat of Step 1 (Eq. 19), {n_lambda_hat} entries"
+    note: "lambda_hat (Eq. 19), {n_lambda_hat} entries"
   - path: comparison.claims.0
     case: fig2
     tolerance: claim

@@ -192,7 +192,7 @@ def _values(rs: Sequence[tuple[float, float]], fmt: str) -> str:
 def describe_curve(c: Curve, paper_beta_deg: float, tolerance: Tolerance) -> str:
     """One paragraph on a curve: the sideslip minimum, where it matches the paper's, the jump
     threshold of each run length, and what the longer runs show that the shorter hide."""
-    fmt = ".3g" if c.parameter == "l_da_scale" else ".4g"
+    fmt = ".4g"
     short, long_ = min(c.durations), max(c.durations)
     runs = c.window(short)
     values = [r.value for r in runs]
@@ -255,12 +255,19 @@ def describe_curve(c: Curve, paper_beta_deg: float, tolerance: Tolerance) -> str
         )
     )
     th_long = c.threshold(long_)
-    text += (
-        f" Over {long_:g} s the jump threshold is "
-        + (f"between {th_long[0]:{fmt}} and {th_long[1]:{fmt}}" if th_long else "not within the grid")
-        + "."
+    if th_long is None:
+        return text + f" No {long_:g} s run of the grid is a jump."
+    jumps = [r for r in c.window(long_) if r.jump]
+    stopped = all(r.status == "left_region" for r in jumps)
+    return text + (
+        f" Judged the same way, the {long_:g} s runs flip between {th_long[0]:{fmt}} and {th_long[1]:{fmt}}"
+        + (
+            ", and every one judged a jump is a run that stopped on the model's region while still about the "
+            "high-roll-rate roll, not one seen to settle there."
+            if stopped
+            else "."
+        )
     )
-    return text
 
 
 def describe_drift(c: Curve) -> str:
