@@ -2,11 +2,11 @@
 
 Runs ``rcsim.experiments.readings.run_search("full")`` (every reading of
 ``rcsim/data/readings_search.yaml``'s full grids, scored against all the paper's reported
-numbers), writes readings.md, readings.json and readings.csv into the output directory
+numbers), writes readings.md, readings.json, readings.csv and fig1_threshold.png into the output directory
 (default ``results/readings_full``), and prints the timing and the findings per open
 statement. Same as ``rcsim readings --full --out DIR``.
 
-    python benchmarks/readings_full.py [OUT_DIR] [--workers N]   # about 2-3 minutes on 2 cores
+    python benchmarks/readings_full.py [OUT_DIR] [--workers N]   # about 3-4.5 minutes on 2 cores
 """
 
 from __future__ import annotations

@@ -248,7 +248,8 @@ def readings(
     force: Annotated[bool, typer.Option("--force", help="overwrite an earlier search in --out")] = False,
 ) -> None:
     """Search the inferred inputs of the paper's cases; score every reading against all the
-    paper's numbers; write readings.md, readings.json, readings.csv (docs/readings.md)."""
+    paper's numbers; write readings.md, readings.json, readings.csv and fig1_threshold.png
+    (docs/readings.md)."""
     from rich.progress import Progress
 
     from ..experiments import readings as rd
@@ -270,11 +271,14 @@ def readings(
     console.print(f"{len(o.scored)} readings ({o.grid} grid), {o.runs} runs in {o.wall_s:.1f} s",
                   highlight=False)
     for s, cands in a.statements.items():
+        chance = o.chance.get(s)
         console.print(f"  {s}: explained by {len(cands)} readings"
-                      + (f" (least broken: {len(cands[0].broken)} rows)" if cands else ""), highlight=False)
+                      + (f" (least broken: {len(cands[0].broken)} FC1 rows)" if cands else "")
+                      + (f"; by chance a pseudo-target is explained by {chance.median:g}"
+                         if chance and chance.counts else ""), highlight=False)
     console.print(f"  one reading explains all: {len(a.explains_all)} ({len(a.clear)} breaking nothing); "
-                  f"current readings kept. Wrote {out / 'readings.md'}, readings.json, readings.csv",
-                  highlight=False)
+                  f"current readings kept. Wrote {out / 'readings.md'}, readings.json, readings.csv"
+                  + (f", {rd.FIG1_FIGURE}" if o.fig1 is not None else ""), highlight=False)
 
 
 @app.command()
