@@ -8,7 +8,11 @@ them in :mod:`rcsim.experiments.reproduce`):
 - :mod:`.scoring`: results -> rows with verdicts, the gamma readings, the notes and their
   premises (:func:`.scoring.score` for any set of results);
 - :mod:`.render`: the figure tasks and the worker processes that draw them; :mod:`.png` writes
-  their files.
+  their files;
+- :mod:`.fig1_rolls` and :mod:`.fig1_threshold`: Fig. 1 read through its steady rolls, and near
+  the open loop's jump threshold (they run simulations);
+- :mod:`.readings_search` and :mod:`.readings_report`: the readings search's table, analysis
+  (including the chance of an explanation) and report, pure.
 
 The measurements themselves are :func:`rcsim.sim.metrics.measurements`.
 """
