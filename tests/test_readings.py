@@ -208,7 +208,8 @@ def test_a_reading_moves_the_rows_of_the_cases_it_affects_only(outcome):
     assert hold.values[GAMMA50] == d.values[GAMMA50]
     assert hold.values["fig1_open_loop_fc1.beta_min_deg"] != d.values["fig1_open_loop_fc1.beta_min_deg"]
     eps = _reading(outcome, eps=0.09)  # the AVSC cases only
-    assert set(eps.cases) == {"fig2", "fig2_design", "fig3", "sens_avsc_gamma50"}
+    assert set(eps.cases) == {"fig2", "fig2_design", "fig3", "sens_avsc_gamma50", "sens_avsc_gamma5",
+                              "fig2_no_integral"}
     assert (
         eps.verdicts["fig4_adaptive_fc1.settle_within_s"] == d.verdicts["fig4_adaptive_fc1.settle_within_s"]
     )
