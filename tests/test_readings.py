@@ -18,6 +18,7 @@ from typer.testing import CliRunner
 from rcsim.base.errors import InputError
 from rcsim.cli import app
 from rcsim.experiments import readings as rd
+from rcsim.experiments.report import Tolerance
 from rcsim.experiments.reproduce import load_cases
 from rcsim.experiments.reproduction import readings_report
 from rcsim.experiments.reproduction import readings_search as rs
@@ -146,6 +147,43 @@ def test_explains_breaks_and_explains_all_on_a_known_table():
     assert rs.combine(a, readings, "d").id == "r5"  # the same values: the reading already there
 
 
+def test_approximate_rows_are_broken_apart_and_cost_nothing():
+    """The table above with row y of approximate data (FC2): r3, which broke only y, now breaks
+    nothing that counts, ranks before r2 (one FC1 break) and lists y apart."""
+    statements = {"s2": ["b", "c"]}
+    verdicts = {
+        "d": {"b": "close", "c": "matches", "x": "matches", "y": "matches"},
+        "r2": {"b": "matches", "c": "matches", "x": "differs", "y": "matches"},
+        "r3": {"b": "matches", "c": "matches", "x": "matches", "y": "close"},
+    }
+    plain = rs.analyse(verdicts, "d", statements)
+    assert [(e.reading, e.broken) for e in plain.statements["s2"]] == [("r2", ("x",)), ("r3", ("y",))]
+    a = rs.analyse(verdicts, "d", statements, approximate=["y"])
+    r3, r2 = a.statements["s2"]
+    assert (r3.reading, r3.broken, r3.broken_approx) == ("r3", (), ("y",))
+    assert (r2.reading, r2.broken, r2.broken_approx) == ("r2", ("x",), ())
+    assert [e.reading for e in a.clear] == ["r3"]
+
+
+def test_chance_permutes_the_target_over_the_grid():
+    """Hand-counted: with |value - target| <= 0.5 matching, the paper's 1.2 is explained by a and b;
+    each reading's own value as a target: a and b explain 1.0 and 1.1, c alone 5.0, and d (never
+    settled) lends none. Only c breaks nothing."""
+    tol = Tolerance("abs", 0.5, 1.0)
+    values = {"a": [1.0], "b": [1.1], "c": [5.0], "d": [float("nan")]}
+    c = rs.chance(values, [1.2], [tol], free={"c"})
+    assert (c.n, c.explained, c.counts, c.free) == (4, 2, (2, 2, 1), (False, False, True))
+    assert c.median == 2.0 and c.at_least == pytest.approx(2 / 3) and c.free_share == pytest.approx(1 / 3)
+    assert rs.chance(values, [9.0], [tol]).explained == 0
+    # two rows, bounds ("within"): a reading explains a target when both its values are within it
+    bound = Tolerance("upper", close=1.5)
+    two = {"x": [4.0, 6.0], "y": [5.0, 5.0], "z": [3.0, 4.0]}
+    c = rs.chance(two, [5.0, 5.0], [bound, bound])
+    assert (c.explained, c.counts) == (2, (2, 2, 1))  # y, z; x: x, z; y: y, z; z: z
+    # 'close' explains when asked to
+    assert rs.chance(values, [1.2], [tol], explained_by=("matches", "close")).counts == (2, 2, 1)
+
+
 # --- the reduced grid end to end ------------------------------------------------------------
 
 
@@ -170,10 +208,42 @@ def test_a_reading_moves_the_rows_of_the_cases_it_affects_only(outcome):
     assert hold.values[GAMMA50] == d.values[GAMMA50]
     assert hold.values["fig1_open_loop_fc1.beta_min_deg"] != d.values["fig1_open_loop_fc1.beta_min_deg"]
     eps = _reading(outcome, eps=0.09)  # the AVSC cases only
-    assert set(eps.cases) == {"fig2", "fig2_design", "fig3", "sens_avsc_gamma50"}
+    assert set(eps.cases) == {"fig2", "fig2_design", "fig3", "sens_avsc_gamma50", "sens_avsc_gamma5",
+                              "fig2_no_integral"}
     assert (
         eps.verdicts["fig4_adaptive_fc1.settle_within_s"] == d.verdicts["fig4_adaptive_fc1.settle_within_s"]
     )
+
+
+def test_the_settling_band_remeasures_the_same_runs(outcome):
+    """A measurement, not an input: under the 5 % band only the settling rows can change, and the
+    runs are the same (every other statement's value is the default's)."""
+    d, five = outcome.default, _reading(outcome, settle_band="5pct")
+    settling = set(outcome.search.statements["settling"].rows)
+    assert {r for r, v in five.verdicts.items() if v != d.verdicts[r]} <= settling
+    assert five.verdicts != d.verdicts
+    assert all(five.values[r] == d.values[r] for r in five.values if r not in settling)
+    assert all(five.values[r] < d.values[r] for r in settling)  # a wider band is entered sooner
+
+
+def test_airframe_scales_act_on_each_cases_own_coefficients():
+    configs = rd.base_configs()
+    own = []
+    for case in ("fig2", "fig3"):  # FC1 and the FC2 approximation: each its own l_da, times 1.05
+        base = rd.resolve(configs[case], {}, "t").aircraft.coefficients
+        scaled = rd.resolve(configs[case], {"aircraft.l_da_scale": 1.05}, "t").aircraft.coefficients
+        assert scaled.l_da == pytest.approx(1.05 * base.l_da, rel=1e-15)
+        assert scaled._replace(l_da=base.l_da) == base
+        own.append(base.l_da)
+    assert own[0] != own[1]
+    for overrides, match in (
+        ({"aircraft.l_dax_scale": 1.05}, r"aircraft\.l_dax_scale: unknown airframe key"),
+        ({"aircraft.l_da_scale": "x"}, r"aircraft\.l_da_scale: must be a finite factor"),
+        ({"measure.settle_band": "3pct"}, r"measure\.settle_band: unknown settling band '3pct'"),
+        ({"measure.band": "5pct"}, r"measure\.band: unknown measurement option"),
+    ):
+        with pytest.raises(InputError, match=match):
+            rd.resolve(configs["fig2"], overrides, "t")
 
 
 def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome, tmp_path):
@@ -189,6 +259,17 @@ def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome
     assert len(data["readings"]) == len(outcome.scored)
     with (tmp_path / "readings.csv").open() as f:
         assert len(list(csv.reader(f))) == len(outcome.scored) + 1
+    # Fig. 1 near its threshold: every run of every curve of the reduced grid, the figure, the section
+    d = outcome.search.fig1_threshold
+    curves = data["fig1_threshold"]["curves"]
+    assert {p: len(v) for p, v in curves.items()} == {
+        p: g.reduced.n * len(d.durations_s) for p, g in d.curves.items()
+    }
+    assert (tmp_path / rd.FIG1_FIGURE).stat().st_size > 10_000
+    assert "## Fig. 1 near its jump threshold" in md and readings_report.describe(outcome.fig1) in md
+    for c in outcome.fig1.curves.values():
+        assert c.threshold(min(c.durations)) is not None
+    assert md.count("By chance:") == len(outcome.search.statements)
     with pytest.raises(InputError, match="already holds a readings search"):
         rd.check_output(tmp_path)
 

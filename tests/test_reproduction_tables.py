@@ -42,7 +42,7 @@ def _error(data) -> str:
 def test_the_packaged_tables_load():
     t = load_tables()
     assert load_tables() is t  # parsed once per file version
-    assert len(t.expanded) == 43 and len(t.cases) == 13 and len(t.figures) == 7
+    assert len(t.expanded) == 84 and len(t.cases) == 16 and len(t.figures) == 7
     assert {f"fig{i}" for i in range(1, 8)} == set(t.figures)
 
 
@@ -59,6 +59,14 @@ def test_unknown_keys_are_refused_with_one_line_naming_the_key(raw):
     data = copy.deepcopy(raw)
     del data["cases"]["fig2"]["config"]
     assert _error(data) == "t.yaml: cases.fig2.config: required key is missing"
+
+
+def _spec(data, path):
+    return next(s for s in data["specs"] if s["path"] == path)
+
+
+def _like(data):
+    return _spec(data, "fig4_adaptive_fc1.claims.0")["claim"]["like"]
 
 
 @pytest.mark.parametrize("edit,expected", [
@@ -83,6 +91,12 @@ def test_unknown_keys_are_refused_with_one_line_naming_the_key(raw):
     (lambda d: d["readings"].update(rank_by="fig5_adaptive_fc1_estimates"), "readings.rank_by"),
     (lambda d: d["readings"].update(text="{ranked.2.label}"), "unknown ranked entry"),
     (lambda d: d["tolerances"]["deflection"].update(match=2.0), "need 0 <= match <= close"),
+    (lambda d: _like(d).update(case="fig9"), "claim.like.case: unknown case 'fig9'"),
+    (lambda d: _like(d)["within"].update(claim=["x"]), "'claim' is not a numeric tolerance"),
+    (lambda d: _like(d)["within"].update(rate=["p_peek_degps"]), "unknown measurement 'p_peek_degps'"),
+    (lambda d: _spec(d, "fig4_adaptive_fc1.claims.0")["claim"].update(like=None), "a claim needs all"),
+    (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(measure="gamma"), "no measurement gamma_names"),
+    (lambda d: _spec(d, "appendix_fc1.w_a3.{key}").update(note="{assigned.value}"), "unknown assigned entry"),
 ])
 def test_cross_references_are_checked(raw, edit, expected):
     data = copy.deepcopy(raw)
@@ -120,7 +134,7 @@ def test_no_number_in_the_prose_outside_a_field():
     ("the command filter alone needs 6.7 s", ["6.7"]),
     ("peaks at about -12.7 deg", ["12.7"]),
     ("gamma (100, 1, 0.2) gives 0.16650", ["100", "1", "0.2", "0.16650"]),
-    ("needs {t_settle_phi_ref_s:.1f} s within {band_deg:g} deg", []),
+    ("needs {t_settle_ref_s:.1f} s within {band_deg:g} deg", []),
     ("FC1 and FC2, gamma2 and gamma3, w_a10, u_s1, s11*l_betaalpha", []),
     ("Fig. 2/4 settling, Figs. 4-7, Eq. 29, Eqs. 35, docs/model.md, section 3.5", []),
     ("FC2 at M = 0.7", ["0.7"]),
@@ -130,7 +144,8 @@ def test_stray_numbers_finds_literal_values_only(text, numbers):
 
 
 def test_every_field_of_the_prose_names_a_known_value():
-    roots = {"cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked"}
+    roots = {"cases", "paper", "limits", "values", "matched", "analysis", "readings", "ranked", "like",
+             "assigned"}
     for key, text in _prose(load_tables()):
         for ref in references(text):
             head = ref.split(".")[0]

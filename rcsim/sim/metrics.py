@@ -7,6 +7,8 @@ a :class:`~rcsim.io.result.Result`'s stored signals only. Tracking metrics need 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..io.result import Result
@@ -105,6 +107,54 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
 # finals, :meth:`Result.summary`), the :data:`METRICS` above, and the quantities below. Pure
 # functions of a stored result (and, for the elevator trim, of the aircraft it flew).
 
+@dataclass(frozen=True)
+class SettleBand:
+    """A settling band, per channel: an absolute width (``deg``) or a ``fraction`` of the
+    channel's step (its target minus its command's initial value: 360 deg for phi, alpha* -
+    alpha0 for alpha). ``label`` names it in the report, ``source`` says where it comes from."""
+
+    label: str
+    source: str
+    deg: float | None = None
+    fraction: float | None = None
+
+    def width_deg(self, step_deg: float) -> float:
+        """The band's half-width (deg) for a channel whose step is ``step_deg``."""
+        return float(self.deg) if self.deg is not None else float(self.fraction) * abs(step_deg)
+
+
+SETTLE_BANDS: dict[str, SettleBand] = {
+    "1deg": SettleBand(
+        "1 deg", deg=TARGET_BAND_DEG,
+        source="rcsim's time-to-target band (TARGET_BAND_DEG, issue 5's 'time to reach 1 deg'); not a "
+               "textbook settling criterion"),
+    "2pct": SettleBand(
+        "2 % of the step", fraction=0.02,
+        source="the common textbook settling time: the response reaches and stays within a band of a "
+               "percentage of its final value, 'usually 2 % or 5 %' (Ogata, Modern Control Engineering, "
+               "chapter on transient and steady-state response analyses, definitions of transient-response "
+               "specifications); 2 % is the criterion of Ogata's four-time-constant settling time"),
+    "5pct": SettleBand(
+        "5 % of the step", fraction=0.05,
+        source="the other common textbook criterion (Ogata, as for 2 %; three time constants)"),
+}
+"""The settling bands the report and the readings search know (``measurements(...,
+settle_band=...)``; the search varies it: docs/readings.md)."""
+
+SETTLE_BAND = "2pct"
+"""The band the report adopts for the paper's "within 5 s" (Figs. 2 and 4). Decided, with this
+reason, before the settling times under 2 % and 5 % were computed (the 1 deg result was known,
+and the issue reported two 5 % times): the paper does not say what "within 5 s" means, and in a
+control paper an unqualified settling time is the textbook one, a band of a percentage of the
+step; of the two common percentages, 2 % is the one Ogata's settling-time rule uses and the
+stricter. A relative band treats the 360 deg roll and the 8.5 deg angle-of-attack step alike,
+which the former absolute 1 deg band (0.28 % of the one, 12 % of the other) does not. The 1 deg
+and 5 % results are reported beside it."""
+
+APPENDIX_HALF_UNIT = 0.05
+"""Half a unit of the appendix's last printed digit: it prints w_a as 10^3 x [0.0022 ...], four
+decimals inside the factor, so an entry prints as 0.0 when its magnitude is below 0.05."""
+
 ESTIMATE_BOUND = (10.0, 1.0)
 """An estimate counts as bounded when finite and ``max |estimate| < 10 |true| + 1`` (a
 generous envelope: the paper only says its Fig. 5/7 estimates stay bounded)."""
@@ -131,7 +181,7 @@ MEASUREMENTS: dict[str, str] = {
     "status": "how the run ended (completed, left_region, failed)",
     "completed": "whether the run completed",
     "flight_condition": "the flight condition's name (FC1, FC2, ...)",
-    "band_deg": "the band of the time-to-target and settling measurements",
+    "band_deg": "the band of the time-to-target measurements (TARGET_BAND_DEG)",
     "beta_min_deg": "most negative beta",
     "t_beta_min_s": "when beta is most negative",
     "extrema_alpha": "number of local extrema of alpha",
@@ -143,14 +193,31 @@ MEASUREMENTS: dict[str, str] = {
     "phi_star_deg": "the roll target phi*",
     "alpha_star_deg": "the angle-of-attack target alpha*",
     "lambda_r": "the command generator's triple pole is at -lambda_r (1/s)",
-    "t_settle_s": "time after which phi and alpha stay within the band of their targets",
-    "t_settle_phi_ref_s": "time after which the command phi_ref stays within the band of phi*",
+    "settle_band": "the settling band of t_settle_s (SETTLE_BANDS; default SETTLE_BAND)",
+    "settle_band_phi_deg": "its half-width for phi",
+    "settle_band_alpha_deg": "its half-width for alpha",
+    "t_settle_s": "time after which phi and alpha stay within the settling band of their targets",
+    "t_settle_ref_s": "the same for the commands phi_ref and alpha_ref (the command generator alone)",
+    **{f"settle_band_{k}": f"the name of the band {k} ({b.label})" for k, b in SETTLE_BANDS.items()},
+    **{f"t_settle_{k}_s": f"t_settle_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
+    **{f"t_settle_ref_{k}_s": f"t_settle_ref_s with the band {b.label}" for k, b in SETTLE_BANDS.items()},
+    "err_persistence": "how much of the tracking error of phi and alpha persists: the larger of their "
+                       "persistence() ratios (near 1: a steady-state error; small: the error decays)",
     "elevator_trim_deg": "quasi-static elevator for alpha*, -mbar_alpha (alpha* - alpha0) / mbar_de",
     "gamma": "the SDU design parameters (gamma1, gamma2, gamma3)",
     "gamma12_ratio": "gamma1 / gamma2",
     "u_s1_true": "the true u_s1 of the SDU factor Us",
     "w_a_largest": "the true w_a entry of largest magnitude",
     "w_a_largest_name": "the name of that entry",
+    "w_a": "the true w_a, every entry (a list)",
+    "w_a_names": "the names of its entries (a list)",
+    "w_a_entries_printing_zero": "entries of the true w_a that print as 0.0 at the appendix's precision "
+                                 f"(|x| < {APPENDIX_HALF_UNIT:g})",
+    "minors": "the leading principal minors of the true B (a list)",
+    "minor_abs_min": "the smallest magnitude among them",
+    "n_lambda_hat": "number of adapted entries of lambda_hat (Step 1)",
+    "n_w_a_hat": "number of adapted entries of w_a_hat (the adaptive law)",
+    "n_adapted": "number of adapted parameters in all (lambda_hat, w_a_hat, u_s1_hat)",
     # adaptive law
     **{f"est_{k}_{part}": f"{what}: {desc}" for k, desc in ESTIMATES.items()
        for part, what in (("final", "final estimate"), ("true", "true value"),
@@ -168,6 +235,36 @@ def settle_time(t: np.ndarray, err: np.ndarray, band: float = TARGET_BAND_DEG) -
     if outside.size == 0:
         return float(t[0])
     return float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else float("nan")
+
+
+def settling(t: np.ndarray, signals, targets_deg: tuple[float, float],
+             band: SettleBand) -> tuple[tuple[float, float], float, float]:
+    """Settling of phi and alpha (``signals`` maps ``phi``, ``alpha`` and their references
+    ``phi_ref``, ``alpha_ref`` to arrays, rad) on their targets (deg) within ``band``: the two half-widths (deg), the
+    time after which both stay within them, and the same for the commands alone (NaN: not
+    settled by the end)."""
+    widths, response, command = [], [], []
+    for channel, target in zip(("phi", "alpha"), targets_deg, strict=True):
+        ref = np.degrees(signals[f"{channel}_ref"])
+        w = band.width_deg(target - ref[0])
+        widths.append(float(w))
+        response.append(settle_time(t, np.degrees(signals[channel]) - target, w))
+        command.append(settle_time(t, ref - target, w))
+    return (widths[0], widths[1]), float(np.max(response)), float(np.max(command))
+
+
+def persistence(t: np.ndarray, err: np.ndarray, window_s: float = 1.0, lag_s: float = 2.0) -> float:
+    """How much of an error is left: its RMS over the last ``window_s`` of the run over its RMS
+    over the ``window_s`` that ends ``lag_s`` earlier. Near 1 (or above) for an error that
+    persists, a steady-state error; small for one that decays (an error decaying with time
+    constant tau gives about exp(-lag_s / tau)). NaN if the run is too short or the earlier RMS is 0."""
+    end = t[-1]
+    last = (t > end - window_s) & (t <= end)
+    before = (t > end - lag_s - window_s) & (t <= end - lag_s)
+    if t[0] > end - lag_s - window_s or not last.any() or not before.any():
+        return float("nan")
+    earlier = float(np.sqrt(np.mean(err[before] ** 2)))
+    return float(np.sqrt(np.mean(err[last] ** 2)) / earlier) if earlier > 0 else float("nan")
 
 
 def extrema_count(v: np.ndarray, flat: float = 1e-12) -> int:
@@ -257,10 +354,13 @@ def _aircraft_of(result: Result):
     return build_case(cfg, result.name).aircraft
 
 
-def measurements(result: Result, aircraft=None) -> dict:
+def measurements(result: Result, aircraft=None, settle_band: str = SETTLE_BAND) -> dict:
     """Every applicable :data:`MEASUREMENTS` entry of ``result`` (numbers, bools, names;
     ``gamma`` a list). ``aircraft``: the :class:`~rcsim.model.aircraft.Aircraft` the run flew,
-    for the elevator trim (rebuilt from the stored config if not given)."""
+    for the elevator trim (rebuilt from the stored config if not given); ``settle_band``: a key
+    of :data:`SETTLE_BANDS`, the band of ``t_settle_s`` and ``t_settle_ref_s``."""
+    if settle_band not in SETTLE_BANDS:
+        raise ValueError(f"unknown settling band {settle_band!r} (known: {', '.join(SETTLE_BANDS)})")
     m: dict = {**result.summary(), **metrics(result)}
     s, a = result.signals, result.attrs
     t, deg = s["t"], np.degrees
@@ -278,9 +378,18 @@ def measurements(result: Result, aircraft=None) -> dict:
         phi_star, alpha_star = _targets(result)
         m["phi_star_deg"], m["alpha_star_deg"] = phi_star, alpha_star
         m["lambda_r"] = float(_config_value(result, "targets.lambda_r", float("nan")))
-        m["t_settle_s"] = max(settle_time(t, deg(s["phi"]) - phi_star),
-                              settle_time(t, deg(s["alpha"]) - alpha_star))
-        m["t_settle_phi_ref_s"] = settle_time(t, deg(phi_ref) - phi_star)
+        channels = {"phi": s["phi"], "alpha": s["alpha"], "phi_ref": phi_ref,
+                    "alpha_ref": result.reference_of("alpha")}
+        for key, band in SETTLE_BANDS.items():
+            m[f"settle_band_{key}"] = band.label
+            widths, m[f"t_settle_{key}_s"], m[f"t_settle_ref_{key}_s"] = settling(
+                t, channels, (phi_star, alpha_star), band)
+            if key == settle_band:
+                m["settle_band"] = band.label
+                m["settle_band_phi_deg"], m["settle_band_alpha_deg"] = widths
+                m["t_settle_s"], m["t_settle_ref_s"] = m[f"t_settle_{key}_s"], m[f"t_settle_ref_{key}_s"]
+        m["err_persistence"] = float(np.max([persistence(t, channels[k] - channels[f"{k}_ref"])
+                                             for k in ("phi", "alpha")]))
         c = (aircraft or _aircraft_of(result)).coefficients
         m["elevator_trim_deg"] = quasi_static_elevator_deg(c.mbar_alpha, c.mbar_de, c.alpha0,
                                                            np.radians(alpha_star))
@@ -294,6 +403,18 @@ def measurements(result: Result, aircraft=None) -> dict:
         i = int(np.argmax(np.abs(w)))
         m["u_s1_true"] = float(a["u_s1_true"])
         m["w_a_largest"], m["w_a_largest_name"] = float(w[i]), W_A_NAMES[i]
+        m["w_a"], m["w_a_names"] = [float(v) for v in w], list(W_A_NAMES)
+        m["w_a_entries_printing_zero"] = int(np.sum(np.abs(w) < APPENDIX_HALF_UNIT))
+    if "minors" in a:
+        minors = [float(v) for v in np.asarray(a["minors"])]
+        m["minors"], m["minor_abs_min"] = minors, float(np.min(np.abs(minors)))
+    estimates = result.with_role(Role.ESTIMATE)
+    if estimates:
+        m["n_adapted"] = sum(e.size for e in estimates)
+        for key, column in (("n_lambda_hat", "z_alpha_hat"), ("n_w_a_hat", ESTIMATE_COLUMNS["w_a10"])):
+            found = _estimate(result, column)
+            if found is not None:
+                m[key] = result.specs[found[0]].size
     if _estimate(result, ESTIMATE_COLUMNS["w_a10"]) is not None:
         for name in ESTIMATES:
             for part, v in estimate_summary(*estimate_trace(result, name)).items():
