@@ -51,33 +51,36 @@ def _targets(result: Result) -> tuple[float, float]:
     return float(t.get("phi_star_deg", 360.0)), float(t.get("alpha_star_deg", 10.0))
 
 
-def _values(t, x, D, ref, phi_star, alpha_star, band) -> np.ndarray:
-    """Every metric, in :data:`METRICS` order, from ``t`` (m,), ``x`` (m, 6) = phi, alpha,
-    beta, p, q, r (rad, rad/s), ``D`` (m, 3) deflections and ``ref`` (m, 2) phi_ref and
-    alpha_ref (rad), or None for a run without references."""
+def _values(t, S, has_ref, phi_star, alpha_star, band) -> np.ndarray:
+    """Every metric, in :data:`METRICS` order, from ``t`` (m,) and the rows of ``S`` (11, m):
+    phi, alpha, beta, p, q, r (rad, rad/s), the deflections delta_a, delta_r, delta_e (rad)
+    and the references phi_ref, alpha_ref (rad; ignored unless ``has_ref``). A few passes
+    over contiguous rows: a sweep computes this for every run."""
     k = 180.0 / np.pi
     out = np.full(len(_ORDER), np.nan)
-    out[0:4] = k * np.max(np.abs(x[:, 2:6]), axis=0)  # |beta|, |p|, |q|, |r| peaks
-    out[4:7] = k * np.max(np.abs(D), axis=0)
+    out[0:7] = k * np.max(np.abs(S[2:9]), axis=1)  # |beta|, |p|, |q|, |r|, |delta_i| peaks
     span = t[-1] - t[0]
     dt = np.diff(t)
-    if ref is not None:
-        for j, target in enumerate((phi_star, alpha_star)):  # phi, alpha
-            e = k * (x[:, j] - ref[:, j])
-            out[7 + j] = abs(e[-1])
-            out[9 + j] = np.sqrt(np.sum(0.5 * (e[:-1] ** 2 + e[1:] ** 2) * dt) / span) if span > 0 else 0.0
-            out[11 + j] = np.max(np.abs(e))
-            inside = np.flatnonzero(np.abs(k * x[:, j] - target) <= band)
+    w = np.zeros_like(t)  # trapezoid weights: sum(w * f) = int f dt
+    w[:-1] += 0.5 * dt
+    w[1:] += 0.5 * dt
+    if has_ref:
+        e = k * (S[0:2] - S[9:11])  # phi, alpha tracking errors (deg)
+        out[7:9] = np.abs(e[:, -1])
+        out[9:11] = np.sqrt((e * e) @ w / span) if span > 0 else 0.0
+        out[11:13] = np.max(np.abs(e), axis=1)
+        for j, target in enumerate((phi_star, alpha_star)):
+            inside = np.flatnonzero(np.abs(k * S[j] - target) <= band)
             if inside.size:
                 out[13 + j] = t[inside[0]]
-    sq = np.sum(D**2, axis=1) * k * k
-    out[15] = np.sum(0.5 * (sq[:-1] + sq[1:]) * dt)
-    inc = np.diff(D, axis=0)
+    D = S[6:9]
+    out[15] = k * k * (np.sum(D * D, axis=0) @ w)
+    inc = np.diff(D, axis=1)
     out[16] = k * np.sum(np.abs(inc))
     worst = 0
     for c in range(3):  # sign changes of the nonzero increments: how often a surface reverses
-        nz = np.sign(inc[inc[:, c] != 0.0, c])
-        worst = max(worst, int(np.sum(nz[1:] != nz[:-1])))
+        nz = np.sign(inc[c][inc[c] != 0.0])
+        worst = max(worst, int(np.count_nonzero(nz[1:] != nz[:-1])))
     out[17] = worst / span if span > 0 else 0.0
     return out
 
@@ -95,9 +98,9 @@ def metrics(result: Result, phi_star_deg: float | None = None, alpha_star_deg: f
         phi_star_deg = targets[0] if phi_star_deg is None else phi_star_deg
         alpha_star_deg = targets[1] if alpha_star_deg is None else alpha_star_deg
     t = np.asarray(s["t"], dtype=float)
-    x = np.column_stack([s[k] for k in ("phi", "alpha", "beta", "p", "q", "r")])
-    D = np.column_stack([s[k] for k in SURFACES])
-    values = _values(t, x, D, np.column_stack(refs) if has_ref else None, float(phi_star_deg or 0.0),
+    columns = [s[k] for k in ("phi", "alpha", "beta", "p", "q", "r", *SURFACES)]
+    columns += refs if has_ref else [s["phi"], s["alpha"]]  # placeholders, not read
+    values = _values(t, np.vstack(columns), has_ref, float(phi_star_deg or 0.0),
                      float(alpha_star_deg or 0.0), TARGET_BAND_DEG)
     return {k: float(v) for k, v in zip(_ORDER, values, strict=True)}
 
