@@ -27,6 +27,7 @@ from .base.errors import (
     OutputExistsError,
     OutputLockedError,
     OutputPathError,
+    OutputWriteError,
     ParameterFileError,
     RcsimError,
     ResultFileError,
@@ -46,7 +47,8 @@ from .sim.simulate import simulate
 
 __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
-    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "ParameterFileError",
+    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "OutputWriteError",
+    "ParameterFileError",
     "RcsimError",
     "Result", "ResultFileError", "SDU", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import ResultFileError
-from ..io.store import atomic_write, attr_value, code_provenance, open_rcsim_file
+from ..io.store import attr_value, code_provenance, open_rcsim_file, reading, write_hdf5
 from .rolls import Branch, Point, SteadyRolls
 from .trim import CONTROLS, RATE_STATES
 
@@ -79,32 +79,31 @@ def write_rolls(rolls: SteadyRolls, path: Path | str, force: bool = False, name:
     """Write ``rolls`` to ``path`` atomically (refuses to overwrite unless ``force``)."""
     units = parameter_units(rolls.parameter)
 
-    def write(tmp: Path) -> None:
-        with h5py.File(tmp, "w") as f:
-            f.attrs.update({
-                "format": FORMAT, "kind": KIND, "name": name or Path(path).stem,
-                "aircraft": rolls.aircraft, "flight_condition_label": rolls.label,
-                "provenance": rolls.provenance, "alpha0": rolls.alpha0, "parameter": rolls.parameter,
-                "parameter_units": units, "parameter_range": np.array(rolls.mu_range),
-                **code_provenance(),
-                "created": utc_now_iso(),
-                "wall_s": float(rolls.stats.get("wall_s", 0.0)), "points": int(rolls.stats.get("points", 0)),
-            })
-            branches = f.create_group("branches")
-            for k, b in enumerate(rolls.branches):
-                g = branches.create_group(str(k))
-                _columns(g, b.y, b.delta)
-                _put(g, "parameter", b.mu, units)
-                _put(g, "arclength", b.s, UNITS["arclength"])
-                _put(g, "stable", b.stable.astype(bool), UNITS["stable"])
-                _put(g, "eigenvalues", b.eigenvalues.astype(complex), UNITS["eigenvalues"])
-                _put(g, "point_type", b.point_type.astype(np.int8), UNITS["point_type"])
-                g.attrs["stops"] = np.array(list(b.stops), dtype=h5py.string_dtype())
-                g.attrs["start"] = int(b.start)
-            _points(f.create_group("folds"), rolls.folds, units, with_kind=False)
-            _points(f.create_group("stability_changes"), rolls.changes, units, with_kind=True)
+    def write(f: h5py.File) -> None:
+        f.attrs.update({
+            "format": FORMAT, "kind": KIND, "name": name or Path(path).stem,
+            "aircraft": rolls.aircraft, "flight_condition_label": rolls.label,
+            "provenance": rolls.provenance, "alpha0": rolls.alpha0, "parameter": rolls.parameter,
+            "parameter_units": units, "parameter_range": np.array(rolls.mu_range),
+            **code_provenance(),
+            "created": utc_now_iso(),
+            "wall_s": float(rolls.stats.get("wall_s", 0.0)), "points": int(rolls.stats.get("points", 0)),
+        })
+        branches = f.create_group("branches")
+        for k, b in enumerate(rolls.branches):
+            g = branches.create_group(str(k))
+            _columns(g, b.y, b.delta)
+            _put(g, "parameter", b.mu, units)
+            _put(g, "arclength", b.s, UNITS["arclength"])
+            _put(g, "stable", b.stable.astype(bool), UNITS["stable"])
+            _put(g, "eigenvalues", b.eigenvalues.astype(complex), UNITS["eigenvalues"])
+            _put(g, "point_type", b.point_type.astype(np.int8), UNITS["point_type"])
+            g.attrs["stops"] = np.array(list(b.stops), dtype=h5py.string_dtype())
+            g.attrs["start"] = int(b.start)
+        _points(f.create_group("folds"), rolls.folds, units, with_kind=False)
+        _points(f.create_group("stability_changes"), rolls.changes, units, with_kind=True)
 
-    return atomic_write(path, write, force)
+    return write_hdf5(path, write, force)
 
 
 def is_rolls_file(path: Path | str) -> bool:
@@ -129,11 +128,8 @@ def read_rolls(path: Path | str) -> SteadyRolls:
     """Read a file written by :func:`write_rolls`; a missing or foreign file is a
     :class:`~rcsim.base.errors.ResultFileError`."""
     path = Path(path)
-    with open_rcsim_file(path, FORMAT, "rolls") as f:
-        try:
-            return _read(f, path)
-        except KeyError as exc:
-            raise ResultFileError(path, str(exc.args[0]) if exc.args else None, "missing") from None
+    with open_rcsim_file(path, FORMAT, "rolls") as f, reading(path):
+        return _read(f, path)
 
 
 def _read(f: h5py.File, path: Path) -> SteadyRolls:

@@ -27,6 +27,9 @@ class InputError(RcsimError, ValueError):
         where = f"{self.source}: {key}: " if key else f"{self.source}: "
         super().__init__(where + reason)
 
+    def __reduce__(self):  # raised in worker processes too: pickled by its arguments
+        return type(self), (self.source, self.key, self.reason)
+
 
 class ConfigError(InputError):
     """An invalid experiment config (YAML)."""
@@ -60,10 +63,27 @@ class OutputExistsError(RcsimError, FileExistsError):
         self.reason = reason
         super().__init__(f"{path}: {reason}")
 
+    def __reduce__(self):
+        return type(self), (self.path, self.reason)
+
 
 class OutputPathError(InputError):
     """An output that cannot be written where it is asked for: its directory is a regular
     file, is not writable or cannot be created, or the output names an existing directory."""
+
+
+class OutputWriteError(RcsimError, OSError):
+    """An output that could not be written to its end: no space left on the device (ENOSPC), a
+    file-size limit (EFBIG), a quota, its directory removed or replaced during the work, a full
+    standard output. Nothing partial is left under the output's name. The CLI exits 4."""
+
+    def __init__(self, path: object, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{path}: {reason}")
+
+    def __reduce__(self):  # raised in worker processes too: pickled by its arguments
+        return type(self), (self.path, self.reason)
 
 
 class OutputLockedError(InputError):

@@ -7,30 +7,65 @@ Exit codes (README, "Command line", and :data:`EXIT_CODES`): 0 the work complete
 left the model's region is a physical outcome and counts as completed; so does a sweep or a
 campaign some of whose runs failed); 1 a numerical failure outside a run (e.g. a continuation
 that did not converge) or a drift found by ``reproduce --check``; 2 bad input of any kind,
-nothing written; 3 a run (or, with ``--strict``, a run of a sweep or campaign) failed; 130
+nothing written; 3 a run (or, with ``--strict``, a run of a sweep or campaign) failed; 4 an
+output could not be written to its end (no space left, a file-size limit, its directory removed,
+a full standard output), nothing partial left (a sweep keeps its journal for ``--resume``); 130
 interrupted (Ctrl-C), 143 terminated (SIGTERM), in both cases nothing partial written.
 """
 
 from __future__ import annotations
 
+import errno
+import os
 import signal
+import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from typing import NoReturn
 
 import typer
 from rich.console import Console
 from typer.core import TyperCommand, TyperGroup
 
-from ..base.errors import OutputExistsError
+from ..base.errors import OutputExistsError, OutputWriteError
 
-console = Console(soft_wrap=True, emoji=False)
+STDOUT = "standard output"
+"""What an :class:`~rcsim.base.errors.OutputWriteError` of a failed write to stdout names."""
+
+
+class _Stdout:
+    """The process's standard output as :data:`console` writes to it: whatever ``sys.stdout`` is
+    at the time of the write (a test runner replaces it); a write that fails (``> /dev/full``, a
+    closed pipe) is an :class:`~rcsim.base.errors.OutputWriteError` naming :data:`STDOUT`."""
+
+    def _do(self, method: str, *args):
+        try:
+            return getattr(sys.stdout, method)(*args)
+        except OSError as exc:
+            from ..io.store import os_reason
+
+            why = "closed (a broken pipe)" if exc.errno == errno.EPIPE else f"cannot write: {os_reason(exc)}"
+            raise OutputWriteError(STDOUT, why) from None
+
+    def write(self, text: str) -> int:
+        return self._do("write", text)
+
+    def flush(self) -> None:
+        self._do("flush")
+
+    def __getattr__(self, name: str):
+        return getattr(sys.stdout, name)
+
+
+console = Console(file=_Stdout(), soft_wrap=True, emoji=False)
 err_console = Console(stderr=True, emoji=False)
 
 EXIT_INPUT = 2
 """Exit code for bad input of any kind (configs, parameter files, HDF5 files, arguments)."""
 EXIT_FAILED = 3
 """Exit code when a run failed (its status is ``failed``)."""
+EXIT_WRITE = 4
+"""Exit code when an output could not be written to its end (ENOSPC, EFBIG, a full stdout)."""
 EXIT_INTERRUPTED = 130
 """Ctrl-C (128 + SIGINT)."""
 EXIT_TERMINATED = 143
@@ -41,8 +76,9 @@ EXIT_CODES = (
     "Exit codes: 0 completed (a run that left the model's region is a physical outcome, and a sweep or "
     "campaign completes even if some of its runs failed); 1 a numerical failure outside a run, or a "
     "drift found by reproduce --check; 2 bad input of any kind (one line on stderr, nothing written); "
-    "3 a run failed (for a sweep or campaign with --strict: any of its runs); 130 interrupted "
-    "(Ctrl-C), 143 terminated (SIGTERM)."
+    "3 a run failed (for a sweep or campaign with --strict: any of its runs); 4 an output could not "
+    "be written to its end (no space left, a file-size limit, a full stdout; nothing partial left, a "
+    "sweep keeps its journal for --resume); 130 interrupted (Ctrl-C), 143 terminated (SIGTERM)."
 )
 """The epilog of every command's ``--help`` (README, "Exit codes")."""
 
@@ -77,8 +113,8 @@ class Group(TyperGroup):
 
 
 class App(typer.Typer):
-    """``typer.Typer`` whose commands are :class:`Command` and carry :data:`EXIT_CODES` as
-    their epilog, unless they ask for another class or epilog."""
+    """``typer.Typer`` whose commands are :class:`Command` (unless they ask for another class)
+    and end their epilog (if any) with :data:`EXIT_CODES`."""
 
     def __init__(self, **kwargs) -> None:
         kwargs.setdefault("cls", Group)
@@ -87,7 +123,8 @@ class App(typer.Typer):
 
     def command(self, name: str | None = None, *, cls: type[TyperCommand] | None = None,
                 epilog: str | None = None, **kwargs):
-        return super().command(name, cls=cls or Command, epilog=epilog or EXIT_CODES, **kwargs)
+        epilog = f"{epilog}\n\n{EXIT_CODES}" if epilog else EXIT_CODES
+        return super().command(name, cls=cls or Command, epilog=epilog, **kwargs)
 
 
 class Terminated(KeyboardInterrupt):
@@ -116,9 +153,26 @@ def interruptible(what: str) -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def fail(exc: Exception) -> NoReturn:
-    """Print ``error: <exc>`` (one line, the file, key and reason) and exit with EXIT_INPUT."""
-    if isinstance(exc, OutputExistsError) and exc.reason.startswith("exists"):
-        exc = f"{exc.path}: exists; pass --force to overwrite"
-    err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-    raise typer.Exit(code=EXIT_INPUT)
+def fail(exc: Exception | str, code: int | None = None) -> NoReturn:
+    """Print ``error: <exc>`` (one line, the file, key and reason) and exit with ``code``:
+    :data:`EXIT_WRITE` for an :class:`~rcsim.base.errors.OutputWriteError`, else
+    :data:`EXIT_INPUT`."""
+    if code is None:
+        code = EXIT_WRITE if isinstance(exc, OutputWriteError) else EXIT_INPUT
+    if isinstance(exc, OutputExistsError):
+        exc = f"{exc.path}: {exc.reason}".replace("not overwritten (force it to overwrite)",
+                                                   "pass --force to overwrite")
+    if isinstance(exc, OutputWriteError) and exc.path == STDOUT:
+        silence_stdout()
+    err_console.print(f"error: {' '.join(str(exc).split())}", markup=False, highlight=False, soft_wrap=True)
+    raise typer.Exit(code=code)
+
+
+def silence_stdout() -> None:
+    """Point the standard output at ``/dev/null`` once a write to it failed, so that nothing
+    tries it again (the interpreter's last flush would print a second error)."""
+    with suppress(OSError, ValueError):
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+

@@ -6,6 +6,7 @@ and exit code 2, with nothing written; :func:`_fail` is the one place that maps 
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import Annotated
 
@@ -13,7 +14,7 @@ import typer
 from rich.table import Table
 
 from ..api import default_output, load_case
-from ..base.errors import InputError, OutputExistsError, RcsimError
+from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..experiments.sweeps.plan import MAX_RUNS
 from ..io.lock import output_lock
 from ..io.result import Result, Status
@@ -80,20 +81,27 @@ def print_summary(result: Result, out: Path | None = None) -> None:
         console.print(f"wrote {out}", highlight=False)
 
 
-@app.command()
+@app.command(epilog="Without --out the result goes to results/<config-stem>.h5; if that exists, it is kept "
+             "and the result goes to the first free numbered sibling (results/<stem>-2.h5, -3, ...), so "
+             "the same command can run again and loses nothing. --out PATH writes exactly PATH and "
+             "refuses an existing one unless --force.")
 def run(
     config: Annotated[Path, typer.Argument(help="YAML experiment config")],
     out: Annotated[
-        Path | None, typer.Option("--out", "-o", help="output HDF5 (default results/<stem>.h5)")
+        Path | None, typer.Option("--out", "-o", help="output HDF5 (default results/<stem>.h5, or the first "
+                                  "free results/<stem>-N.h5 if it exists)", show_default=False)
     ] = None,
-    force: Annotated[bool, typer.Option("--force", help="overwrite an existing output")] = False,
+    force: Annotated[bool, typer.Option(
+        "--force", help="overwrite an existing output (without --out: results/<stem>.h5 itself)")] = False,
 ) -> None:
-    """Run one config and write its time histories to HDF5."""
+    """Run one config and write its time histories to HDF5 (never over an existing result
+    unless --out and --force name it)."""
     target = out if out is not None else default_output(config)
+    number = out is None and not force
     try:
         case = load_case(config)
-        check_writable(target, force)
-    except (InputError, OutputExistsError, RcsimError) as exc:
+        check_writable(target, force or number)
+    except RcsimError as exc:
         fail(exc)
     with interruptible(f"the run of {config}"):
         try:
@@ -101,8 +109,13 @@ def run(
         except MemoryError:
             fail(InputError(config, "solver.output_dt_s", f"out of memory for {len(case.t_out)} output "
                             "samples of the run; raise solver.output_dt_s or shorten duration_s"))
-        write_result(result, target, force=force)
-    print_summary(result, target)
+        try:
+            written = write_result(result, target, force=force, number=number)
+        except RcsimError as exc:
+            fail(exc)
+    print_summary(result, written)
+    if written != target:
+        console.print(f"note: {target} exists and was kept", highlight=False)
     if result.status is Status.FAILED:
         raise typer.Exit(code=EXIT_FAILED)
 
@@ -126,23 +139,42 @@ def plot(
         "--panels", help="comma list: a,b,c,d (rates, angles, attitude, deflections), w_a10, w_a13, u_s1, "
                          "w_norm, or the groups response, estimates")] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="output directory")] = Path("results/figures"),
-    fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg")] = "png",
+    fmt: Annotated[str, typer.Option("--format", help="png, pdf or svg (every kind of file)")] = "png",
+    histories: Annotated[str | None, typer.Option(
+        "--histories", help="with a sweep file: draw the time histories it kept (--save-histories) of these "
+        "runs, overlaid, instead of its metrics: run indices (0,3,5) or 'all'", show_default=False)] = None,
 ) -> None:
     """Draw the paper's figure panels from stored results (never re-simulates); for a sweep
-    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more); for rolls files, the
-    bifurcation diagrams (several side by side)."""
+    file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more), or with --histories the
+    runs it kept; for rolls files, the bifurcation diagrams (several side by side)."""
     from ..analysis.rolls_store import is_rolls_file
     from ..io.store import read_result
-    from ..io.sweep_file import is_sweep_file
+    from ..io.sweep_file import is_sweep_file, read_sweep
+    from ..plotting.files import check_format, overlay_stem
     from ..plotting.rolls import plot_rolls
     from ..plotting.runs import plot_results
     from ..plotting.sweeps import plot_sweep
+    from .options import parse_histories
 
     try:
+        check_format(fmt)
+        wanted = parse_histories(histories, "--histories")
         check_writable(out, kind="directory")
-        if files and all(f.exists() and is_rolls_file(f) for f in files):
+        sweep = len(files) == 1 and files[0].is_file() and is_sweep_file(files[0])
+        if wanted is not None and not sweep:
+            raise InputError("--histories", None, "only with one sweep file")
+        if files and all(f.is_file() and is_rolls_file(f) for f in files):
             written = plot_rolls(files, out, fmt=fmt)
-        elif len(files) == 1 and files[0].exists() and is_sweep_file(files[0]):
+        elif sweep and wanted is not None:
+            sf = read_sweep(files[0])
+            runs = list(sf.histories) if wanted == "all" else wanted
+            if not runs:
+                raise InputError(files[0], "histories", "no run's time histories were kept (sweep with "
+                                 "--save-histories)")
+            results = [sf.history(i) for i in runs]
+            stem = overlay_stem([f"{files[0].stem}_run{i}" for i in runs])
+            written = plot_results(results, out, panels=panels, fmt=fmt, stem=stem)
+        elif sweep:
             metrics = [m.strip() for m in panels.split(",")] if panels else None
             written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics)
         else:
@@ -326,6 +358,18 @@ def campaign(
         raise typer.Exit(code=EXIT_FAILED)
 
 
-def main() -> None:  # pragma: no cover - console-script entry point
-    app()
+def main() -> None:
+    """The console script: :data:`app`, with what only a whole process can handle: a file-size
+    limit (``ulimit -f``) makes a write fail with ``EFBIG`` instead of killing the process with
+    SIGXFSZ, and a standard output that cannot take the output (``> /dev/full``, a closed pipe)
+    ends in one line on stderr and exit 4 instead of a traceback, wherever it happens."""
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    try:
+        app()
+    except OutputWriteError as exc:
+        try:
+            fail(exc)
+        except typer.Exit as done:
+            raise SystemExit(done.exit_code) from None
 

@@ -11,17 +11,21 @@ from typing import Any, Literal
 from ..base.errors import InputError
 
 
-def parse_histories(text: str | None) -> list[int] | Literal["all"] | None:
-    """``--save-histories``: ``all`` or comma-separated run indices (None: not given)."""
+def parse_histories(text: str | None, option: str = "--save-histories") -> list[int] | Literal["all"] | None:
+    """``--save-histories`` (or ``option``): ``all`` or comma-separated run indices, each >= 0
+    (None: not given). A bad value names the option, never a file."""
     if text is None:
         return None
     if text.strip() == "all":
         return "all"
     try:
-        return [int(x) for x in text.split(",") if x.strip()]
+        values = [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise InputError("--save-histories", None,
-                         f"expected 'all' or run indices such as 0,3,5, got {text!r}") from None
+        raise InputError(option, None, f"expected 'all' or run indices such as 0,3,5, got {text!r}") from None
+    negative = [v for v in values if v < 0]
+    if negative:
+        raise InputError(option, None, f"run indices start at 0, got {negative[0]}")
+    return values
 
 
 def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:

@@ -11,7 +11,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from ..base.errors import InputError, OutputExistsError, RcsimError
+from ..base.errors import InputError, RcsimError
 from ..io.store import check_writable
 from ..model.aircraft import BUILTIN, Aircraft, flight_condition, load_parameter_file
 from .console import console, err_console, fail
@@ -111,8 +111,8 @@ def rolls_command(
         stem = Path(aircraft).stem.lower() if aircraft.lower() not in BUILTIN else aircraft.lower()
         target = out if out is not None else Path("results") / f"rolls_{stem}.h5"
         check_writable(target, force)
-        executor = make_executor("local", workers=workers) if workers > 1 else None
-    except (InputError, OutputExistsError) as exc:
+        executor = make_executor("local", workers=workers) if workers != 1 else None  # -3: one line
+    except RcsimError as exc:
         fail(exc)
     try:
         rolls = roll_diagrams(ac, des, executor=executor, delta_r=math.radians(delta_r_deg),
@@ -122,5 +122,8 @@ def rolls_command(
         raise typer.Exit(code=1) from None
     except RcsimError as exc:
         fail(exc)
-    write_rolls(rolls, target, force=force)
+    try:
+        write_rolls(rolls, target, force=force)
+    except RcsimError as exc:
+        fail(exc)
     _summary(rolls, target)

@@ -25,7 +25,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from ..base.errors import InputError, OutputExistsError, RcsimError
+from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..experiments.sweeps.engine import SweepOutcome, SweepProgress, run_sweep
 from ..experiments.sweeps.journal import partial_dir
 from ..experiments.sweeps.plan import MAX_RUNS, Plan, default_sweep_output, gamma_plan, load_spec
@@ -36,6 +36,7 @@ from .console import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_TERMINATED,
+    EXIT_WRITE,
     Terminated,
     console,
     err_console,
@@ -151,6 +152,8 @@ def sweep_command(
         ex = make_executor(executor.value, workers=workers, scheduler=scheduler)
     except RcsimError as exc:
         planning.close()
+        if save_histories is not None and getattr(exc, "key", None) == "save_histories":
+            fail(InputError("--save-histories", None, exc.reason))  # the option, not the file, is at fault
         fail(exc)
     planning.close()
     target_path = out if out is not None else default_sweep_output(plan)
@@ -216,6 +219,10 @@ def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> Swe
         outcome = run_sweep(plan, target_path, executor=ex, resume=resume, force=force, progress=bar)
     except (RcsimError, OutputExistsError) as exc:
         bar.close()
+        journal = partial_dir(target_path)
+        if isinstance(exc, OutputWriteError) and (journal / "journal.jsonl").is_file():
+            fail(f"{exc}; the finished runs are kept in {journal}: rerun with --resume to continue",
+                 EXIT_WRITE)
         fail(exc)
     except KeyboardInterrupt as exc:
         bar.close()

@@ -58,7 +58,7 @@ from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
 from ..io.lock import output_lock
 from ..io.result import Status
-from ..io.store import atomic_write, check_writable, code_provenance
+from ..io.store import check_writable, code_provenance, write_bytes
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from ..model.plant import B_ENTRIES
 from ..plotting.sweeps import campaign_figures
@@ -337,10 +337,8 @@ def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force
     data = {"name": plan.name, "created": utc_now_iso(), **code_provenance(),
             "campaign": spec.model_dump(mode="json"), "summary": summary,
             "sweep_file": str(out_dir / "campaign.h5")}
-    atomic_write(out_dir / "report.json", lambda p: p.write_text(json.dumps(data, indent=1, default=_nan)),
-                 force=True)
-    atomic_write(out_dir / "report.md", lambda p: p.write_text(report_markdown(plan.name, spec, summary)),
-                 force=True)
+    write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_nan), force=True)
+    write_bytes(out_dir / "report.md", report_markdown(plan.name, spec, summary), force=True)
     by = {label: [r for r in outcome.records if r.index // spec.draws == i] for i, label in enumerate(labels)}
     campaign_figures({label: 100 * float(np.mean([succeeded(r, spec.success) for r in rs]))
                       for label, rs in by.items()},

@@ -33,7 +33,7 @@ from typing import Any
 from ..analysis.rolls import with_alpha0
 from ..base.errors import InputError, RcsimError
 from ..io.config import Config
-from ..io.store import atomic_write, check_writable, code_provenance
+from ..io.store import check_writable, code_provenance, write_bytes
 from ..model.aircraft import resolve_aircraft
 from ..sim.case import build_case
 from ..sim.simulate import simulate
@@ -243,7 +243,7 @@ def write_outputs(o: Outcome, out_dir: Path, force: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     texts = {"readings.md": to_markdown(o), "readings.json": to_json(o), "readings.csv": to_csv(o)}
     return [
-        atomic_write(out_dir / name, lambda p, t=text: p.write_text(t), force=force)
+        write_bytes(out_dir / name, text, force=force)
         for name, text in texts.items()
     ]
 

@@ -30,7 +30,7 @@ from ..api import load_case
 from ..base.errors import InputError
 from ..io.config import Config, load_config, packaged_configs_dir
 from ..io.result import Result, Status
-from ..io.store import atomic_write, code_provenance, write_result
+from ..io.store import code_provenance, write_bytes, write_result
 from ..sim.case import Case
 from ..sim.simulate import simulate
 from .report import Report, load_paper
@@ -192,8 +192,8 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
         analysis = {"steady_rolls": rolls_note.result()}
         wait_all(figures)
     report = build_report(results, measured, analysis, _meta(results), tables, paper)
-    atomic_write(out_dir / "report.md", lambda p: p.write_text(report.to_markdown()), force=True)
-    atomic_write(out_dir / "report.json", lambda p: p.write_text(report.to_json()), force=True)
+    write_bytes(out_dir / "report.md", report.to_markdown(), force=True)
+    write_bytes(out_dir / "report.json", report.to_json(), force=True)
     return report, results, measured
 
 
@@ -233,7 +233,7 @@ def write_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> Pat
     data = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **code_provenance(),
             "updated": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "cases": key_figures(measured)}
-    return atomic_write(path, lambda p: p.write_text(json.dumps(data, indent=1) + "\n"), force=True)
+    return write_bytes(path, json.dumps(data, indent=1) + "\n", force=True)
 
 
 __all__ = ["KEY_FIGURES", "check_expected", "expected_path", "figure_tasks", "key_figures", "layout_groups",

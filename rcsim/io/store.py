@@ -23,12 +23,15 @@ so a crash never leaves a half-written file under the final name.
 from __future__ import annotations
 
 import contextlib
+import errno
 import functools
+import glob
 import os
 import subprocess
 import tempfile
 import tomllib
-from collections.abc import Callable
+import uuid
+from collections.abc import Callable, Iterator
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Literal
@@ -37,7 +40,7 @@ import h5py
 import numpy as np
 
 from ..base.clock import utc_now_iso
-from ..base.errors import OutputExistsError, OutputPathError, ResultFileError
+from ..base.errors import OutputExistsError, OutputPathError, OutputWriteError, RcsimError, ResultFileError
 from .result import COLUMNS, UNITS, Result, Status
 
 FORMAT = "rcsim-run/1"
@@ -124,6 +127,20 @@ def code_provenance() -> dict[str, str | bool]:
 PROBE_PREFIX = ".rcsim-probe."
 """The name of the empty file :func:`check_writable` creates and removes at once."""
 
+NAME_EXTRA = 32
+"""Bytes an output's name may need beyond its own: rcsim writes ``NAME`` through
+``.NAME.<pid>.XXXXXXXX.tmp`` and locks it as ``NAME.lock`` (written through a temporary too), a
+sweep journals into ``NAME.partial``."""
+
+_REASONS = {errno.ENOSPC: "no space left on the device", errno.EDQUOT: "disk quota exceeded",
+            errno.EFBIG: "file too large (a file-size limit, ulimit -f)",
+            errno.ENAMETOOLONG: "name too long for the file system", errno.EROFS: "read-only file system"}
+
+
+def os_reason(exc: OSError) -> str:
+    """What an ``OSError`` of a write means, in words (``no space left on the device``)."""
+    return _REASONS.get(exc.errno, (exc.strerror or str(exc)).lower() if exc.errno else str(exc))
+
 
 def _can_write_into(directory: Path) -> bool:
     """Whether a file can be created in ``directory``, tried (``os.access`` says yes to root
@@ -140,30 +157,82 @@ def _can_write_into(directory: Path) -> bool:
     return True
 
 
+def broken_link(path: Path) -> str | None:
+    """If ``path`` is a symbolic link that leads nowhere: ``a dangling symbolic link to X`` or
+    ``a symbolic link loop``; None otherwise (not a link, or a link to something)."""
+    if not path.is_symlink():
+        return None
+    try:
+        path.resolve(strict=True)
+    except FileNotFoundError:
+        return f"a dangling symbolic link to {os.readlink(path)}"
+    except (OSError, RuntimeError):  # ELOOP (RuntimeError before Python 3.13)
+        return "a symbolic link loop"
+    return None
+
+
+def _limit(directory: Path, name: str, fallback: int) -> int:
+    try:
+        return os.pathconf(directory, name)
+    except (OSError, ValueError):
+        return fallback
+
+
+def _check_lengths(path: Path, existing: Path) -> None:
+    """Names longer than the file system takes (``existing`` is the deepest existing directory)."""
+    name_max = _limit(existing, "PC_NAME_MAX", 255)
+    missing = path.relative_to(existing).parts if path.is_relative_to(existing) else path.parts[-1:]
+    for n, part in enumerate(missing):
+        size = len(os.fsencode(part))
+        room = name_max - (NAME_EXTRA if n == len(missing) - 1 else 0)
+        if size > room:
+            what = "name" if n == len(missing) - 1 else f"directory name {part[:24]}..."
+            raise OutputPathError(path, None, f"{what} too long for the file system ({size} bytes; at most "
+                                  f"{room} here, as rcsim writes through a temporary name {NAME_EXTRA} bytes "
+                                  "longer)")
+    size = len(os.fsencode(str(path.absolute())))
+    room = _limit(existing, "PC_PATH_MAX", 4096) - NAME_EXTRA
+    if size > room:
+        raise OutputPathError(path, None, f"path too long for the file system ({size} bytes; at most {room})")
+
+
 def check_writable(path: Path | str, force: bool = False,
                    kind: Literal["file", "directory"] = "file") -> None:
     """Check, before any work, that the output ``path`` can be written; nothing is left behind.
 
     ``kind="file"``: ``path`` must not be a directory, must not exist unless ``force``
-    (:class:`OutputExistsError`), and its directory must exist or be creatable, and be
-    writable. ``kind="directory"`` (an output directory): ``path`` is a writable directory
-    or can be created. Every other failure is an :class:`~rcsim.base.errors.OutputPathError`
-    naming ``path`` and the reason.
+    (:class:`OutputExistsError`; a symbolic link exists, even one that leads nowhere), and its
+    directory must exist or be creatable, and be writable. ``kind="directory"`` (an output
+    directory): ``path`` is a writable directory or can be created. Names too long for the file
+    system (with the room rcsim's temporary names need), a dangling symbolic link or a loop
+    among the directories, are refused too. Every other failure is an
+    :class:`~rcsim.base.errors.OutputPathError` naming ``path`` and the reason.
     """
     if kind not in ("file", "directory"):
         raise ValueError(f"kind must be 'file' or 'directory', got {kind!r}")
     path = Path(path)
-    if path.exists():
+    directory = path if kind == "directory" else path.parent
+    existing = directory
+    while not os.path.lexists(existing) and existing != existing.parent:
+        existing = existing.parent
+    if existing.is_dir():
+        _check_lengths(path, existing)  # first: a name too long cannot even be looked up
+    link = broken_link(path)
+    if link is not None:
+        if kind == "directory":
+            raise OutputPathError(path, None, f"is {link}; name a directory")
+        if not force:
+            raise OutputExistsError(path, f"exists ({link}); not overwritten (force it to overwrite)")
+    elif path.exists():
         if kind == "file" and path.is_dir():
             raise OutputPathError(path, None, "is a directory; name a file (e.g. DIR/NAME.h5)")
         if kind == "file" and not force:
             raise OutputExistsError(path)
         if kind == "directory" and not path.is_dir():
             raise OutputPathError(path, None, "exists and is not a directory")
-    directory = path if kind == "directory" else path.parent
-    existing = directory
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
+    link = broken_link(existing)
+    if link is not None:
+        raise OutputPathError(path, None, f"cannot create it: {existing} is {link}")
     if not existing.is_dir():
         raise OutputPathError(path, None, f"cannot create it: {existing} is a file, not a directory")
     if not _can_write_into(existing):
@@ -176,7 +245,7 @@ def remove_stale_temporaries(path: Path) -> list[Path]:
     """Remove the temporary files of earlier writes to ``path`` whose process is gone (a write
     killed by SIGKILL or a power cut leaves ``.NAME.<pid>.XXXX.tmp`` behind); returns them."""
     removed = []
-    for tmp in path.parent.glob(f".{path.name}.*.tmp"):
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
         pid_text = tmp.name[len(path.name) + 2:].split(".", 1)[0]
         if not pid_text.isdigit() or _alive(int(pid_text)):
             continue
@@ -195,30 +264,119 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def atomic_write(path: Path | str, write: Callable[[Path], None], force: bool = False) -> Path:
-    """Call ``write(tmp_path)`` and rename the file to ``path``; the rename is atomic.
+MAX_NUMBER = 9999
+"""Most numbered siblings tried by ``atomic_write(..., number=True)``."""
 
-    Refuses (:class:`OutputExistsError`) to replace an existing ``path`` unless ``force``.
-    On any failure (Ctrl-C included) the temporary file is removed and ``path`` is untouched;
-    temporaries that a killed process left are removed first (:func:`remove_stale_temporaries`).
+
+def numbered(path: Path | str, n: int) -> Path:
+    """``path`` for ``n = 1``, else its ``n``-th numbered sibling: ``results/fc1_avsc-2.h5``."""
+    path = Path(path)
+    return path if n == 1 else path.with_name(f"{path.stem}-{n}{path.suffix}")
+
+
+def _free_number(path: Path | str) -> int:
+    for n in range(1, MAX_NUMBER + 1):
+        if not os.path.lexists(numbered(path, n)):
+            return n
+    raise OutputPathError(path, None, f"{MAX_NUMBER} numbered siblings exist; name the output")
+
+
+def free_path(path: Path | str) -> Path:
+    """``path``, or its first numbered sibling (:func:`numbered`) that does not exist."""
+    return numbered(path, _free_number(path))
+
+
+def _commit(tmp: Path, path: Path, force: bool, number: bool) -> Path:
+    """Move the finished ``tmp`` to ``path`` (replacing it only with ``force``; with ``number``,
+    to the first free numbered sibling): a hard link, which fails if the name is taken, so two
+    writers racing for one name never overwrite each other."""
+    if force:
+        os.replace(tmp, path)
+        return path
+    for n in range(_free_number(path), MAX_NUMBER + 1) if number else (1,):
+        target = numbered(path, n)
+        try:
+            os.link(tmp, target)
+            return target
+        except FileExistsError:
+            continue
+        except OSError as exc:  # a file system without hard links: check, then rename
+            if exc.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK):
+                raise
+            if not os.path.lexists(target):
+                os.replace(tmp, target)
+                return target
+    raise OutputExistsError(path, "appeared while writing (another process wrote it); not overwritten")
+
+
+def atomic_write(path: Path | str, write: Callable[[Path], None], force: bool = False,
+                 number: bool = False) -> Path:
+    """Call ``write(tmp_path)`` and move the file to ``path`` atomically; returns where it went.
+
+    Refuses (:class:`OutputExistsError`) to replace an existing ``path`` unless ``force``;
+    with ``number`` an existing ``path`` is kept and the file goes to the first free numbered
+    sibling instead (``NAME-2.h5``, ``NAME-3.h5``, ...). A write that cannot finish (no space
+    left, a file-size limit, the directory removed or replaced by a file) is an
+    :class:`~rcsim.base.errors.OutputWriteError`. On any failure (Ctrl-C included) the
+    temporary file is removed and ``path`` is untouched; temporaries that a killed process left
+    are removed first (:func:`remove_stale_temporaries`).
     """
     path = Path(path)
-    check_writable(path, force)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temporaries(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
     try:
+        check_writable(path, force or number)
+    except OutputPathError as exc:  # checked before the work, and no longer true after it
+        raise OutputWriteError(path, f"cannot write: {exc.reason}; nothing was written") from None
+    tmp_path = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(path)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        tmp_path = Path(tmp)
         write(tmp_path)
         os.chmod(tmp_path, 0o666 & ~_UMASK)
-        if path.exists() and not force:
-            raise OutputExistsError(path, "appeared while writing; not overwritten")
-        os.replace(tmp_path, path)
+        return _commit(tmp_path, path, force, number)
+    except RcsimError:
+        raise
+    except OSError as exc:
+        gone = exc.errno in (errno.ENOENT, errno.ENOTDIR) and not path.parent.is_dir()
+        reason = f"its directory {path.parent} was removed or replaced" if gone else os_reason(exc)
+        raise OutputWriteError(path, f"cannot write: {reason}; nothing was written") from None
     finally:
-        if tmp_path.exists():
-            tmp_path.unlink()
-    return path
+        if tmp_path is not None:
+            with contextlib.suppress(OSError):
+                tmp_path.unlink()
+
+
+def write_bytes(path: Path | str, data: bytes | str, force: bool = False, number: bool = False) -> Path:
+    """Write ``data`` (text is UTF-8) to ``path`` through :func:`atomic_write`, with plain
+    ``os.write`` calls (whose failure is the one a full disk gives)."""
+    raw = data.encode() if isinstance(data, str) else data
+
+    def write(tmp: Path) -> None:
+        fd = os.open(tmp, os.O_WRONLY | os.O_TRUNC)
+        try:
+            view = memoryview(raw)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
+
+    return atomic_write(path, write, force, number)
+
+
+def write_hdf5(path: Path | str, fill: Callable[[h5py.File], None], force: bool = False,
+               number: bool = False) -> Path:
+    """Build an HDF5 file in memory (``fill(f)``) and write it with :func:`write_bytes`.
+
+    The HDF5 library then never writes to disk itself: a full disk or a file-size limit is one
+    failing ``os.write`` (an :class:`~rcsim.base.errors.OutputWriteError`), never a failure
+    inside the library, which cannot close a file whose write failed (it crashed the process)."""
+    with h5py.File(f"rcsim-{uuid.uuid4().hex}.h5", "w", driver="core", backing_store=False) as f:
+        fill(f)
+        f.flush()
+        image = f.id.get_file_image()
+    return write_bytes(path, image, force, number)
 
 
 def _set_attr(obj, key: str, value) -> None:
@@ -230,34 +388,35 @@ def _set_attr(obj, key: str, value) -> None:
         obj.attrs[key] = value
 
 
-def write_result(result: Result, path: Path | str, force: bool = False) -> Path:
-    """Write ``result`` to ``path`` (HDF5) atomically; see the module docstring for the layout."""
+def write_result(result: Result, path: Path | str, force: bool = False, number: bool = False) -> Path:
+    """Write ``result`` to ``path`` (HDF5) atomically; see the module docstring for the layout.
+    Returns the path written: with ``number`` an existing ``path`` is kept and the result goes
+    to its first free numbered sibling (``NAME-2.h5``, ...; :func:`atomic_write`)."""
 
-    def write(tmp: Path) -> None:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = FORMAT
-            f.attrs["name"] = result.name
-            f.attrs["config"] = result.config_yaml
-            f.attrs.update(code_provenance())
-            f.attrs["status"] = result.status.value
-            f.attrs["status_detail"] = result.status_detail
-            f.attrs["t_stop"] = result.t_stop
-            f.attrs["created"] = utc_now_iso()
-            for k, v in result.attrs.items():
-                _set_attr(f, k, v)
-            g = f.create_group("signals")
-            for name, arr in result.signals.items():
-                ds = g.create_dataset(name, data=np.asarray(arr), compression="gzip", shuffle=True)
-                ds.attrs["units"] = result.units.get(name, UNITS.get(name, ""))
-                columns = result.columns.get(name, COLUMNS.get(name))
-                if columns is not None and ds.ndim == 2 and ds.shape[1] == len(columns):
-                    ds.attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
-            attach_time_scale(g)
-            s = f.create_group("solver")
-            for k, v in result.stats.items():
-                s.attrs[k] = v
+    def write(f: h5py.File) -> None:
+        f.attrs["format"] = FORMAT
+        f.attrs["name"] = result.name
+        f.attrs["config"] = result.config_yaml
+        f.attrs.update(code_provenance())
+        f.attrs["status"] = result.status.value
+        f.attrs["status_detail"] = result.status_detail
+        f.attrs["t_stop"] = result.t_stop
+        f.attrs["created"] = utc_now_iso()
+        for k, v in result.attrs.items():
+            _set_attr(f, k, v)
+        g = f.create_group("signals")
+        for name, arr in result.signals.items():
+            ds = g.create_dataset(name, data=np.asarray(arr), compression="gzip", shuffle=True)
+            ds.attrs["units"] = result.units.get(name, UNITS.get(name, ""))
+            columns = result.columns.get(name, COLUMNS.get(name))
+            if columns is not None and ds.ndim == 2 and ds.shape[1] == len(columns):
+                ds.attrs["columns"] = np.array(columns, dtype=h5py.string_dtype())
+        attach_time_scale(g)
+        s = f.create_group("solver")
+        for k, v in result.stats.items():
+            s.attrs[k] = v
 
-    return atomic_write(path, write, force)
+    return write_hdf5(path, write, force, number)
 
 
 _SCALE_ATTRS = ("DIMENSION_LIST", "DIMENSION_LABELS", "REFERENCE_LIST", "CLASS", "NAME")
@@ -299,53 +458,141 @@ _CORE = {"format", "name", "config", "rcsim_version", "git_commit", "git_dirty",
          "t_stop", "created"}
 
 
+def _hdf5_reason(exc: OSError) -> str:
+    """The gist of an HDF5 error: ``filter returned failure during read``."""
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    inner = text[text.find("(") + 1:text.rfind(")")] if "(" in text and text.endswith(")") else text
+    return inner.split(", errno =")[0].strip() or text
+
+
 def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
     """Open an rcsim HDF5 file of format ``fmt`` for reading (the caller closes it); a missing,
-    non-HDF5 or foreign file is a :class:`~rcsim.base.errors.ResultFileError` naming the reason."""
+    unreadable, non-HDF5 or foreign file, a directory, or a file another process holds locked
+    is a :class:`~rcsim.base.errors.ResultFileError` naming the reason."""
     path = Path(path)
     if not path.exists():
         raise ResultFileError(path, None, "file not found")
+    if path.is_dir():
+        raise ResultFileError(path, None, f"is a directory, not a file (name the {what} files in it)")
     try:
         f = h5py.File(path, "r")
-    except OSError:
-        with open(path, "rb") as raw:
-            head = raw.read(8)
+    except OSError as exc:
+        if exc.errno in (errno.EAGAIN, errno.EWOULDBLOCK) or "unable to lock file" in str(exc):
+            raise ResultFileError(path, None, "in use: another process has it open for writing (HDF5 locks "
+                                  "it meanwhile); try again when that process is done") from None
+        try:
+            with open(path, "rb") as raw:
+                head = raw.read(8)
+        except OSError as inner:
+            raise ResultFileError(path, None, f"cannot read: {os_reason(inner)}") from None
         reason = "a truncated or damaged HDF5 file" if head == HDF5_SIGNATURE else "not an HDF5 file"
         raise ResultFileError(path, None, reason) from None
-    found = attr_value(f.attrs.get("format", ""))
+    try:
+        found = attr_value(f.attrs.get("format", ""))
+    except OSError:
+        found = None
     if found != fmt:
         f.close()
-        got = f"format {found!r}" if found else "no 'format' attribute"
+        got = (f"format {found!r}" if isinstance(found, str) and found else "no 'format' attribute"
+               if found == "" else "an unreadable or non-text 'format' attribute")
         raise ResultFileError(path, "format", f"not an rcsim {what} file ({got}; expected {fmt!r})")
     return f
 
 
+def read_dataset(group: h5py.Group, name: str, path: Path | str) -> np.ndarray:
+    """``group[name][()]``; missing, a group instead of a dataset, or damaged (a chunk that does not
+    decompress) is a one-line :class:`~rcsim.base.errors.ResultFileError` naming the object."""
+    key = f"{group.name.strip('/')}/{name}".lstrip("/")
+    obj = group.get(name)
+    if obj is None:
+        raise ResultFileError(path, key, "missing")
+    if not isinstance(obj, h5py.Dataset):
+        raise ResultFileError(path, key, "a group, not a dataset (not laid out as rcsim writes it)")
+    try:
+        return obj[()]
+    except OSError as exc:
+        raise ResultFileError(path, key, f"damaged: cannot be read ({_hdf5_reason(exc)})") from None
+
+
+def read_group(parent: h5py.Group, name: str, path: Path | str) -> h5py.Group:
+    """``parent[name]``, which must be a group (else a one-line ResultFileError)."""
+    key = f"{parent.name.strip('/')}/{name}".lstrip("/")
+    obj = parent.get(name)
+    if obj is None:
+        raise ResultFileError(path, key, "missing")
+    if not isinstance(obj, h5py.Group):
+        raise ResultFileError(path, key, "a dataset, not a group (not laid out as rcsim writes it)")
+    return obj
+
+
+@contextlib.contextmanager
+def reading(path: Path | str) -> Iterator[None]:
+    """Inside: reading a file's objects; a missing object, one of the wrong kind or a damaged one
+    becomes a one-line :class:`~rcsim.base.errors.ResultFileError` (the readers that do not name
+    each object they read)."""
+    try:
+        yield
+    except ResultFileError:
+        raise
+    except KeyError as exc:
+        key = str(exc.args[0]) if exc.args else None
+        raise ResultFileError(path, key, "missing") from None
+    except OSError as exc:
+        raise ResultFileError(path, None, f"damaged: cannot be read ({_hdf5_reason(exc)})") from None
+    except (TypeError, AttributeError, ValueError, IndexError) as exc:
+        raise ResultFileError(path, None, f"not laid out as rcsim writes it ({type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+
+
+PLANT_SIGNALS = ("t", "phi", "alpha", "beta", "theta", "p", "q", "r", "delta_a", "delta_r", "delta_e")
+"""The signals every run file has (the plant's states and deflections)."""
+
+
 def read_result(path: Path | str) -> Result:
-    """Read a run written by :func:`write_result`; a missing or foreign file is a
-    :class:`~rcsim.base.errors.ResultFileError`."""
+    """Read a run written by :func:`write_result`; a missing, foreign, incomplete or damaged
+    file is a :class:`~rcsim.base.errors.ResultFileError`."""
     path = Path(path)
     with open_rcsim_file(path, FORMAT, "run") as f:
-        if "signals" not in f or "t" not in f["signals"]:
-            raise ResultFileError(path, "signals/t", "missing")
+        return read_run_group(f, path)
+
+
+def read_run_group(g: h5py.Group, path: Path | str) -> Result:
+    """A run laid out as an ``rcsim-run/1`` file's root, from the group ``g`` of the file ``path``
+    (the root of a run file, or a sweep file's ``histories/<i>``)."""
+    where = g.name.strip("/")
+    prefix = f"{where}/" if where else ""
+    with reading(path):
+        signals_group = read_group(g, "signals", path)
+        missing = [n for n in PLANT_SIGNALS if n not in signals_group]
+        if missing:
+            held = ", ".join(signals_group) or "nothing"
+            raise ResultFileError(path, f"{prefix}signals/{missing[0]}",
+                                  f"missing (the run holds {held}: not a complete rcsim run)")
         try:
-            status = Status(attr_value(f.attrs["status"]))
-        except (KeyError, ValueError):
-            raise ResultFileError(path, "status", "missing or unknown") from None
-        signals = {name: ds[()] for name, ds in f["signals"].items()}
-        units = {name: attr_value(ds.attrs.get("units", "")) for name, ds in f["signals"].items()}
-        columns = {name: tuple(attr_value(ds.attrs["columns"])) for name, ds in f["signals"].items()
+            status = Status(attr_value(g.attrs["status"]))
+        except (KeyError, ValueError, TypeError):
+            raise ResultFileError(path, f"{prefix}status", "missing or unknown") from None
+        signals = {name: read_dataset(signals_group, name, path) for name in signals_group}
+        n = len(signals["t"])
+        for name, values in signals.items():
+            if np.ndim(values) < 1 or len(values) != n:
+                raise ResultFileError(path, f"{prefix}signals/{name}", f"{np.shape(values)} values, not one "
+                                      f"per sample of t ({n})")
+        datasets = signals_group.values()
+        units = {ds.name.rsplit("/", 1)[1]: attr_value(ds.attrs.get("units", "")) for ds in datasets}
+        columns = {ds.name.rsplit("/", 1)[1]: tuple(attr_value(ds.attrs["columns"])) for ds in datasets
                    if "columns" in ds.attrs}
-        attrs = {k: attr_value(v) for k, v in f.attrs.items() if k not in _CORE}
-        attrs.update({k: attr_value(f.attrs[k]) for k in ("rcsim_version", "git_commit", "git_dirty",
-                                                            "created") if k in f.attrs})
-        stats = {k: attr_value(v) for k, v in f["solver"].attrs.items()} if "solver" in f else {}
+        attrs = {k: attr_value(v) for k, v in g.attrs.items() if k not in _CORE}
+        attrs.update({k: attr_value(g.attrs[k]) for k in ("rcsim_version", "git_commit", "git_dirty",
+                                                            "created") if k in g.attrs})
+        stats = {k: attr_value(v) for k, v in g["solver"].attrs.items()} if "solver" in g else {}
         return Result(
-            name=attr_value(f.attrs.get("name", path.stem)),
+            name=attr_value(g.attrs.get("name", Path(path).stem)),
             status=status,
-            status_detail=attr_value(f.attrs.get("status_detail", "")),
-            t_stop=float(f.attrs.get("t_stop", signals["t"][-1])),
+            status_detail=attr_value(g.attrs.get("status_detail", "")),
+            t_stop=float(g.attrs.get("t_stop", signals["t"][-1] if n else 0.0)),
             signals=signals,
-            config_text=attr_value(f.attrs.get("config", "")),
+            config_text=attr_value(g.attrs.get("config", "")),
             attrs=attrs,
             stats=stats,
             units=units,

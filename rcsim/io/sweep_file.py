@@ -38,8 +38,18 @@ import h5py
 import numpy as np
 
 from ..base.clock import utc_now_iso
-from ..base.errors import ResultFileError
-from .store import atomic_write, attach_time_scale, code_provenance, open_rcsim_file
+from ..base.errors import InputError, ResultFileError
+from .result import Result
+from .store import (
+    attach_time_scale,
+    code_provenance,
+    open_rcsim_file,
+    read_dataset,
+    read_group,
+    read_run_group,
+    reading,
+    write_hdf5,
+)
 from .sweep_arrays import to_pandas, to_xarray
 
 FORMAT = "rcsim-sweep/1"
@@ -93,49 +103,48 @@ def write_sweep_file(path: str | Path, *, attrs: Mapping[str, Any], shape: Seque
     from the ``rcsim-run/1`` files ``history_path(i)``.
     """
 
-    def write(tmp: Path) -> None:
-        with h5py.File(tmp, "w") as f:
-            a = f.attrs
-            a["format"] = FORMAT
-            a["created"] = utc_now_iso()
-            a.update(code_provenance())
-            for k, v in attrs.items():
-                a[k] = v
-            a["axes"] = _strings([p.key for p in params])
-            a["shape"] = np.array(shape, dtype=np.int64)
-            a["n_runs"] = len(runs["status"])
-            a["histories"] = np.array(histories, dtype=np.int64)
-            g = f.create_group("params")
-            for p in params:
-                ds = g.create_dataset(p.key, data=_column(list(p.column)))
-                ds.attrs["label"] = p.label
-                ds.attrs["spacing"] = p.spacing
-                ds.attrs["values"] = _column(list(p.values))
-            g = f.create_group("runs")
-            g.create_dataset("status", data=_strings(runs["status"]))
-            g.create_dataset("status_detail", data=_strings(runs["status_detail"]))
-            for k in ("t_stop_s", "wall_s"):
-                g.create_dataset(k, data=np.array(runs[k], dtype=np.float64))
-            g.create_dataset("nfev", data=np.array(runs["nfev"], dtype=np.int64))
-            if "stiffness_per_s" in runs:
-                g.create_dataset("stiffness_per_s", data=np.array(runs["stiffness_per_s"], dtype=np.float64))
-            g = f.create_group("metrics")
-            for name, (values, description) in metrics.items():
-                ds = g.create_dataset(name, data=np.array(values, dtype=np.float64))
-                ds.attrs["units"] = metric_units(name)
-                ds.attrs["description"] = description
-            h = f.create_group("histories")
-            for i in histories:
-                dst = h.create_group(str(i))
-                with h5py.File(history_path(i), "r") as src:
-                    for k, v in src.attrs.items():
-                        dst.attrs[k] = v
-                    for member in src:
-                        src.copy(src[member], dst, name=member)
-                if "signals" in dst:
-                    attach_time_scale(dst["signals"])  # the copy lost the references to t
+    def write(f: h5py.File) -> None:
+        a = f.attrs
+        a["format"] = FORMAT
+        a["created"] = utc_now_iso()
+        a.update(code_provenance())
+        for k, v in attrs.items():
+            a[k] = v
+        a["axes"] = _strings([p.key for p in params])
+        a["shape"] = np.array(shape, dtype=np.int64)
+        a["n_runs"] = len(runs["status"])
+        a["histories"] = np.array(histories, dtype=np.int64)
+        g = f.create_group("params")
+        for p in params:
+            ds = g.create_dataset(p.key, data=_column(list(p.column)))
+            ds.attrs["label"] = p.label
+            ds.attrs["spacing"] = p.spacing
+            ds.attrs["values"] = _column(list(p.values))
+        g = f.create_group("runs")
+        g.create_dataset("status", data=_strings(runs["status"]))
+        g.create_dataset("status_detail", data=_strings(runs["status_detail"]))
+        for k in ("t_stop_s", "wall_s"):
+            g.create_dataset(k, data=np.array(runs[k], dtype=np.float64))
+        g.create_dataset("nfev", data=np.array(runs["nfev"], dtype=np.int64))
+        if "stiffness_per_s" in runs:
+            g.create_dataset("stiffness_per_s", data=np.array(runs["stiffness_per_s"], dtype=np.float64))
+        g = f.create_group("metrics")
+        for name, (values, description) in metrics.items():
+            ds = g.create_dataset(name, data=np.array(values, dtype=np.float64))
+            ds.attrs["units"] = metric_units(name)
+            ds.attrs["description"] = description
+        h = f.create_group("histories")
+        for i in histories:
+            dst = h.create_group(str(i))
+            with h5py.File(history_path(i), "r") as src:
+                for k, v in src.attrs.items():
+                    dst.attrs[k] = v
+                for member in src:
+                    src.copy(src[member], dst, name=member)
+            if "signals" in dst:
+                attach_time_scale(dst["signals"])  # the copy lost the references to t
 
-    return atomic_write(path, write, force)
+    return write_hdf5(path, write, force)
 
 
 @dataclass(frozen=True)
@@ -181,6 +190,20 @@ class SweepFile:
         """Whether the sweep found the values of ``key`` log-spaced."""
         return self.axis_values(key).dtype.kind in "fi" and self.param_attrs[key].get("spacing") == "log"
 
+    def history(self, index: int) -> Result:
+        """The kept time histories of run ``index`` (``--save-histories``) as a
+        :class:`~rcsim.io.result.Result`, read from ``/histories/<index>``; a run whose histories
+        were not kept is an :class:`~rcsim.base.errors.InputError` naming the kept ones."""
+        if isinstance(index, bool) or not isinstance(index, int | np.integer):
+            raise TypeError(f"history(index): index must be a run index (int), got {type(index).__name__}")
+        if int(index) not in self.histories:
+            kept = ", ".join(map(str, self.histories)) or "none; run the sweep with --save-histories"
+            raise InputError(self.path, f"histories/{index}",
+                             f"run {index} has no kept histories (kept: {kept})")
+        with open_rcsim_file(self.path, FORMAT, "sweep") as f:
+            kept = read_group(f, "histories", self.path)
+            return read_run_group(read_group(kept, str(int(index)), self.path), self.path)
+
     def to_xarray(self) -> Any:
         """An ``xarray.Dataset``: grid sweeps on the swept keys as dimensions, zip sweeps along
         ``run`` (see :func:`rcsim.io.sweep_arrays.to_xarray`)."""
@@ -212,20 +235,24 @@ def is_sweep_file(path: str | Path) -> bool:
 
 
 def read_sweep(path: str | Path) -> SweepFile:
-    """Read a sweep (or campaign) file; a missing, foreign or incomplete file is a
+    """Read a sweep (or campaign) file; a missing, foreign, incomplete or damaged file is a
     :class:`~rcsim.base.errors.ResultFileError`."""
     path = Path(path)
-    with open_rcsim_file(path, FORMAT, "sweep") as f:
-        try:
-            attrs = {k: _decode(v) for k, v in f.attrs.items()}
-            axes = tuple(str(k) for k in np.atleast_1d(attrs.get("axes", ())))
-            params = {k: _decode(f["params"][k][()]) for k in axes}
-            param_attrs = {k: {a: _decode(v) for a, v in f["params"][k].attrs.items()} for k in axes}
-            runs = {k: _decode(ds[()]) for k, ds in f["runs"].items()}
-            mets = {k: ds[()] for k, ds in f["metrics"].items()}
-            met_attrs = {k: {a: _decode(v) for a, v in ds.attrs.items()} for k, ds in f["metrics"].items()}
-        except KeyError as exc:
-            raise ResultFileError(path, None, f"incomplete sweep file: {exc}") from None
+    with open_rcsim_file(path, FORMAT, "sweep") as f, reading(path):
+        attrs = {k: _decode(v) for k, v in f.attrs.items()}
+        axes = tuple(str(k) for k in np.atleast_1d(attrs.get("axes", ())))
+        groups = {name: read_group(f, name, path) for name in ("params", "runs", "metrics")}
+
+        def read(group: str, key: str) -> Any:
+            return _decode(read_dataset(groups[group], key, path))
+
+        params = {k: read("params", k) for k in axes}
+        param_attrs = {k: {a: _decode(v) for a, v in groups["params"][k].attrs.items()} for k in axes}
+        runs = {k: read("runs", k) for k in groups["runs"]}
+        mets = {k: read_dataset(groups["metrics"], k, path) for k in groups["metrics"]}
+        met_attrs = {k: {a: _decode(v) for a, v in ds.attrs.items()} for k, ds in groups["metrics"].items()}
+        if "status" not in runs:
+            raise ResultFileError(path, "runs/status", "missing")
         return SweepFile(path=path, attrs=attrs, axes=axes,
                          shape=tuple(int(n) for n in np.atleast_1d(attrs.get("shape", ()))),
                          params=params, param_attrs=param_attrs, runs=runs, metrics=mets,

@@ -11,7 +11,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..io.store import atomic_write
+from .files import save_figure
 
 STYLE = {"rcsim auto": ("C3", "o", "-"), "rcsim radau5": ("C1", "s", "--"), "rcsim dopri5": ("C5", "^", ":"),
          "LSODA": ("C0", "v", "-"), "Radau": ("C2", "D", "-"), "BDF": ("C4", "P", "-"),
@@ -63,7 +63,7 @@ def save_work_precision(curves: Mapping[str, Sequence[Any]], cases: Sequence[str
     path = Path(path)
     fig = work_precision_figure(curves, cases, accuracy)
     fmt = path.suffix.lstrip(".").lower() or "png"
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=120), force=force)
+    return save_figure(fig, path, fmt, force=force, dpi=120)
 
 
 __all__ = ["save_work_precision", "work_precision_figure"]

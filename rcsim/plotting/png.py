@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.store import atomic_write
+from ..io.store import write_bytes
 
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _INCH_PER_M = 39.37007874015748
@@ -58,7 +58,7 @@ def save_png(fig, path: Path | str, dpi: float) -> Path:
     canvas.draw()
     data = png_bytes(np.asarray(canvas.buffer_rgba()), dpi,
                      {"Software": f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"})
-    return atomic_write(path, lambda tmp: tmp.write_bytes(data), force=True)
+    return write_bytes(path, data, force=True)
 
 
 __all__ = ["png_bytes", "save_png"]

@@ -24,9 +24,8 @@ from ..analysis.jump import JumpAnalysis
 from ..analysis.rolls import Branch, SteadyRolls
 from ..analysis.rolls_store import read_rolls
 from ..analysis.trim import CONTROLS
-from ..base.errors import InputError
 from ..io.result import Result
-from ..io.store import atomic_write
+from .files import check_format, overlay_stem, save_figure
 from .runs import DPI, FIG_WIDTH_IN, STYLE
 
 STATES = (("p", "p (deg/s)"), ("alpha", "alpha (deg)"), ("beta", "beta (deg)"))
@@ -172,11 +171,9 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
     return fig
 
 
-def save_figure(fig: Figure, path: Path | str, force: bool = True, dpi: int = DPI) -> Path:
+def save_rolls_figure(fig: Figure, path: Path | str, force: bool = True, dpi: int = DPI) -> Path:
     """Write ``fig`` atomically (the format follows the suffix)."""
-    path = Path(path)
-    fmt = path.suffix.lstrip(".")
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), force=force)
+    return save_figure(fig, path, force=force, dpi=dpi)
 
 
 def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | None = None) -> Figure:
@@ -202,12 +199,11 @@ def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | N
 def plot_rolls(paths: Sequence[Path | str], out_dir: Path | str, fmt: str = "png") -> list[Path]:
     """Read rolls files and write ``<stem>_diagram.<fmt>`` (one file) or
     ``<stem1>+<stem2>_diagrams.<fmt>`` (several, side by side) into ``out_dir``."""
-    if fmt not in ("png", "pdf", "svg"):
-        raise InputError("--format", None, f"unknown format {fmt!r} (png, pdf or svg)")
+    check_format(fmt)
     paths = [Path(p) for p in ([paths] if isinstance(paths, str | Path) else paths)]
     diagrams = [read_rolls(p) for p in paths]
     if len(diagrams) == 1:
         fig, name = diagram_figure(diagrams[0]), f"{paths[0].stem}_diagram.{fmt}"
     else:
-        fig, name = comparison_figure(diagrams), f"{'+'.join(p.stem for p in paths)}_diagrams.{fmt}"
-    return [save_figure(fig, Path(out_dir) / name)]
+        fig, name = comparison_figure(diagrams), f"{overlay_stem([p.stem for p in paths])}_diagrams.{fmt}"
+    return [save_rolls_figure(fig, Path(out_dir) / name)]

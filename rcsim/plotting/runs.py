@@ -45,9 +45,9 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 from ..base.errors import InputError  # noqa: E402
 from ..io.result import Result  # noqa: E402
-from ..io.store import atomic_write  # noqa: E402
 from ..laws import get_law  # noqa: E402
 from ..model.regressor import S11_Z_ALPHA, S12_Y_BETA  # noqa: E402
+from .files import check_format, overlay_stem, save_figure  # noqa: E402
 
 FIG_WIDTH_IN = 7.0
 """Double-column journal width; each of the two panel columns is about one column wide."""
@@ -394,7 +394,7 @@ def save(fig: Figure, path: Path | str, force: bool = True) -> Path:
     fmt = path.suffix.lstrip(".")
     try:
         extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
-        return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, **extra), force=force)
+        return save_figure(fig, path, fmt, force=force, dpi=DPI, **extra)
     finally:
         plt.close(fig)
 
@@ -409,10 +409,9 @@ def plot_results(
 ) -> list[Path]:
     """Draw ``results`` (overlaid) and write ``<stem>_response.<fmt>`` (panels a-d and the
     open-loop panel) and ``<stem>_estimates.<fmt>`` (estimate panels) as needed."""
-    if fmt not in ("png", "pdf", "svg"):
-        raise InputError("--format", None, f"unknown format {fmt!r} (png, pdf or svg)")
+    check_format(fmt)
     keys = parse_panels(panels, results)
-    stem = stem or "+".join(r.name for r in results)
+    stem = stem or overlay_stem([r.name for r in results])
     out_dir = Path(out_dir)
     written = []
     for group, members in (("response", [k for k in keys if k not in ESTIMATES]),

@@ -40,6 +40,7 @@ from matplotlib.ticker import FuncFormatter
 from ..base.errors import InputError
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
+from .files import check_format, save_figure
 from .png import save_png
 from .ticks import cell_ticks, declutter, set_cell_ticks
 
@@ -228,8 +229,7 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
     if unknown or not names:
         raise InputError("metrics", unknown[0] if unknown else None,
                          f"unknown metric (known: {', '.join(METRICS)})" if unknown else "no metric given")
-    if fmt not in FigureCanvasAgg.get_supported_filetypes():
-        raise InputError("fmt", None, f"unsupported figure format {fmt!r}")
+    check_format(fmt)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     stem = Path(path).stem
@@ -246,9 +246,7 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
             figures.append((f"{stem}_heatmap_{tag}", _heatmaps(sf, (i, j), names)))
     written = []
     for name, fig in figures:
-        target = out / f"{name}.{fmt}"
-        fig.savefig(target)
-        written.append(target)
+        written.append(save_figure(fig, out / f"{name}.{fmt}"))
     return written
 
 

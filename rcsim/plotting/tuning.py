@@ -22,7 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
-from ..io.store import atomic_write
+from .files import save_figure
 from .ticks import cell_ticks, declutter, set_cell_ticks
 
 CMAP = colormaps["viridis_r"].with_extremes(bad="0.8")
@@ -179,7 +179,7 @@ def landscape_figure(panels: Sequence[Panel], path: str | Path, suptitle: str = 
                      ) -> Path:
     """Draw ``panels`` (:func:`draw_landscape`) into the PNG ``path``."""
     fig = draw_landscape(panels, suptitle, ncols)
-    return atomic_write(path, lambda t: fig.savefig(t, format="png", dpi=110), force=True)
+    return save_figure(fig, path, "png", dpi=110)
 
 
 __all__ = ["GridAxis", "Panel", "draw_landscape", "landscape_figure"]

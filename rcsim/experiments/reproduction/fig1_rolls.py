@@ -105,8 +105,8 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
 def reproduce_addendum(fig1: Result, out_dir: Path) -> str:
     """For ``rcsim reproduce``: write ``fig1_rolls.png`` (the run over its steady rolls) into
     ``out_dir`` and return the report's note."""
-    from ...plotting.rolls import jump_figure, save_figure
+    from ...plotting.rolls import jump_figure, save_rolls_figure
 
     f = fig1_rolls(fig1)
-    save_figure(jump_figure(f.diagram, fig1, f.analysis), Path(out_dir) / "fig1_rolls.png")
+    save_rolls_figure(jump_figure(f.diagram, fig1, f.analysis), Path(out_dir) / "fig1_rolls.png")
     return "Fig. 1 as steady rolls (docs/rolls.md, fig1_rolls.png): " + note(f)

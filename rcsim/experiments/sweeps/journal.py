@@ -16,8 +16,8 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from ...base.clock import utc_now_iso
-from ...base.errors import SweepError
-from ...io.store import write_result
+from ...base.errors import OutputWriteError, SweepError
+from ...io.store import os_reason, write_result
 from .records import RunRecord
 
 JOURNAL_FORMAT = "rcsim-sweep-journal/1"
@@ -44,15 +44,20 @@ class Journal:
         return self.histories / f"{index}.h5"
 
     def start(self, fingerprint: str, n_runs: int) -> None:
-        """A fresh journal (any previous one is discarded)."""
+        """A fresh journal (any previous one is discarded); one that cannot be written (no
+        space left) is removed again: :class:`~rcsim.base.errors.OutputWriteError`."""
         self.remove()
-        self.histories.mkdir(parents=True)
         header = {"format": JOURNAL_FORMAT, "fingerprint": fingerprint, "n_runs": n_runs,
                   "created": utc_now_iso()}
-        with open(self.path, "w") as f:
-            f.write(json.dumps(header) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
+        try:
+            self.histories.mkdir(parents=True)
+            with open(self.path, "w") as f:
+                f.write(json.dumps(header) + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as exc:
+            self.remove()
+            raise OutputWriteError(self.path, f"cannot write: {os_reason(exc)}; nothing was run") from None
 
     def load(self, fingerprint: str) -> dict[int, RunRecord]:
         """The finished runs. A last line cut short by a crash is dropped (and cut from the
@@ -84,16 +89,25 @@ class Journal:
         return done
 
     def append(self, records: Iterable[RunRecord]) -> None:
-        """Record finished runs: kept histories first, then one line each, then one fsync."""
+        """Record finished runs: kept histories first, then one line each, then one fsync. A
+        journal removed while the sweep runs, or one that cannot grow (no space left), is an
+        :class:`~rcsim.base.errors.OutputWriteError` (the lines written so far stay valid)."""
         records = list(records)
+        if not self.path.is_file():
+            raise OutputWriteError(self.path, "removed while the sweep ran (the runs journalled so far are "
+                                   "lost); start the sweep again")
         for r in records:
             if r.result is not None:
                 write_result(r.result, self.history_path(r.index), force=True)
-        with open(self.path, "a") as f:
-            for r in records:
-                f.write(r.to_json() + "\n")
-            f.flush()
-            os.fsync(f.fileno())
+        try:
+            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)  # never re-created: see above
+            with os.fdopen(fd, "a") as f:
+                for r in records:
+                    f.write(r.to_json() + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as exc:
+            raise OutputWriteError(self.path, f"cannot write: {os_reason(exc)}") from None
 
     def remove(self) -> None:
         if self.dir.exists():

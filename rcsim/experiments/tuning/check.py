@@ -11,7 +11,7 @@ from typing import Any
 
 from ...base.errors import InputError
 from ...io.config import load_config, packaged_configs_dir
-from ...io.store import atomic_write
+from ...io.store import write_bytes
 from ..sweeps.engine import run_point
 from .select import STIFFNESS
 
@@ -75,7 +75,7 @@ def update_expected(tuned_json: Path, path: Path | None = None) -> Path:
     """Copy a tuning's ``tuned.json`` into the expected-values file (a reviewed act)."""
     data = read_expected(tuned_json)
     target = path or expected_tuned_path()
-    return atomic_write(target, lambda p: p.write_text(json.dumps(data, indent=1) + "\n"), force=True)
+    return write_bytes(target, json.dumps(data, indent=1) + "\n", force=True)
 
 
 __all__ = ["check_tuned", "drifts", "expected_tuned_path", "measure", "read_expected", "update_expected"]

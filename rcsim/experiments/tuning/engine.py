@@ -19,7 +19,7 @@ import numpy as np
 from ...base.clock import utc_now_iso
 from ...base.errors import SweepError
 from ...io.result import Status
-from ...io.store import atomic_write, check_writable, code_provenance
+from ...io.store import check_writable, code_provenance, write_bytes
 from ...plotting.tuning import GridAxis, Panel, landscape_figure
 from ..sweeps.engine import SweepOutcome, run_point, run_sweep
 from ..sweeps.journal import Journal
@@ -208,13 +208,10 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
     figures.append(landscape_figure(all_panels, out_dir / "landscapes.png", ncols=3, suptitle=title))
     data = report.report_data(spec, procedure, results, written, stamp, source)
     tuned_data = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **stamp, "configs": tuned}
-    rj = atomic_write(out_dir / "report.json", lambda p: p.write_text(json.dumps(data, indent=1) + "\n"),
-                      force=True)
-    tj = atomic_write(out_dir / "tuned.json", lambda p: p.write_text(json.dumps(tuned_data, indent=1) + "\n"),
-                      force=True)
-    md = atomic_write(out_dir / "report.md",
-                      lambda p: p.write_text(report.report_markdown(spec, procedure, results, written, stamp,
-                                                                    source)), force=True)
+    rj = write_bytes(out_dir / "report.json", json.dumps(data, indent=1) + "\n", force=True)
+    tj = write_bytes(out_dir / "tuned.json", json.dumps(tuned_data, indent=1) + "\n", force=True)
+    md = write_bytes(out_dir / "report.md",
+                     report.report_markdown(spec, procedure, results, written, stamp, source), force=True)
     return TuningOutcome(tuple(results.values()), md, rj, tj, written, tuple(figures))
 
 

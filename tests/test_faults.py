@@ -1,0 +1,292 @@
+"""Issue 18, faults in a third round: writes that cannot finish (a full disk, a file-size limit,
+a full stdout), output paths (symbolic links, long names, a directory removed during the
+work, two writers racing), damaged and foreign files read, absurd numbers, misbehaving law
+modules, the API given wrong types, arguments, and the friction a new user meets.
+
+Every test here failed on the code before the change it tests (the section names the group
+of the issue)."""
+
+from __future__ import annotations
+
+import errno
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+from conftest import CONFIGS, write_yaml
+from typer.testing import CliRunner
+
+import rcsim
+from rcsim.cli import app
+
+runner = CliRunner()
+AVSC = (CONFIGS / "fc1_avsc.yaml").read_text()
+EXIT_WRITE = 4
+
+
+def _run(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def _one_line(r, *parts: str, code: int = 2) -> str:
+    """Exit ``code``, one line on stderr starting ``error:``, holding every part, no traceback
+    (``r`` a CliRunner result, or a finished subprocess whose stderr is read)."""
+    if isinstance(r, subprocess.CompletedProcess):
+        output, got = r.stderr, r.returncode
+    else:
+        output, got = r.output, r.exit_code
+    assert got == code, (output, getattr(r, "exception", None))
+    line = output.strip()
+    assert len(line.splitlines()) == 1 and line.startswith("error: "), output
+    assert "Traceback" not in output
+    for part in parts:
+        assert part in line, line
+    return line
+
+
+def _listing(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+def _no_temporaries(root: Path) -> None:
+    left = [p for p in _listing(root) if p.endswith(".tmp") or ".rcsim-probe." in p]
+    assert not left, left
+
+
+@pytest.fixture
+def short(tmp_path) -> Path:
+    return write_yaml(tmp_path / "short.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.2"))
+
+
+@pytest.fixture
+def stored(short, tmp_path) -> Path:
+    return rcsim.write_result(rcsim.run(short), tmp_path / "stored.h5")
+
+
+# ------------------------------------------------------------ group 1: writes that cannot finish
+
+RCSIM = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()"]
+LIMITED = """
+import resource, sys
+from rcsim.cli import main
+limit = int(sys.argv[1])
+resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))  # SIGXFSZ left at its default: rcsim ignores it
+sys.argv = ["rcsim", *sys.argv[2:]]
+main()
+"""
+
+
+def _limited(limit: int, *args, cwd: Path) -> subprocess.CompletedProcess:
+    """``rcsim ARGS`` in a process whose files may not grow beyond ``limit`` bytes (stdout and
+    stderr are pipes, which the limit does not touch)."""
+    return subprocess.run([sys.executable, "-P", "-c", LIMITED, str(limit), *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd, timeout=600)
+
+
+def test_a_full_disk_while_writing_a_run_is_one_line_exit_4_and_leaves_no_file(short, tmp_path, monkeypatch):
+    """On main a full disk ended in a traceback inside h5py (and a segfault on closing the file)."""
+    import rcsim.io.store as store
+
+    def full(fd, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(store.os, "write", full)
+    out = tmp_path / "res" / "x.h5"
+    _one_line(_run("run", short, "--out", out), f"{out}: cannot write: no space left on the device",
+              code=EXIT_WRITE)
+    assert not out.exists()
+    _no_temporaries(tmp_path)
+
+
+@pytest.mark.parametrize("command", ["run", "sweep", "rolls", "plot", "reproduce"])
+def test_a_file_size_limit_is_one_line_exit_4_no_partial_file_no_crash(command, short, stored, tmp_path):
+    """On main: a traceback, then a segfault (exit -11) in h5py, or SIGXFSZ killing the process."""
+    def args(out: Path) -> list:
+        return {"run": ["run", short, "--out", out / "x.h5"],
+                "sweep": ["sweep", "gamma", short, "--gamma1", "1,2", "-j", "1", "--out", out / "s.h5"],
+                "rolls": ["rolls", "fc1", "--delta-e-deg", "-3", "--out", out / "r.h5"],
+                "plot": ["plot", stored, "--out", out],
+                "reproduce": ["reproduce", "--out", out]}[command]
+
+    # Once without the limit, elsewhere: whatever the numerical core compiles and caches is then
+    # on disk (its caches are not what this test is about).
+    warm = subprocess.run([*RCSIM, *map(str, args(tmp_path / "warm"))], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=600)
+    assert warm.returncode == 0, warm.stderr
+    out = tmp_path / "out"
+    r = _limited(10_000, *args(out), cwd=tmp_path)
+    _one_line(r, "cannot write: file too large (a file-size limit, ulimit -f)", code=EXIT_WRITE)
+    _no_temporaries(tmp_path)
+    assert not list(tmp_path.rglob("*.lock"))
+    finished = {"run": ["x.h5"], "sweep": ["s.h5"], "rolls": ["r.h5"], "plot": ["stored_response.png"],
+                "reproduce": ["report.json", "report.md"]}[command]
+    for name in finished:
+        assert not (out / name).exists()
+    if command == "sweep":  # the journal is kept and --resume finishes the sweep from it
+        assert "rerun with --resume to continue" in r.stderr
+        assert (out / "s.h5.partial" / "journal.jsonl").is_file()
+        again = _run(*args(out), "--resume")
+        assert again.exit_code == 0, again.output
+        assert "2 from the journal" in again.output
+        assert rcsim.read_sweep(out / "s.h5").n_runs == 2
+
+
+def test_a_full_stdout_is_one_line_exit_4_and_the_result_is_written(short, stored, tmp_path):
+    """On main ``rcsim run ... > /dev/full`` ended in a traceback (OSError from rich)."""
+    out = tmp_path / "x.h5"
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([*RCSIM, "run", str(short), "--out", str(out)], stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=600)
+    _one_line(r, "error: standard output: cannot write: no space left on the device", code=EXIT_WRITE)
+    assert rcsim.read_result(out).status is rcsim.Status.COMPLETED
+
+
+# ------------------------------------------------------------------------ group 2: output paths
+
+
+@pytest.fixture
+def no_run(monkeypatch):
+    import importlib
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the work started before the output was checked")
+
+    monkeypatch.setattr(importlib.import_module("rcsim.cli.main"), "simulate", must_not_run)
+
+
+@pytest.mark.parametrize("kind", ["dangling", "loop"])
+def test_a_symbolic_link_leading_nowhere_counts_as_an_existing_output(short, tmp_path, no_run, kind):
+    """On main ``Path.exists()`` said no and the run replaced the link by its result."""
+    link = tmp_path / "x.h5"
+    if kind == "dangling":
+        link.symlink_to(tmp_path / "nowhere" / "y.h5")
+        what = f"a dangling symbolic link to {tmp_path / 'nowhere' / 'y.h5'}"
+    else:
+        (tmp_path / "y.h5").symlink_to(link)
+        link.symlink_to(tmp_path / "y.h5")
+        what = "a symbolic link loop"
+    _one_line(_run("run", short, "--out", link), f"{link}: exists ({what}); pass --force to overwrite")
+    assert link.is_symlink()
+    with pytest.raises(rcsim.OutputExistsError):
+        rcsim.io.store.check_writable(link)
+
+
+def test_a_directory_through_a_dangling_link_is_refused(short, stored, tmp_path, no_run):
+    (tmp_path / "gone").symlink_to(tmp_path / "nowhere")
+    _one_line(_run("run", short, "--out", tmp_path / "gone" / "x.h5"),
+              f"cannot create it: {tmp_path / 'gone'} is a dangling symbolic link to {tmp_path / 'nowhere'}")
+    _one_line(_run("plot", stored, "--out", tmp_path / "gone"), "is a dangling symbolic link")
+    assert not (tmp_path / "nowhere").exists()
+
+
+@pytest.mark.parametrize("length", [300, 240])
+def test_a_name_too_long_for_the_file_system_is_refused_before_the_work(short, stored, tmp_path, no_run,
+                                                                        length):
+    """On main: ``OSError: File name too long`` after the run (a traceback). 240 bytes fit the
+    file system (255) but not rcsim's temporary name, which is 32 bytes longer."""
+    name = "a" * length
+    _one_line(_run("run", short, "--out", tmp_path / f"{name}.h5"), "name too long for the file system")
+    _one_line(_run("plot", stored, "--out", tmp_path / name), "name too long for the file system")
+    if length > 255:  # a directory name needs no room for temporary names
+        _one_line(_run("run", short, "--out", tmp_path / name / "x.h5"), "directory name aaaa")
+
+
+def test_the_output_directory_replaced_by_a_file_during_a_run_is_one_line(short, tmp_path, monkeypatch):
+    """On main: a traceback (FileExistsError from mkdir) and the run lost without a word."""
+    import importlib
+    import shutil
+
+    cli_main = importlib.import_module("rcsim.cli.main")
+
+    out = tmp_path / "res" / "x.h5"
+    out.parent.mkdir()
+    real = cli_main.simulate
+
+    def simulate_then_replace(*args, **kwargs):
+        result = real(*args, **kwargs)
+        shutil.rmtree(out.parent)
+        out.parent.write_text("a file now")
+        return result
+
+    monkeypatch.setattr(cli_main, "simulate", simulate_then_replace)
+    _one_line(_run("run", short, "--out", out), f"{out}: cannot write: cannot create it: {out.parent} is a "
+              "file, not a directory; nothing was written", code=EXIT_WRITE)
+    assert out.parent.read_text() == "a file now"
+
+
+def test_the_journal_removed_during_a_sweep_is_one_line(short, tmp_path):
+    """On main the next journal write re-created the directory, or failed with a traceback."""
+    import shutil
+
+    from rcsim.experiments.executors import LocalExecutor
+    from rcsim.experiments.sweeps.journal import partial_dir
+
+    out = tmp_path / "s.h5"
+    plan = rcsim.gamma_plan(short, {1: "1,2,3", 2: None, 3: None})
+
+    def remove_journal(p):
+        if p.done == 1:
+            shutil.rmtree(partial_dir(out))
+
+    with pytest.raises(rcsim.RcsimError, match="journal.jsonl: removed while the sweep ran"):
+        rcsim.run_sweep(plan, out, executor=LocalExecutor(workers=1), progress=remove_journal)
+    assert not partial_dir(out).exists() and not out.exists()
+
+
+@pytest.mark.parametrize("named", [True, False])
+def test_two_runs_racing_for_one_output_never_overwrite_each_other(short, tmp_path, monkeypatch, named):
+    """On main the loser's rename raised an uncaught OutputExistsError (a traceback) after the
+    check, or, in the window between check and rename, silently replaced the winner's file."""
+    import importlib
+
+    cli_main = importlib.import_module("rcsim.cli.main")
+
+    out = tmp_path / "x.h5" if named else Path("results") / "short.h5"
+    real = cli_main.simulate
+
+    def the_other_finishes_first(*args, **kwargs):
+        result = real(*args, **kwargs)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(b"the other run's file")
+        return result
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli_main, "simulate", the_other_finishes_first)
+    if named:
+        _one_line(_run("run", short, "--out", out), f"{out}: exists; pass --force to overwrite")
+        assert _listing(tmp_path) == ["short.yaml", "x.h5"]
+    else:
+        r = _run("run", short)
+        assert r.exit_code == 0, r.output
+        assert "wrote results/short-2.h5" in r.output
+        assert rcsim.read_result(tmp_path / "results" / "short-2.h5").name == "short"
+    assert (tmp_path / out).read_bytes() == b"the other run's file"
+
+
+def test_the_readme_command_runs_twice_and_keeps_both_results(short, tmp_path, monkeypatch):
+    """Group 9. On main the second ``rcsim run CONFIG`` was ``exists; pass --force``."""
+    monkeypatch.chdir(tmp_path)
+    first, second = _run("run", short), _run("run", short)
+    assert first.exit_code == 0 and second.exit_code == 0, second.output
+    assert "wrote results/short.h5" in first.output
+    assert "wrote results/short-2.h5" in second.output
+    assert "results/short.h5 exists and was kept" in second.output
+    results = tmp_path / "results"
+    with h5py.File(results / "short.h5") as a, h5py.File(results / "short-2.h5") as b:
+        assert a.attrs["created"] <= b.attrs["created"]
+    _one_line(_run("run", short, "--out", "results/short.h5"), "results/short.h5: exists; pass --force")
+    assert _run("run", short, "--out", "results/short.h5", "--force").exit_code == 0
+    assert sorted(os.listdir(tmp_path / "results")) == ["short-2.h5", "short.h5"]
+
+
+def test_the_readme_api_snippet_runs_twice(short, tmp_path):
+    """Group 9: ``write_result(..., number=True)`` keeps an existing file and says where it wrote."""
+    res = rcsim.run(short)
+    first = rcsim.write_result(res, tmp_path / "variant.h5", number=True)
+    second = rcsim.write_result(res, tmp_path / "variant.h5", number=True)
+    assert (first, second) == (tmp_path / "variant.h5", tmp_path / "variant-2.h5")
+    with pytest.raises(rcsim.OutputExistsError):
+        rcsim.write_result(res, tmp_path / "variant.h5")
