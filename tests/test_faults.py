@@ -290,3 +290,168 @@ def test_the_readme_api_snippet_runs_twice(short, tmp_path):
     assert (first, second) == (tmp_path / "variant.h5", tmp_path / "variant-2.h5")
     with pytest.raises(rcsim.OutputExistsError):
         rcsim.write_result(res, tmp_path / "variant.h5")
+
+
+# ------------------------------------------------------------------------------ group 3: reading
+
+
+def _damage_chunk(path: Path, dataset: str) -> None:
+    """Overwrite the start of the first (gzip) chunk of ``dataset``: it no longer inflates."""
+    with h5py.File(path, "r") as f:
+        info = f[dataset].id.get_chunk_info(0)
+    with open(path, "r+b") as raw:
+        raw.seek(info.byte_offset)
+        raw.write(b"\xff" * 16)
+
+
+def _rewrite(src: Path, dst: Path, change) -> Path:
+    """A copy of the run file ``src`` with ``change(f)`` applied (h5py, mode r+)."""
+    dst.write_bytes(src.read_bytes())
+    with h5py.File(dst, "r+") as f:
+        change(f)
+    return dst
+
+
+def test_a_damaged_data_chunk_is_one_line_naming_the_dataset(stored, tmp_path):
+    """On main: a traceback from h5py (``OSError: Can't synchronously read data``)."""
+    _damage_chunk(stored, "signals/phi")
+    _one_line(_run("plot", stored, "--out", tmp_path / "figs"),
+              f"{stored}: signals/phi: damaged: cannot be read")
+    with pytest.raises(rcsim.ResultFileError, match="signals/phi: damaged"):
+        rcsim.read_result(stored)
+    assert not (tmp_path / "figs").exists()
+
+
+def test_a_directory_given_for_a_file_is_one_line(stored, tmp_path):
+    """On main ``rcsim plot results/`` was a traceback (IsADirectoryError)."""
+    _one_line(_run("plot", tmp_path, "--out", tmp_path / "figs"), f"{tmp_path}: is a directory, not a file")
+    with pytest.raises(rcsim.ResultFileError, match="is a directory"):
+        rcsim.read_sweep(tmp_path)
+
+
+def _signal_as_group(f):
+    del f["signals/phi"]
+    f["signals"].create_group("phi")
+
+
+def _only_t(f):
+    for name in list(f["signals"]):
+        if name != "t":
+            del f["signals"][name]
+
+
+@pytest.mark.parametrize("change, key, reason", [
+    (_signal_as_group, "signals/phi", "a group, not a dataset"),
+    (_only_t, "signals/phi", "missing (the run holds t: not a complete rcsim run)"),
+    (lambda f: f.attrs.__setitem__("format", [1, 2]), "format",  # another tool's 'format'
+     "not an rcsim run file (an unreadable or non-text 'format' attribute"),
+])
+def test_misshapen_and_foreign_run_files_are_one_line(stored, tmp_path, change, key, reason):
+    """On main: a TypeError or ValueError traceback (a group or an array where rcsim reads a
+    dataset or a string), or, for a run without signals, exit 0 and an empty figure."""
+    bad = _rewrite(stored, tmp_path / "bad.h5", change)
+    _one_line(_run("plot", bad, "--out", tmp_path / "figs"), f"{bad}: {key}: {reason}")
+    assert not (tmp_path / "figs").exists()
+
+
+def test_a_file_another_process_writes_is_in_use_not_damaged(stored, tmp_path):
+    """On main: 'a truncated or damaged HDF5 file' (HDF5's lock refused the open)."""
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, h5py; f = h5py.File(sys.argv[1], 'a'); "
+                               "print('open', flush=True); sys.stdin.read()", str(stored)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        _one_line(_run("plot", stored, "--out", tmp_path / "figs"),
+                  f"{stored}: in use: another process has it open for writing")
+    finally:
+        holder.stdin.close()
+        holder.wait(timeout=60)
+    assert _run("plot", stored, "--out", tmp_path / "figs").exit_code == 0
+
+
+def test_the_name_of_an_overlay_does_not_grow_with_its_runs(tmp_path):
+    """On main 12 runs of 30-character names made a 371-character file name (ENAMETOOLONG)."""
+    from figure_helpers import synthetic_result
+
+    from rcsim.plotting.runs import plot_results
+
+    names = [f"a_rather_long_descriptive_name_{i:02d}" for i in range(12)]
+    first = plot_results([synthetic_result(n) for n in names], tmp_path)
+    second = plot_results([synthetic_result(n) for n in [*names[:-1], "another_one"]], tmp_path)
+    assert len({p.name for p in first + second}) == 2
+    assert all(len(p.name) <= 100 and p.name.startswith(names[0]) for p in first + second)
+    few = plot_results([synthetic_result(n) for n in ("a", "b")], tmp_path)
+    assert [p.name for p in few] == ["a+b_response.png"]
+
+
+# ----------------------------------------------------------------------------- group 7: arguments
+
+
+@pytest.fixture
+def no_rolls(monkeypatch):
+    import rcsim.analysis.rolls
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the work started before the arguments were checked")
+
+    monkeypatch.setattr(rcsim.analysis.rolls, "roll_diagrams", must_not_run)
+
+
+def test_rolls_refuses_a_negative_worker_count(tmp_path, no_rolls):
+    """On main ``--workers -3`` ran the diagrams inline, as if it were 1."""
+    _one_line(_run("rolls", "fc1", "--delta-e-deg", "-3", "--workers", "-3", "--out", tmp_path / "r.h5"),
+              "--workers: must be at least 1, got -3")
+
+
+@pytest.mark.parametrize("value, reason", [("-1", "run indices start at 0, got -1"),
+                                           ("9", "run index 9 out of range (0..1)")])
+def test_save_histories_is_blamed_on_the_option_not_the_config(short, tmp_path, value, reason):
+    """On main ``--save-histories -1`` was ``short.yaml: save_histories: run index -1 out of range``."""
+    r = _run("sweep", "gamma", short, "--gamma1", "1,2", "--save-histories", value,
+             "--out", tmp_path / "s.h5")
+    line = _one_line(r, f"error: --save-histories: {reason}")
+    assert "short.yaml" not in line
+
+
+@pytest.mark.parametrize("kind", ["run", "sweep", "rolls"])
+def test_plot_format_is_one_rule_for_every_kind_of_file(kind, stored, tmp_path):
+    """On main a sweep file took any format matplotlib knows (``--format jpg`` wrote a JPEG) while
+    runs and rolls files refused all but png, pdf and svg."""
+    from figure_helpers import synthetic_sweep
+
+    from rcsim.analysis import roll_diagrams, write_rolls
+
+    def rolls() -> Path:
+        diagrams = roll_diagrams(rcsim.flight_condition("fc1"), [-0.05], parameter_range=(-0.2, 0.2))
+        return write_rolls(diagrams, tmp_path / "r.h5")
+
+    source = {"run": lambda: stored, "sweep": lambda: synthetic_sweep(tmp_path / "s.h5", 2, 2),
+              "rolls": rolls}[kind]()
+    _one_line(_run("plot", source, "--format", "jpg", "--out", tmp_path / "figs"),
+              "error: --format: unknown format 'jpg' (png, pdf, svg)")
+    assert not (tmp_path / "figs").exists()
+    assert _run("plot", source, "--format", "svg", "--out", tmp_path / "figs").exit_code == 0
+
+
+# ------------------------------------------------------------- group 9: a new user's friction
+
+
+def test_kept_sweep_histories_are_read_and_drawn(short, tmp_path):
+    """On main a sweep's kept histories could be read by neither read_sweep nor rcsim plot."""
+    out = tmp_path / "s.h5"
+    r = _run("sweep", "gamma", short, "--gamma1", "1,2,3", "--save-histories", "0,2", "-j", "1", "--out", out)
+    assert r.exit_code == 0, r.output
+    sf = rcsim.read_sweep(out)
+    run2 = sf.history(2)
+    alone = rcsim.run(rcsim.load_config(short).with_updates({"controller.gamma[0]": 3.0}))
+    assert run2.status is rcsim.Status.COMPLETED and run2.signals.keys() == alone.signals.keys()
+    assert abs(run2["beta"] - alone["beta"]).max() == 0.0
+    with pytest.raises(rcsim.InputError, match=r"histories/1: run 1 has no kept histories \(kept: 0, 2\)"):
+        sf.history(1)
+    r = _run("plot", out, "--histories", "all", "--out", tmp_path / "figs")
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "figs" / "s_run0+s_run2_response.png").is_file()
+    _one_line(_run("plot", out, "--histories", "1", "--out", tmp_path / "figs"),
+              "run 1 has no kept histories")
+    _one_line(_run("plot", tmp_path / "figs" / "s_run0+s_run2_response.png", "--histories", "0"),
+              "--histories: only with one sweep file")

@@ -110,7 +110,8 @@ def is_rolls_file(path: Path | str) -> bool:
     """Whether ``path`` is an HDF5 file in the ``rcsim-rolls`` format (False if missing)."""
     try:
         with h5py.File(path, "r") as f:
-            return attr_value(f.attrs.get("format", "")) == FORMAT
+            found = attr_value(f.attrs.get("format", ""))
+            return isinstance(found, str) and found == FORMAT
     except (OSError, ValueError):
         return False
 

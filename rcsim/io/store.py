@@ -491,10 +491,10 @@ def open_rcsim_file(path: Path | str, fmt: str, what: str) -> h5py.File:
         found = attr_value(f.attrs.get("format", ""))
     except OSError:
         found = None
-    if found != fmt:
+    if not (isinstance(found, str) and found == fmt):
         f.close()
-        got = (f"format {found!r}" if isinstance(found, str) and found else "no 'format' attribute"
-               if found == "" else "an unreadable or non-text 'format' attribute")
+        got = ("an unreadable or non-text 'format' attribute" if not isinstance(found, str)
+               else f"format {found!r}" if found else "no 'format' attribute")
         raise ResultFileError(path, "format", f"not an rcsim {what} file ({got}; expected {fmt!r})")
     return f
 

@@ -229,7 +229,8 @@ def is_sweep_file(path: str | Path) -> bool:
     """Whether ``path`` is an HDF5 file in the ``rcsim-sweep`` format (False if missing)."""
     try:
         with h5py.File(path, "r") as f:
-            return _decode(f.attrs.get("format", "")) == FORMAT
+            found = _decode(f.attrs.get("format", ""))
+            return isinstance(found, str) and found == FORMAT
     except (OSError, ValueError):
         return False
 
