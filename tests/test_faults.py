@@ -455,3 +455,152 @@ def test_kept_sweep_histories_are_read_and_drawn(short, tmp_path):
               "run 1 has no kept histories")
     _one_line(_run("plot", tmp_path / "figs" / "s_run0+s_run2_response.png", "--histories", "0"),
               "--histories: only with one sweep file")
+
+
+# ------------------------------------------------------------------------------ group 4: numbers
+
+
+def test_deeply_nested_yaml_is_one_line(tmp_path):
+    """On main: RecursionError in PyYAML's composer (a traceback)."""
+    deep = write_yaml(tmp_path / "deep.yaml", "controller: " + "[" * 5000 + "]" * 5000 + "\n")
+    _one_line(_run("validate", deep), f"{deep}: nested more than 50 levels deep at line 1")
+
+
+def test_a_deeply_nested_set_value_is_one_line(short, tmp_path):
+    """On main: RecursionError in the JSON decoder (a traceback)."""
+    value = "[" * 100_000 + "]" * 100_000
+    _one_line(_run("sweep", "gamma", short, "--gamma1", "1", "--set", f"controller.C1={value}",
+                   "--out", tmp_path / "s.h5"),
+              "--set: controller.C1: the value is nested more than 50 levels")
+    assert not (tmp_path / "s.h5").exists()
+
+
+@pytest.mark.parametrize("key, value, reason", [
+    ("rtol", "1.0e-300", "must be within [1e-13, 0.01], got 1e-300"),
+    ("rtol", "0.5", "must be within [1e-13, 0.01], got 0.5"),
+    ("atol", "1.0e10", "must be within [2.2e-308 (the smallest normal double), 1], got 1e+10"),
+    ("atol", "5.0e-324", "must be within [2.2e-308 (the smallest normal double), 1], got 4.94066e-324 "
+                         "(subnormal)"),
+])
+def test_tolerances_out_of_any_sensible_range_are_refused_with_the_range(tmp_path, key, value, reason):
+    """On main these ran and reported 'completed' (atol 1e10: a meaningless trajectory)."""
+    cfg = write_yaml(tmp_path / "tol.yaml", AVSC + f"solver: {{{key}: {value}}}\n")
+    _one_line(_run("validate", cfg), f"{cfg}: solver.{key}: {reason}")
+    with pytest.raises(rcsim.ConfigError, match=f"solver.{key}: must be within"):
+        rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates({f"solver.{key}": float(value)})
+
+
+# ------------------------------------------------------------------------- group 5: law modules
+
+LAW = '''\
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from rcsim.laws import Built, Law, register
+from rcsim.laws.step1 import AdaptiveStep1
+
+
+class Config_{name}(AdaptiveStep1):
+    law: Literal["{name}"]
+
+
+class Params_{name}(NamedTuple):
+    k: float
+
+
+def control(t, y, kn, lp, la, L, out):
+    return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+
+
+def build(ctx):
+    {build}
+    return Built(lp=Params_{name}(1.0), la=np.zeros(1))
+
+
+register(Law(name="{name}", label="{name}", config=Config_{name}, params_type=Params_{name}, build=build,
+             control=control))
+'''
+
+
+def _law_module(tmp_path: Path, name: str, build: str = "pass", head: str = "") -> Path:
+    """A law module ``<name>.py`` whose ``build`` runs ``build`` first, with ``head`` before it."""
+    return write_yaml(tmp_path / f"{name}.py", head + LAW.format(name=name, build=build))
+
+
+def _law_config(tmp_path: Path, name: str) -> Path:
+    return write_yaml(tmp_path / f"{name}.yaml", f"flight_condition: fc1\nduration_s: 1.0\n"
+                      f"controller: {{law: {name}, C1: 4.0, C2: 4.0}}\n")
+
+
+@pytest.mark.parametrize("head, line, reason", [
+    ("import sys\nsys.exit(0)\n", 2, "the law module called sys.exit(0) while it was loaded"),
+    ("x = 1\ny = 1 / 0\n", 2, "cannot load the law module: ZeroDivisionError: division by zero"),
+    ("def broken(:\n", 1, "cannot load the law module: SyntaxError"),
+])
+def test_a_law_module_that_exits_or_fails_to_load_is_one_line_naming_file_and_line(tmp_path, head, line,
+                                                                                     reason):
+    """On main ``sys.exit`` in a law module ended rcsim silently with the module's code (0 here);
+    a failing module was named without the line."""
+    name = f"law_{tmp_path.name[-12:].replace('-', '_')}"
+    module = _law_module(tmp_path, name, head=head)
+    _one_line(_run("--law-module", module, "validate", _law_config(tmp_path, name)),
+              f"{module}: line {line}: {reason}")
+
+
+@pytest.mark.parametrize("build, reason", [
+    ("raise ValueError('no gains given')", "the law module failed: ValueError: no gains given"),
+    ("import sys; sys.exit(3)", "the law module failed: called sys.exit(3)"),
+])
+def test_a_law_that_fails_to_build_is_one_line_naming_file_and_line(tmp_path, build, reason):
+    """On main: a traceback from inside the user's build (or, for sys.exit, a silent exit 3)."""
+    name = f"law_{tmp_path.name[-12:].replace('-', '_')}"
+    module = _law_module(tmp_path, name, build)
+    line = module.read_text().splitlines().index(f"    {build}") + 1
+    out = tmp_path / "x.h5"
+    for command in (["validate"], ["run", "--out", out]):
+        r = _run("--law-module", module, *command[:1], _law_config(tmp_path, name), *command[1:])
+        _one_line(r, f"{module}: line {line}: {reason}")
+    assert not out.exists()
+
+
+# -------------------------------------------------------------- group 6: the API given wrong types
+
+
+def _api_calls(tmp_path: Path):
+    cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"duration_s": 0.05})
+    return {
+        "Config.with_updates(): updates must be a mapping": lambda: cfg.with_updates([("duration_s", 1.0)]),
+        "Config.with_updates(): updates must be keyed by dotted-key": lambda: cfg.with_updates({1: 2.0}),
+        "load_config(): path must be a path": lambda: rcsim.load_config(3),
+        "load_case(): config must be a path": lambda: rcsim.load_case(3),
+        "run(): config must be a path": lambda: rcsim.run(None),
+        "run(): out must be a path": lambda: rcsim.run(cfg, out=3),
+        "write_result(): result must be a Result": lambda: rcsim.write_result(cfg, tmp_path / "x.h5"),
+        "write_result(): path must be a path": lambda: rcsim.write_result(rcsim.run(cfg), 3),
+        "read_result(): path must be a path": lambda: rcsim.read_result(None),
+        "read_sweep(): path must be a path": lambda: rcsim.read_sweep(3),
+        "read_rolls(): path must be a path": lambda: rcsim.read_rolls(3),
+        "write_rolls(): rolls must be SteadyRolls": lambda: rcsim.write_rolls(3, tmp_path / "r.h5"),
+        "load_spec(): path must be a path": lambda: rcsim.load_spec(3),
+        "gamma_plan(): base_config must be a path": lambda: rcsim.gamma_plan(3, {1: "1"}),
+        "gamma_plan(): gammas must be a mapping": lambda: rcsim.gamma_plan(CONFIGS / "fc1_avsc.yaml", [1, 2]),
+        "run_sweep(): plan must be a Plan": lambda: rcsim.run_sweep(3, tmp_path / "s.h5"),
+        "load_campaign(): path must be a path": lambda: rcsim.load_campaign(3),
+        "run_campaign(): plan must be a CampaignPlan": lambda: rcsim.run_campaign(3, tmp_path / "c"),
+    }
+
+
+def test_the_api_given_wrong_types_names_the_parameter(tmp_path):
+    """On main: AttributeError ('list' object has no attribute 'items', 'Config' object has no
+    attribute 'config_yaml', ...) or pathlib's TypeError, which names no parameter."""
+    for message, call in _api_calls(tmp_path).items():
+        with pytest.raises(TypeError, match=message.replace("(", r"\(").replace(")", r"\)")):
+            call()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_missing_signal_names_the_signals_there_are(stored):
+    """On main: ``KeyError: 'nope'``."""
+    with pytest.raises(KeyError, match=r"short has no signal 'nope' \(signals: .*phi"):
+        rcsim.read_result(stored)["nope"]

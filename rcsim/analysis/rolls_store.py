@@ -32,6 +32,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import ResultFileError
+from ..base.validation import path_argument, type_argument
 from ..io.store import attr_value, code_provenance, open_rcsim_file, reading, write_hdf5
 from .rolls import Branch, Point, SteadyRolls
 from .trim import CONTROLS, RATE_STATES
@@ -77,6 +78,8 @@ def _points(g: h5py.Group, points, param_units: str, with_kind: bool) -> None:
 
 def write_rolls(rolls: SteadyRolls, path: Path | str, force: bool = False, name: str | None = None) -> Path:
     """Write ``rolls`` to ``path`` atomically (refuses to overwrite unless ``force``)."""
+    type_argument(rolls, SteadyRolls, "rolls", "write_rolls", "SteadyRolls (from rcsim.steady_rolls)")
+    path = path_argument(path, "path", "write_rolls")
     units = parameter_units(rolls.parameter)
 
     def write(f: h5py.File) -> None:
@@ -128,7 +131,7 @@ def _read_points(g: h5py.Group, kinds: list[str] | None) -> tuple[Point, ...]:
 def read_rolls(path: Path | str) -> SteadyRolls:
     """Read a file written by :func:`write_rolls`; a missing or foreign file is a
     :class:`~rcsim.base.errors.ResultFileError`."""
-    path = Path(path)
+    path = path_argument(path, "path", "read_rolls")
     with open_rcsim_file(path, FORMAT, "rolls") as f, reading(path):
         return _read(f, path)
 

@@ -4,7 +4,9 @@ pydantic error as ``(dotted key, reason)``, the key and reason of a one-line
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
@@ -88,4 +90,22 @@ def validate(model: type[M], data: Any, source: object, error: type[InputError] 
         raise error(source, key, reason) from None
 
 
-__all__ = ["TOP_LEVEL", "format_validation_error", "validate"]
+
+
+def path_argument(value: object, name: str, function: str) -> Path:
+    """``value`` as a :class:`~pathlib.Path`; anything but a ``str`` or ``os.PathLike`` is a
+    ``TypeError`` naming ``function``'s parameter ``name`` (not ``Path``'s own message)."""
+    if isinstance(value, str | os.PathLike):
+        return Path(value)
+    raise TypeError(f"{function}(): {name} must be a path (str or os.PathLike), got {type(value).__name__}")
+
+
+def type_argument(value: Any, expected: type | tuple[type, ...], name: str, function: str, what: str) -> Any:
+    """``value`` if it is an instance of ``expected``, else a ``TypeError`` naming ``function``'s
+    parameter ``name`` and what it must be (``what``: 'a Config or a path')."""
+    if isinstance(value, expected):
+        return value
+    raise TypeError(f"{function}(): {name} must be {what}, got {type(value).__name__}")
+
+
+__all__ = ["TOP_LEVEL", "format_validation_error", "path_argument", "type_argument", "validate"]

@@ -8,6 +8,8 @@ strict:
 - a duplicate key in a mapping is an error naming the key and its line (PyYAML keeps the
   last one silently);
 - anchors and aliases are refused (an alias "bomb" expands to gigabytes; no input needs them);
+- collections nested more than :data:`MAX_DEPTH` levels deep are refused (PyYAML's composer
+  recurses once per level: ``[[[[...]]]]`` 10,000 deep was a ``RecursionError``);
 - YAML 1.1 floats without a decimal point (``1e-9``, ``2E+5``) and with an unsigned exponent
   (``1.0e9``) are numbers, as every YAML 1.2 reader and every user reads them (PyYAML's
   resolver makes them strings).
@@ -28,6 +30,10 @@ from .errors import InputError
 
 MAX_BYTES = 10 * 1024 * 1024
 """Largest input file read (10 MiB; rcsim's inputs are a few kB)."""
+MAX_DEPTH = 50
+"""Deepest nesting of mappings and lists in an input (rcsim's inputs need four or five levels)."""
+
+TOO_DEEP = f"nested more than {MAX_DEPTH} levels deep (rcsim's inputs need a few)"
 
 _FLOAT_WITHOUT_DOT = re.compile(r"""^(?:[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+
                                     |[-+]?\.[0-9_]+[eE][-+]?[0-9]+)$""", re.X)
@@ -41,7 +47,14 @@ class Loader(yaml.SafeLoader):
         if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
             raise yaml.composer.ComposerError(None, None, "YAML anchor or alias (anchors & and aliases * "
                                               "are not allowed)", event.start_mark)
-        return super().compose_node(parent, index)
+        depth = getattr(self, "_rcsim_depth", 0)
+        if depth >= MAX_DEPTH:
+            raise yaml.composer.ComposerError(None, None, TOO_DEEP, event.start_mark)
+        self._rcsim_depth = depth + 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._rcsim_depth = depth
 
     def construct_mapping(self, node: Any, deep: bool = False) -> dict:
         if isinstance(node, yaml.MappingNode):
@@ -96,7 +109,7 @@ def parse_yaml(text: str, source: object, error: type[InputError] = InputError) 
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = exc.problem or exc.context or str(exc).splitlines()[0]
-        if problem.startswith(("duplicate key", "YAML anchor")):  # ours: the input is valid YAML
+        if problem.startswith(("duplicate key", "YAML anchor", "nested more than")):  # ours: valid YAML
             head, _, tail = problem.partition(" (")
             raise error(source, None, f"{head}{where}" + (f" ({tail}" if tail else "")) from None
         raise error(source, None, f"malformed YAML{where}: {problem}") from None
@@ -130,4 +143,20 @@ def read_yaml(path: str | Path, error: type[InputError] = InputError, what: str 
     return data
 
 
-__all__ = ["MAX_BYTES", "Loader", "decode", "parse_yaml", "read_text", "read_yaml"]
+def depth(value: Any, limit: int = MAX_DEPTH) -> int:
+    """How deeply mappings and lists nest in ``value`` (a scalar: 0), counted up to ``limit + 1``
+    (without recursion: a value parsed elsewhere, e.g. JSON, may be arbitrarily deep)."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        node, level = stack.pop()
+        if isinstance(node, dict | list | tuple):
+            level += 1
+            deepest = max(deepest, level)
+            if deepest > limit:
+                return deepest
+            stack.extend((v, level) for v in (node.values() if isinstance(node, dict) else node))
+    return deepest
+
+
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "TOO_DEEP", "Loader", "decode", "depth", "parse_yaml", "read_text",
+           "read_yaml"]

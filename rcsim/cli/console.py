@@ -104,7 +104,20 @@ class Command(TyperCommand):
 
 
 class Group(TyperGroup):
-    """The ``rcsim`` group, its ``--help`` shown without a ``<bool>`` value."""
+    """The ``rcsim`` group, its ``--help`` shown without a ``<bool>`` value; an exception (or a
+    ``sys.exit``) from inside a ``--law-module`` file, in any command, is one line naming the
+    file and line (:func:`rcsim.cli.laws.law_module_error`)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except (Exception, SystemExit) as exc:
+            from .laws import law_module_error
+
+            error = law_module_error(exc)
+            if error is None:
+                raise
+            fail(error)
 
     def get_help_option(self, ctx):
         option = super().get_help_option(ctx)

@@ -19,9 +19,9 @@ from ..experiments.sweeps.plan import MAX_RUNS
 from ..io.lock import output_lock
 from ..io.result import Result, Status
 from ..io.store import check_writable, write_result
-from ..laws import load_law_module
 from ..sim.simulate import simulate
 from .console import EXIT_FAILED, App, console, err_console, fail, interruptible
+from .laws import load as load_law
 from .rolls import rolls_command
 from .sweep import bench_command, sweep_command
 from .tune import tune_command
@@ -44,7 +44,7 @@ def _options(
     """Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce."""
     for path in law_module or ():
         try:
-            load_law_module(path)
+            load_law(path)
         except InputError as exc:
             fail(exc)
 

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from typing import Any, Literal
 
 from ..base.errors import InputError
+from ..base.yamlio import MAX_DEPTH, TOO_DEEP, depth
 
 
 def parse_histories(text: str | None, option: str = "--save-histories") -> list[int] | Literal["all"] | None:
@@ -38,9 +39,15 @@ def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
         if not sep or not key.strip():
             raise InputError("--set", None, f"expected KEY=VALUE, got {item!r}")
         try:
-            out[key.strip()] = json.loads(text)
+            value = json.loads(text)
+            too_deep = depth(value) > MAX_DEPTH
         except json.JSONDecodeError:
-            out[key.strip()] = text
+            value, too_deep = text, False
+        except RecursionError:  # deeper than the JSON decoder goes
+            too_deep = True
+        if too_deep:
+            raise InputError("--set", key.strip(), f"the value is {TOO_DEEP}")
+        out[key.strip()] = value
     return out
 
 

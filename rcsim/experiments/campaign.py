@@ -53,7 +53,7 @@ from pydantic import Field, PositiveFloat, PositiveInt
 from ..base.clock import utc_now_iso
 from ..base.errors import CampaignError, ConfigError
 from ..base.schema import Model
-from ..base.validation import validate
+from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
 from ..io.lock import output_lock
@@ -176,7 +176,7 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
     """Read, validate and plan a campaign: every run's config is built before anything runs.
     More than ``max_runs`` runs (controllers x draws; None: no limit) are refused before any
     is built; ``progress(done, total)`` follows the building."""
-    p = Path(path)
+    p = path_argument(path, "path", "load_campaign")
     spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
     unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
     if unknown:
@@ -317,7 +317,8 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
     ``execute(plan, path, executor, resume, force)`` runs the sweep (default
     :func:`rcsim.experiments.sweeps.engine.run_sweep`; the CLI passes one with a progress bar).
     """
-    out_dir = Path(out_dir)
+    type_argument(plan, CampaignPlan, "plan", "run_campaign", "a CampaignPlan (rcsim.load_campaign)")
+    out_dir = path_argument(out_dir, "out_dir", "run_campaign")
     check_writable(out_dir, kind="directory")
     with output_lock(out_dir):  # one campaign per directory at a time (<out_dir>.lock beside it)
         return _run_locked(plan, out_dir, executor, resume, force, execute)

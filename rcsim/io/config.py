@@ -9,6 +9,8 @@ values are errors. :func:`load_config` turns any failure into a one-line
 from __future__ import annotations
 
 import math
+import sys
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -19,7 +21,7 @@ from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_v
 from ..base.dotted import set_dotted
 from ..base.errors import ConfigError
 from ..base.schema import Model, Vec3Pos
-from ..base.validation import validate
+from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..laws import laws
 from ..laws.registry import version as registry_version
@@ -62,6 +64,17 @@ def output_samples(duration_s: float, output_dt_s: float) -> float:
 
 COMPILED_METHODS = ("auto", "radau5", "dopri5")
 
+RTOL_RANGE = (1e-13, 1e-2)
+"""Valid ``solver.rtol``. Below 1e-13 no integrator meets the tolerance in double precision:
+scipy's ``solve_ivp`` raises any rtol under 100 x machine epsilon (2.2e-14) to that silently,
+Hairer's Radau5 refuses rtol under 10 x epsilon, SUNDIALS CVODES cannot attain it (its error
+test fails near round-off); above 1e-2 the trajectories, and every metric, are qualitatively
+wrong (the default is 1e-9)."""
+ATOL_RANGE = (sys.float_info.min, 1.0)
+"""Valid ``solver.atol``: positive and normal (a subnormal atol makes the error weights
+1/atol infinite), at most 1 (the states are angles and rates of order 1 rad, 1 rad/s: an atol
+of 1 already accepts errors as large as the states; the default is 1e-11)."""
+
 
 class Solver(Model):
     """Integrator settings. ``auto`` (default), ``radau5`` and ``dopri5`` are rcsim's compiled
@@ -77,6 +90,16 @@ class Solver(Model):
     max_step_s: PositiveFloat | None = None
     output_dt_s: PositiveFloat = 0.005
     max_steps: PositiveInt = 5_000_000
+
+    @field_validator("rtol", "atol")
+    @classmethod
+    def _tolerance_in_range(cls, v: float, info) -> float:
+        lo, hi = RTOL_RANGE if info.field_name == "rtol" else ATOL_RANGE
+        if not lo <= v <= hi:
+            low = f"{lo:g}" if info.field_name == "rtol" else f"{lo:.2g} (the smallest normal double)"
+            what = " (subnormal)" if 0 < v < sys.float_info.min else ""
+            raise ValueError(f"must be within [{low}, {hi:g}], got {v:g}{what}")
+        return v
 
 
 class Noise(Model):
@@ -177,6 +200,11 @@ class Config(Model):
     def with_updates(self, updates: dict[str, Any], source: str = "<override>") -> Config:
         """A validated copy with dotted keys replaced, e.g. ``{"controller.gamma": [1, 1, 1]}`` or
         ``{"controller.gamma[0]": 2.0}`` (:func:`rcsim.base.dotted.set_dotted`)."""
+        type_argument(updates, Mapping, "updates", "Config.with_updates",
+                      'a mapping of dotted keys to values, e.g. {"controller.C1": 5.0}')
+        for key in updates:
+            type_argument(key, str, "updates", "Config.with_updates",
+                          f"keyed by dotted-key strings (got key {key!r})")
         data = self.model_dump()
         for dotted, value in updates.items():
             set_dotted(data, dotted, value, source=source, error=ConfigError)
@@ -205,7 +233,7 @@ def validate_config(data: object, source: str | Path = "<config>") -> Config:
 
 def load_config(path: str | Path) -> Config:
     """Read and validate a YAML config. The config's name defaults to the file stem."""
-    p = Path(path)
+    p = path_argument(path, "path", "load_config")
     cfg = validate_config(read_yaml(p, ConfigError), p)
     updates: dict[str, Any] = {}
     if cfg.name is None:

@@ -106,7 +106,11 @@ class Result:
         return config_to_yaml(self.config) if self.config is not None else ""
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.signals[name]
+        try:
+            return self.signals[name]
+        except (KeyError, TypeError):
+            known = ", ".join(self.signals)
+            raise KeyError(f"{self.name} has no signal {name!r} (signals: {known})") from None
 
     @property
     def t(self) -> np.ndarray:

@@ -41,6 +41,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import OutputExistsError, OutputPathError, OutputWriteError, RcsimError, ResultFileError
+from ..base.validation import path_argument, type_argument
 from .result import COLUMNS, UNITS, Result, Status
 
 FORMAT = "rcsim-run/1"
@@ -392,6 +393,8 @@ def write_result(result: Result, path: Path | str, force: bool = False, number: 
     """Write ``result`` to ``path`` (HDF5) atomically; see the module docstring for the layout.
     Returns the path written: with ``number`` an existing ``path`` is kept and the result goes
     to its first free numbered sibling (``NAME-2.h5``, ...; :func:`atomic_write`)."""
+    type_argument(result, Result, "result", "write_result", "a Result (rcsim.run or rcsim.read_result)")
+    path = path_argument(path, "path", "write_result")
 
     def write(f: h5py.File) -> None:
         f.attrs["format"] = FORMAT
@@ -551,7 +554,7 @@ PLANT_SIGNALS = ("t", "phi", "alpha", "beta", "theta", "p", "q", "r", "delta_a",
 def read_result(path: Path | str) -> Result:
     """Read a run written by :func:`write_result`; a missing, foreign, incomplete or damaged
     file is a :class:`~rcsim.base.errors.ResultFileError`."""
-    path = Path(path)
+    path = path_argument(path, "path", "read_result")
     with open_rcsim_file(path, FORMAT, "run") as f:
         return read_run_group(f, path)
 

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..base.clock import utc_now_iso
 from ..base.errors import InputError, ResultFileError
+from ..base.validation import path_argument
 from .result import Result
 from .store import (
     attach_time_scale,
@@ -238,7 +239,7 @@ def is_sweep_file(path: str | Path) -> bool:
 def read_sweep(path: str | Path) -> SweepFile:
     """Read a sweep (or campaign) file; a missing, foreign, incomplete or damaged file is a
     :class:`~rcsim.base.errors.ResultFileError`."""
-    path = Path(path)
+    path = path_argument(path, "path", "read_sweep")
     with open_rcsim_file(path, FORMAT, "sweep") as f, reading(path):
         attrs = {k: _decode(v) for k, v in f.attrs.items()}
         axes = tuple(str(k) for k in np.atleast_1d(attrs.get("axes", ())))

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...base.errors import InputError, SweepError
+from ...base.validation import path_argument, type_argument
 from ...io.config import Config
 from ...io.lock import output_lock
 from ...io.result import Status
@@ -131,7 +132,8 @@ def run_sweep(plan: Plan, out: str | Path, *, executor: Executor | None = None, 
     :class:`~rcsim.experiments.executors.LocalExecutor` on every core.
     """
     start = time.perf_counter()
-    out = Path(out)
+    type_argument(plan, Plan, "plan", "run_sweep", "a Plan (rcsim.gamma_plan, load_spec, load_campaign)")
+    out = path_argument(out, "out", "run_sweep")
     check_writable(out, force=True)  # where: a writable directory, out not a directory
     with output_lock(out):  # one writer at a time: a second one is refused before it reads the journal
         return _run_locked(plan, out, executor, resume, force, progress, start)

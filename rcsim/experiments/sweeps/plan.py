@@ -36,7 +36,7 @@ from pydantic import Field, field_validator
 from ...base.dotted import split_key
 from ...base.errors import ConfigError, InputError, SweepError
 from ...base.schema import Model
-from ...base.validation import validate
+from ...base.validation import path_argument, type_argument, validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config, config_to_yaml, load_config
 from ...sim.case import build_case
@@ -264,7 +264,7 @@ def load_spec(path: str | Path, save_histories: list[int] | Literal["all"] | Non
     ``overrides`` (dotted key -> value) are applied to every run after its ``fixed``. A plan
     of more than ``max_runs`` runs (default :data:`MAX_RUNS`; None: no limit) is refused
     before it is built; ``progress(done, total)`` follows the building of the runs."""
-    p = Path(path)
+    p = path_argument(path, "path", "load_spec")
     data = read_yaml(p, SweepError, what="a sweep spec")
     if save_histories is not None:
         data = {**data, "save_histories": save_histories}
@@ -282,7 +282,8 @@ def gamma_plan(base_config: str | Path, gammas: Mapping[int, str | None], name: 
     gamma_i as text (``0.1:100:log:9``, ``0.1,1,10`` or one value); None keeps the base's.
     ``overrides`` (dotted key -> value) are applied to every run; ``max_runs`` and
     ``progress`` as for :func:`load_spec`."""
-    base_path = Path(base_config)
+    base_path = path_argument(base_config, "base_config", "gamma_plan")
+    type_argument(gammas, Mapping, "gammas", "gamma_plan", 'a mapping such as {1: "0.1:100:log:9", 2: None}')
     vary = {GAMMA_KEYS[i]: text for i, text in sorted(gammas.items()) if text is not None}
     if not vary:
         raise SweepError("rcsim sweep gamma", None, "give at least one of --gamma1, --gamma2, --gamma3")
