@@ -287,8 +287,9 @@ def test_one_config_over_its_gains(tmp_path):
     r = _run("tune", base, "--over", "controller.K=2,200", "--set", "duration_s=1.0", "--out", tmp_path / "o",
              "-j", "1")
     assert r.exit_code == 0, r.output
-    assert load_config(tmp_path / "vsc_tuned.yaml").controller.K == [200.0] * 3  # beside its base
-    assert "--over controller.K=2,200" in (tmp_path / "vsc_tuned.yaml").read_text()
+    assert load_config(tmp_path / "o" / "vsc_tuned.yaml").controller.K == [200.0] * 3  # in the output
+    assert "--over controller.K=2,200" in (tmp_path / "o" / "vsc_tuned.yaml").read_text()
+    assert not (tmp_path / "vsc_tuned.yaml").exists()
 
 
 def test_no_feasible_point_exits_1_and_keeps_the_sweep(tmp_path):

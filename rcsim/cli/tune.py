@@ -63,7 +63,8 @@ def tune_command(
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", help="output directory (default results/tuning_<name>)")] = None,
     configs_dir: Annotated[Path | None, typer.Option(
-        "--configs-dir", help="where the tuned configs go (default: beside each base config)")] = None,
+        "--configs-dir", help="where the tuned configs go (default: the output directory; never inside the "
+        "rcsim package, which configs/ links to)")] = None,
     force: Annotated[bool, typer.Option(
         "--force", help="overwrite earlier reports, tuned configs and sweep files")] = False,
     resume: Annotated[bool, typer.Option("--resume", help="continue interrupted sweeps")] = False,

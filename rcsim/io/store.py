@@ -64,6 +64,12 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 """The directory of the rcsim package that is running (``.../rcsim``)."""
 
 
+def inside_package(path: Path | str) -> bool:
+    """Whether ``path`` (symbolic links followed, e.g. a checkout's ``configs/``, a link into
+    ``rcsim/data/configs``) lies in the running rcsim package's directory."""
+    return Path(path).resolve().is_relative_to(PACKAGE_DIR)
+
+
 def source_checkout(package_dir: Path | str | None = None) -> Path | None:
     """The root of the source checkout the package at ``package_dir`` runs from, or None.
 

@@ -4,6 +4,7 @@ to exactly the config the sweep ran."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,10 +34,16 @@ def _set(data: dict, key: str, value: Any) -> None:
             node = node[part]
 
 
-def config_text(base_path: Path, updates: Mapping[str, Any], description: str, header: Sequence[str]) -> str:
+def config_text(base_path: Path, updates: Mapping[str, Any], description: str, header: Sequence[str],
+                target_dir: Path | None = None) -> str:
     """The base config's YAML with ``updates`` (dotted key -> value) applied and ``description``,
-    below ``header`` as comment lines."""
+    below ``header`` as comment lines; a relative ``parameter_file`` is rewritten relative to
+    ``target_dir``, where the text will be written (default: beside the base config)."""
     data = read_yaml(base_path, ConfigError)
+    pf = data.get("parameter_file") if isinstance(data, dict) else None
+    if target_dir is not None and isinstance(pf, str) and not Path(pf).is_absolute():
+        resolved = (base_path.parent / pf).resolve()
+        data["parameter_file"] = os.path.relpath(resolved, Path(target_dir).resolve())
     for key, value in updates.items():
         _set(data, key, value)
     data["description"] = description

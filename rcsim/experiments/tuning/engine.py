@@ -19,7 +19,7 @@ import numpy as np
 from ...base.clock import utc_now_iso
 from ...base.errors import SweepError
 from ...io.result import Status
-from ...io.store import check_writable, code_provenance, write_bytes
+from ...io.store import PACKAGE_DIR, check_writable, code_provenance, inside_package, write_bytes
 from ...plotting.tuning import GridAxis, Panel, landscape_figure
 from ..sweeps.engine import SweepOutcome, run_point, run_sweep
 from ..sweeps.journal import Journal
@@ -30,7 +30,7 @@ from .configs import config_text, write_config
 from .outcome import LawResult, Matched, TuningOutcome
 from .plan import LawPlan, expand
 from .select import STIFFNESS, Landscape, NoFeasiblePointError, Procedure, band, select
-from .spec import TuningSpec
+from .spec import TuningError, TuningSpec
 
 EXPECTED_RTOL, EXPECTED_ATOL = 1e-4, 1e-5
 """``--check`` tolerance, as ``rcsim reproduce --check``'s: |now - expected| <= atol + rtol |expected|."""
@@ -60,10 +60,9 @@ def _default_execute(plan: Plan, path: Path, executor: Any, resume: bool, force:
     return run_sweep(plan, path, executor=executor, resume=resume, force=force)
 
 
-def tuned_paths(law: LawPlan, configs_dir: Path | None) -> dict[str, Path]:
+def tuned_paths(law: LawPlan, where: Path) -> dict[str, Path]:
     """Where the law's tuned (and matched) configs go: ``<stem>_tuned.yaml`` (and
-    ``<stem>_matched.yaml``) beside the base config, or in ``configs_dir``."""
-    where = configs_dir if configs_dir is not None else law.base_path.parent
+    ``<stem>_matched.yaml``) in ``where`` (the output directory, or ``--configs-dir``)."""
     out = {"tuned": where / f"{law.base_path.stem}_tuned.yaml"}
     if law.match is not None:
         out["matched"] = where / f"{law.base_path.stem}_matched.yaml"
@@ -140,8 +139,10 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
          ) -> TuningOutcome:
     """Tune every law of ``laws`` (planned from ``spec``) into ``out_dir``: ``sweep_<law>.h5``
     (and ``sweep_<law>_matched.h5``), ``report.md``, ``report.json``, ``tuned.json``,
-    ``landscape_<law>.png``, ``landscapes.png``; tuned configs beside the base configs (or in
-    ``configs_dir``).
+    ``landscape_<law>.png``, ``landscapes.png``; tuned configs in ``out_dir`` (or in
+    ``configs_dir``). Neither may lie inside the rcsim package (whose ``data/configs`` a
+    checkout's ``configs/`` links to): tuning never rewrites the shipped configs; a tuned config
+    is shipped by copying it there, a reviewed act.
 
     Refuses before running anything to overwrite a report, a sweep file or a tuned config, or to
     discard an interrupted sweep's journal, without ``force`` (``resume`` continues the sweeps and
@@ -149,7 +150,12 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
     is a :class:`~rcsim.experiments.tuning.select.NoFeasiblePointError`, raised after the sweeps.
     """
     out_dir = Path(out_dir)
-    cdir = Path(configs_dir) if configs_dir is not None else None
+    cdir = Path(configs_dir) if configs_dir is not None else out_dir
+    for where, option in ((out_dir, "--out"), (cdir, "--configs-dir")):
+        if inside_package(where):
+            raise TuningError(where, None, f"is inside the rcsim package ({PACKAGE_DIR}); tuning never "
+                              f"writes there: name another {option} (to ship a tuned config, copy it "
+                              "into rcsim/data/configs by hand)")
     targets = {law.label: tuned_paths(law, cdir) for law in laws}
     if not (resume or force):
         sweeps = [out_dir / f"sweep_{law.label}.h5" for law in laws]
@@ -192,7 +198,7 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
             target = targets[label][kind]
             text = config_text(res.law.base_path, _updates(res.law, sel.chosen.point),
                                report.tuned_description(res, kind, sel),
-                               report.config_header(res, kind, sel, procedure, stamp, source))
+                               report.config_header(res, kind, sel, procedure, stamp, source), target.parent)
             write_config(target, text, plan.configs[sel.chosen.index], force=True)
             written[f"{label}:{kind}"] = target
             tuned[target.name] = {"law": label, "kind": kind, "base": res.law.base_path.name,
