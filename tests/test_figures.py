@@ -62,7 +62,7 @@ def test_a_run_that_left_the_region_is_marked_where_it_stopped_and_says_so(overl
     renderer = renderer_of(fig)
     status = [t for t in _texts(fig) if t.startswith("left region at t = 3.21 s")]
     assert status == ["left region at t = 3.21 s: |det G1| fell to region.det_G1_min = 0.05"]
-    for ax in [a for a in fig.axes if a.get_visible()]:
+    for ax in runs.panel_axes(fig):
         assert _vertical_lines_at(ax, 3.21), ax.get_title()  # the stop on every panel
         assert not _vertical_lines_at(ax, 5.0)  # the completed run has none
     for ax in fig.axes[:4]:  # an x at the end of every trace of the stopped run
@@ -80,7 +80,7 @@ def test_a_failed_run_without_samples_says_so_in_every_panel():
                               adaptive=True)
     fig = runs.figure([failed], runs.RESPONSE + runs.ESTIMATES)
     renderer_of(fig)
-    for ax in [a for a in fig.axes if a.get_visible()]:
+    for ax in runs.panel_axes(fig):
         notes = " ".join(t.get_text() for t in ax.texts)
         assert "failed at t = 0 s" in notes and "G1 is singular" in notes, ax.get_title()
         assert _vertical_lines_at(ax, 0.0)
@@ -95,7 +95,8 @@ def test_reused_figures_redraw_the_stop_and_a_new_layout_gets_a_new_figure(tmp_p
     ok = synthetic_result("ok")
     fig = runs.figure([a], runs.RESPONSE)
     runs.refill(fig, [b], runs.RESPONSE)
-    assert all(_vertical_lines_at(ax, 2.5) and not _vertical_lines_at(ax, 3.21) for ax in fig.axes)
+    panels = runs.panel_axes(fig)
+    assert all(_vertical_lines_at(ax, 2.5) and not _vertical_lines_at(ax, 3.21) for ax in panels)
     assert any(t.startswith("failed at t = 2.5 s: the integrator failed") for t in _texts(fig))
     tasks = [FigureTask(tmp_path / f"{r.name}.png", (r,), runs.RESPONSE, r.name, (r.name,))
              for r in (ok, a, ok)]

@@ -46,7 +46,7 @@ def test_legends_sit_beside_the_axes_and_overlays_name_results_once(results):
     rs = [results["fc1_adaptive"], results["fc1_adaptive_gamma2_1"]]
     fig = runs.figure(rs, runs.RESPONSE, title="t", labels=["printed", "gamma2 = 1"])
     _, renderer = _pixels(fig)
-    for ax in fig.axes:
+    for ax in runs.panel_axes(fig):
         legend = ax.get_legend()
         box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
         assert box.x0 >= frame.x1 - 1  # beside the axes, never over a trace
@@ -54,7 +54,8 @@ def test_legends_sit_beside_the_axes_and_overlays_name_results_once(results):
         assert all("(" not in t.get_text() or "ref" in t.get_text() for t in legend.get_texts())
     (names,) = fig.legends
     assert [t.get_text() for t in names.get_texts()] == ["printed", "gamma2 = 1"]
-    assert names.get_window_extent(renderer).y0 >= max(ax.get_window_extent(renderer).y1 for ax in fig.axes)
+    assert names.get_window_extent(renderer).y0 >= max(ax.get_window_extent(renderer).y1
+                                                       for ax in runs.panel_axes(fig))
 
 
 def test_the_reproduction_png_writer_keeps_every_pixel(results, tmp_path):

@@ -346,7 +346,9 @@ def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force
                      {label: _peaks(rs, TRACKING) for label, rs in by.items()},
                      {label: _peaks(rs, DEFLECTIONS) for label, rs in by.items()}, spec.draws, out_dir,
                      name=plan.name, tracking_label=_largest_of(TRACKING),
-                     deflection_label=_largest_of(DEFLECTIONS))
+                     deflection_label=_largest_of(DEFLECTIONS),
+                     tracking_tol_deg=spec.success.tracking_tol_deg,
+                     delta_limit_deg=spec.success.delta_limit_deg)
     return summary
 
 

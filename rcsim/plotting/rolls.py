@@ -26,11 +26,14 @@ from ..analysis.rolls_store import read_rolls
 from ..analysis.trim import CONTROLS
 from ..io.result import Result
 from .files import check_format, overlay_stem, save_figure
-from .runs import DPI, FIG_WIDTH_IN, STYLE
+from .runs import DPI, FIG_WIDTH_IN, STYLE, symbol
 
-STATES = (("p", "p (deg/s)"), ("alpha", "alpha (deg)"), ("beta", "beta (deg)"))
+STATES = (("p", "$p$ (deg/s)"), ("alpha", r"$\alpha$ (deg)"), ("beta", r"$\beta$ (deg)"))
 FOLD_STYLE = {"marker": "o", "markersize": 4.5, "markerfacecolor": "white", "linestyle": "none", "zorder": 4}
 HOPF_STYLE = {"marker": "D", "markersize": 3.5, "linestyle": "none", "zorder": 4}
+STEADY_STYLE = {"marker": "s", "markersize": 3.5, "color": "k", "linestyle": "none", "zorder": 5}
+"""The steady rolls at a run's controls (Fig. 1's): squares, filled if stable, open if not; a
+marker no fold or Hopf point has (a reader saw five folds where there are two)."""
 
 
 def _in_degrees(parameter: str) -> bool:
@@ -42,7 +45,8 @@ def _x(rolls: SteadyRolls, mu: np.ndarray | float) -> np.ndarray:
 
 
 def _xlabel(rolls: SteadyRolls) -> str:
-    return f"{rolls.parameter} (deg)" if _in_degrees(rolls.parameter) else rolls.parameter
+    name = symbol(rolls.parameter)
+    return f"{name} (deg)" if _in_degrees(rolls.parameter) else name
 
 
 def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
@@ -85,7 +89,7 @@ def draw_diagram(axes: Sequence, rolls: SteadyRolls, states=STATES) -> None:
 
 def _handles(rolls: SteadyRolls) -> list[Line2D]:
     colour = _colours(rolls)
-    handles = [Line2D([], [], color=c, label=f"delta_e = {np.degrees(de):.3g} deg")
+    handles = [Line2D([], [], color=c, label=fr"$\delta_e$ = {np.degrees(de):.3g} deg")
                for de, c in colour.items()]
     return handles + [Line2D([], [], color="0.2", label="stable"),
                       Line2D([], [], color="0.2", linestyle="--", linewidth=0.8, label="unstable"),
@@ -104,7 +108,7 @@ def _legend_below(fig: Figure, handles: Sequence[Line2D], ncol: int) -> float:
 def _title(rolls: SteadyRolls) -> str:
     dr = ({float(v) for b in rolls.branches for v in np.unique(b["delta_r"])}
           if rolls.parameter != "delta_r" else set())
-    fixed = f", delta_r = {', '.join(f'{np.degrees(v):g}' for v in sorted(dr))} deg" if dr else ""
+    fixed = fr", $\delta_r$ = {', '.join(f'{np.degrees(v):g}' for v in sorted(dr))} deg" if dr else ""
     return f"Steady rolls of {rolls.who} (rate model, gravity terms dropped){fixed}"
 
 
@@ -139,12 +143,12 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
             ax.plot(np.degrees(s["delta_a"]), np.degrees(s[state]), color="0.55", linewidth=0.5, zorder=1,
                     label="Fig. 1 run")
             for st in analysis.steady:
-                ax.plot(np.degrees(analysis.delta[0]), np.degrees(st.y[k]), "o", markersize=3.5, zorder=5,
-                        color="k", markerfacecolor="k" if st.stable else "white")
+                ax.plot(np.degrees(analysis.delta[0]), np.degrees(st.y[k]),
+                        markerfacecolor="k" if st.stable else "white", **STEADY_STYLE)
             ax.plot(np.degrees(analysis.delta[0]), np.degrees(analysis.late[k]), "*", color="C3",
                     markersize=7, zorder=6, label="run, late mean")
         diag[1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8,
-                        label=f"paper: beta -> {paper_beta_deg:g} deg")
+                        label=fr"paper: $\beta \to$ {paper_beta_deg:g} deg")
         for ax, (state, label), k in ((axes[0][1], STATES[0], 2), (axes[1][1], STATES[2], 1)):
             ax.plot(s["t"], np.degrees(s[state]), color="0.3", label="Fig. 1 run")
             for st in analysis.steady:
@@ -154,17 +158,21 @@ def jump_figure(rolls: SteadyRolls, result: Result, analysis: JumpAnalysis,
             ax.set_ylabel(label)
             ax.set_xlabel("time (s)")
         axes[1][1].axhline(paper_beta_deg, color="C3", linestyle=":", linewidth=0.8)
+        da = f"{np.degrees(analysis.delta[0]):g}"
         handles = [*_handles(rolls),
+                   Line2D([], [], markerfacecolor="k", label=fr"steady roll at $\delta_a$ = {da} deg, stable",
+                          **STEADY_STYLE),
+                   Line2D([], [], markerfacecolor="white", label="the same, unstable", **STEADY_STYLE),
                    Line2D([], [], color="0.55", linewidth=0.5, label="Fig. 1 run (full model)"),
                    Line2D([], [], color="C3", marker="*", markersize=7, linestyle="none",
                           label="run, late mean"),
                    Line2D([], [], color="C3", linestyle=":", linewidth=0.8,
-                          label=f"paper: beta -> {paper_beta_deg:g} deg"),
+                          label=fr"paper: $\beta \to$ {paper_beta_deg:g} deg"),
                    Line2D([], [], color="C0", label="stable steady roll (right)"),
                    Line2D([], [], color="C1", linestyle="--", label="unstable steady roll (right)")]
         bottom = _legend_below(fig, handles, ncol=4)
         verdict = "a jump between branches" if analysis.jump else "not a jump: it stays on the trim branch"
-        fig.suptitle(f"Fig. 1 (open loop, delta_a {np.degrees(analysis.delta[0]):g} deg, delta_e "
+        fig.suptitle(fr"Fig. 1 (open loop, $\delta_a$ {da} deg, $\delta_e$ "
                      f"{np.degrees(analysis.delta[2]):.3g} deg) over the steady rolls of {rolls.label}: "
                      f"{verdict}", fontsize=7)
         fig.tight_layout(rect=(0, bottom, 1, 1))

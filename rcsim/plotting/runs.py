@@ -6,14 +6,24 @@ Panels (keys of :data:`PANELS`; the paper's letters are aliases):
 key            alias  contents
 =============  =====  ================================================================
 ``rates``      a      p, q, r (deg/s)
-``angles``     b      alpha, beta (deg); alpha_ref dashed
-``attitude``   c      phi, theta (deg); phi_ref dashed
+``angles``     b      alpha (deg, left axis), beta (deg, its own right axis); alpha_ref
+``attitude``   c      phi, theta (deg); phi_ref
 ``deflections`` d     delta_a, delta_r, delta_e (deg)
-``w_a10``             estimate of s11*z_alpha (the paper's w_a10), true value dashed
-``w_a13``             estimate of s12*y_beta (the paper's w_a13), true value dashed
-``u_s1``              estimate of u_s1, true value dashed
-``w_norm``            ||w_a_hat||, ||w_a|| dashed
+``w_a10``             estimate of s11*z_alpha (the paper's w_a10) and its true value
+``w_a13``             estimate of s12*y_beta (the paper's w_a13) and its true value
+``u_s1``              estimate of u_s1 and its true value
+``w_norm``            ||w_a_hat|| and ||w_a||
 =============  =====  ================================================================
+
+Symbols are drawn as symbols (mathtext: phi, alpha, beta, delta_a, ...). beta has its own axis
+on the right of panel b: it is the headline result (peak |beta| 0.008 deg against alpha's
+10 deg), a flat line on alpha's scale. Every line style has one meaning per figure: a result's
+signals are solid (one result) or solid, dashed and dotted (first, second, third signal of a
+panel, in an overlay), references dash-dot-dotted and grey, the stop of a run dash-dotted, a
+true value dashed (estimate figures only). Estimate panels are scaled to the estimates: a true
+value inside their range is a dashed line, one outside is a triangle on the axis edge pointing
+to it, its value in the legend (the estimates of the paper's runs are far from the true
+values; scaling to those flattened the estimates).
 
 Several results overlay on the same panels (a colour per result, a line style per signal):
 each panel's legend, beside it, names the signals by line style, and one legend under the
@@ -62,14 +72,24 @@ PNG_COMPRESS_LEVEL = 1
 """zlib level of PNG files: level 1 encodes a figure in about half the time of the default
 (measured: 45 against 100 ms for a 1400 x 1020 figure) for files about 12 % larger."""
 SIGNAL_STYLES = ("-", "--", ":")
+"""The line styles of a panel's first, second and third signal in an overlay (colours name
+the results)."""
 OVERLAY_KEY_COLOR = "0.15"
 """Colour of the line-style keys in an overlay's panel legends (the colours name results)."""
 LAYOUT_IN = {"left": 0.6, "right": 0.04, "legend": 0.82, "bottom": 0.42, "top": 0.5, "row_gap": 0.42,
-             "title": 0.3, "result_row": 0.15}
+             "title": 0.3, "result_row": 0.15, "twin": 0.5}
 """Fixed layout (inches): margins, the column each panel legend takes beside its axes
 (``legend``: signal names up to ~12 characters), the gap between rows (the panel title),
-the title band and, for overlays, one row per result of the results legend."""
-REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 2)), "linewidth": 0.8}
+the title band, for overlays, one row per result of the results legend, and the room a right
+axis (``twin``: beta's) takes between its panel and the panel's legend."""
+REF_STYLE = {"color": "0.35", "linestyle": (0, (5, 1.5, 1, 1.5, 1, 1.5)), "linewidth": 0.8}
+"""References (phi_ref, alpha_ref): grey and dash-dot-dotted, a style no signal has."""
+TRUE_STYLE = {"linestyle": "--", "linewidth": 0.8}
+"""A true value inside an estimate panel's range (in the result's colour)."""
+OFF_SCALE = {"markersize": 6, "linestyle": "none", "clip_on": False, "zorder": 6}
+"""The triangle on the edge of an estimate panel, pointing to a true value outside its range."""
+TWINNED = {"angles": "beta"}
+"""Panels whose named signal has its own axis on the right (its scale is not the others')."""
 STOP_STYLE = {"linestyle": "-.", "linewidth": 0.9}
 """The vertical line at ``t_stop`` of a run that did not complete (in the run's colour; black
 for a single result)."""
@@ -79,6 +99,17 @@ STATUS_WORDS = {"left_region": "left region", "failed": "failed"}
 STATUS_MAX_CHARS = 110
 """A status detail longer than this is cut (with an ellipsis) in figures; the full text is in
 the result file and the command's output."""
+
+SYMBOLS = {"phi": r"$\phi$", "alpha": r"$\alpha$", "beta": r"$\beta$", "theta": r"$\theta$",
+           "delta_a": r"$\delta_a$", "delta_r": r"$\delta_r$", "delta_e": r"$\delta_e$",
+           "alpha0": r"$\alpha_0$", "p": "$p$", "q": "$q$", "r": "$r$"}
+"""Signal and parameter names as the symbols figures draw (mathtext)."""
+
+
+def symbol(name: str) -> str:
+    """``name`` as a symbol (``alpha`` -> ``$\\alpha$``); a name without one as it is."""
+    return SYMBOLS.get(name, name)
+
 
 RESPONSE = ("rates", "angles", "attitude", "deflections")
 ESTIMATES = ("w_a10", "w_a13", "u_s1", "w_norm")
@@ -151,18 +182,31 @@ def _mark_stops(ax, results) -> list[tuple[Line2D, str]]:
     return out
 
 
-def _signal_panel(ax, results, signals, refs, ylabel, title):
-    """One line per signal and result; returns the legend's (handles, labels)."""
+def _right_axis(ax):
+    """The panel's right axis (made once per panel, reused by :func:`refill`)."""
+    twin = getattr(ax, "_rcsim_twin", None)
+    if twin is None:
+        twin = ax.twinx()
+        twin.grid(False)
+        ax._rcsim_twin = twin
+    return twin
+
+
+def _signal_panel(ax, results, signals, refs, ylabel, title, right=None):
+    """One line per signal and result (``right``: ``(key, axis label)`` of the signal drawn on
+    the panel's right axis); returns the legend's (handles, labels)."""
     single = len(results) == 1
     handles, labels, drawn_refs = [], [], set()
+    twin = _right_axis(ax) if right is not None else None
     for i, res in enumerate(results):
         for j, (key, label) in enumerate(signals):
             if key not in res.signals:
                 continue
+            on = twin if right is not None and key == right[0] else ax
             kw = ({"color": f"C{j}", "linestyle": "-"} if single
                   else {"color": f"C{i}", "linestyle": SIGNAL_STYLES[j % 3]})
-            (line,) = ax.plot(res.t, _deg(res[key]), **kw)
-            _end_mark(ax, res, line)
+            (line,) = on.plot(res.t, _deg(res[key]), **kw)
+            _end_mark(on, res, line)
             if label not in labels:
                 handles.append(line if single else _key(kw["linestyle"]))
                 labels.append(label)
@@ -174,24 +218,57 @@ def _signal_panel(ax, results, signals, refs, ylabel, title):
                     handles.append(line)
                     labels.append(f"{label} (ref)")
     ax.set_ylabel(ylabel)
+    if twin is not None:
+        twin.set_ylabel(right[1])
+        twin.yaxis.get_major_formatter().set_useOffset(False)
     ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
     return handles, labels
 
 
+def _short(value: float) -> str:
+    """``.3g`` with a short exponent (``1.98e3``, ``-2.5e-4``): it fits a panel legend."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m[1] == "-" else "") + m[2], f"{value:.3g}")
+
+
+ESTIMATE_MARGIN = 0.08
+"""Room above and below the estimates in their panel, as a fraction of their range."""
+
+
 def _estimate_panel(ax, results, extract, ylabel, title):
+    """The estimates, scaled to themselves; each true value a dashed line where it falls in
+    their range, else a triangle on the axis edge pointing to it (its value in the legend)."""
     single = len(results) == 1
+    drawn = []
     for i, res in enumerate(results):
         if "w_a_hat" not in res.signals:
             continue
         est, true = extract(res)
         (line,) = ax.plot(res.t, est, color=f"C{i}")
         _end_mark(ax, res, line)
-        ax.axhline(true, color=f"C{i}", linestyle="--", linewidth=0.8)
+        drawn.append((i, np.asarray(est, dtype=float), float(true)))
+    values = np.concatenate([e[np.isfinite(e)] for _, e, _ in drawn]) if drawn else np.zeros(0)
+    lo, hi = (float(values.min()), float(values.max())) if values.size else (0.0, 1.0)
+    pad = ESTIMATE_MARGIN * (hi - lo) if hi > lo else max(abs(hi), 1e-9) * 0.5
+    lo, hi = lo - pad, hi + pad
+    ax.set_ylim(lo, hi)
+    ax.set_autoscaley_on(False)  # the true values do not rescale the panel
+    color = "C0" if single else OVERLAY_KEY_COLOR
+    handles = [Line2D([], [], color=color), Line2D([], [], color=color, **TRUE_STYLE)]
+    labels = ["estimate", "true"]
+    for i, _, true in drawn:
+        if lo <= true <= hi:
+            ax.axhline(true, color=f"C{i}", **TRUE_STYLE)
+            continue
+        above = true > hi
+        marker = "^" if above else "v"
+        ax.plot([0.97 - 0.05 * i], [1.0 if above else 0.0], marker=marker, color=f"C{i}",
+                transform=ax.transAxes, **OFF_SCALE)
+        handles.append(Line2D([], [], marker=marker, color=f"C{i}", linestyle="none", markersize=5))
+        labels.append(f"true {_short(true)}\n(off scale)")
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 4), useMathText=True)
     ax.set_ylabel(ylabel)
     ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
-    color = "C0" if single else OVERLAY_KEY_COLOR
-    return ([Line2D([], [], color=color), Line2D([], [], color=color, linestyle="--", linewidth=0.8)],
-            ["estimate", "true"])
+    return handles, labels
 
 
 def _w(index):
@@ -199,25 +276,26 @@ def _w(index):
 
 
 PANELS = {
-    "rates": lambda ax, rs: _signal_panel(ax, rs, [("p", "p"), ("q", "q"), ("r", "r")], [],
+    "rates": lambda ax, rs: _signal_panel(ax, rs, [("p", "$p$"), ("q", "$q$"), ("r", "$r$")], [],
                                           "angular velocity (deg/s)", "a) angular velocities"),
-    "angles": lambda ax, rs: _signal_panel(ax, rs, [("alpha", "alpha"), ("beta", "beta")],
-                                           [("alpha_ref", "alpha")], "angle (deg)", "b) alpha, beta"),
-    "attitude": lambda ax, rs: _signal_panel(ax, rs, [("phi", "phi"), ("theta", "theta")],
-                                             [("phi_ref", "phi")], "angle (deg)", "c) phi, theta"),
+    "angles": lambda ax, rs: _signal_panel(ax, rs, [("alpha", r"$\alpha$"), ("beta", r"$\beta$")],
+                                           [("alpha_ref", r"$\alpha$")], r"$\alpha$ (deg)",
+                                           r"b) $\alpha$, $\beta$", right=("beta", r"$\beta$ (deg)")),
+    "attitude": lambda ax, rs: _signal_panel(ax, rs, [("phi", r"$\phi$"), ("theta", r"$\theta$")],
+                                             [("phi_ref", r"$\phi$")], "angle (deg)", r"c) $\phi$, $\theta$"),
     "deflections": lambda ax, rs: _signal_panel(
-        ax, rs, [("delta_a", "delta_a"), ("delta_r", "delta_r"), ("delta_e", "delta_e")], [],
+        ax, rs, [("delta_a", r"$\delta_a$"), ("delta_r", r"$\delta_r$"), ("delta_e", r"$\delta_e$")], [],
         "deflection (deg)", "d) control surface deflections"),
-    "w_a10": lambda ax, rs: _estimate_panel(ax, rs, _w(S11_Z_ALPHA), "w_a10 (1/s)",
-                                            "a) w_a10 = s11*z_alpha"),
-    "w_a13": lambda ax, rs: _estimate_panel(ax, rs, _w(S12_Y_BETA), "w_a13 (1/s)",
-                                            "b) w_a13 = s12*y_beta"),
+    "w_a10": lambda ax, rs: _estimate_panel(ax, rs, _w(S11_Z_ALPHA), r"$\hat w_{a10}$ (1/s)",
+                                            r"a) $w_{a10} = s_{11} z_\alpha$"),
+    "w_a13": lambda ax, rs: _estimate_panel(ax, rs, _w(S12_Y_BETA), r"$\hat w_{a13}$ (1/s)",
+                                            r"b) $w_{a13} = s_{12} y_\beta$"),
     "u_s1": lambda ax, rs: _estimate_panel(
-        ax, rs, lambda r: (r["u_s1_hat"], float(r.attrs["u_s1_true"])), "u_s1 (-)", "c) u_s1"),
+        ax, rs, lambda r: (r["u_s1_hat"], float(r.attrs["u_s1_true"])), r"$\hat u_{s1}$ (-)", r"c) $u_{s1}$"),
     "w_norm": lambda ax, rs: _estimate_panel(
         ax, rs, lambda r: (np.linalg.norm(r["w_a_hat"], axis=1),
                            float(np.linalg.norm(r.attrs["w_a_true"]))),
-        "||w_a|| (mixed units)", "d) norm of w_a_hat"),
+        r"$\|\hat w_a\|$ (mixed units)", r"d) norm of $\hat w_a$"),
 }
 """Panel key -> function drawing it on an Axes from a list of results; it returns the panel
 legend's ``(handles, labels)``."""
@@ -306,14 +384,15 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
     rows = _legend_rows(results)
     height = ROW_HEIGHT_IN * nrows + 0.5 + L["result_row"] * rows
     top = L["top"] + L["result_row"] * rows
-    axes_w = (width - L["left"] - L["right"] - ncols * L["legend"] - (ncols - 1) * L["left"]) / ncols
+    legend = L["legend"] + (L["twin"] if any(k in TWINNED for k in panels) else 0.0)
+    axes_w = (width - L["left"] - L["right"] - ncols * legend - (ncols - 1) * L["left"]) / ncols
     axes_h = (height - top - L["bottom"] - (nrows - 1) * L["row_gap"]) / nrows
     with plt.rc_context(STYLE):
         fig = Figure(figsize=(width, height), dpi=DPI)
         axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, gridspec_kw={
-            "left": L["left"] / width, "right": 1 - (L["right"] + L["legend"]) / width,
+            "left": L["left"] / width, "right": 1 - (L["right"] + legend) / width,
             "bottom": L["bottom"] / height, "top": 1 - top / height,
-            "wspace": (L["legend"] + L["left"]) / axes_w, "hspace": L["row_gap"] / axes_h})
+            "wspace": (legend + L["left"]) / axes_w, "hspace": L["row_gap"] / axes_h})
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         for ax in axes[-1]:
@@ -321,9 +400,16 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
         if ncols == 2 and n % 2 == 1:
             axes[-2][1].set_xlabel("time (s)")
             axes[-2][1].tick_params(labelbottom=True)
+        fig._rcsim_panels = list(axes.flat[:n])  # right axes are added to fig.axes: not panels
         _fill(fig, results, panels, title, labels)
     fig._rcsim_layout = layout_key(results, panels)  # what refill() may reuse it for
     return fig
+
+
+def panel_axes(fig: Figure) -> list:
+    """The panels of a figure made by :func:`figure`, in order (``fig.axes`` also holds the
+    panels' right axes, e.g. beta's)."""
+    return list(fig._rcsim_panels)
 
 
 def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: str | None = None,
@@ -335,11 +421,13 @@ def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title:
     if getattr(fig, "_rcsim_layout", None) != layout_key(results, panels):
         raise ValueError("refill needs a figure made by figure() for the same panels and number of results "
                          "(and of runs that stopped early)")
-    for ax in fig.axes[:len(panels)]:
-        for artist in [*ax.lines, *ax.texts]:
-            artist.remove()
+    for ax in fig._rcsim_panels:
+        for on in (ax, getattr(ax, "_rcsim_twin", None)):
+            for artist in [*on.lines, *on.texts] if on is not None else ():
+                artist.remove()
         if ax.get_legend() is not None:
             ax.get_legend().remove()
+        ax.set_autoscaley_on(True)
     for legend in list(fig.legends):
         legend.remove()
     with plt.rc_context(STYLE):
@@ -355,17 +443,21 @@ def _fill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: 
     results = list(results)
     overlay = len(results) > 1
     height = fig.get_figheight()
-    for ax, key in zip(fig.axes, panels, strict=False):
+    for ax, key in zip(fig._rcsim_panels, panels, strict=True):
         handles, names = PANELS[key](ax, results)
         for handle, name in _mark_stops(ax, results):
             handles.append(handle)
             names.append(name)
-        ax.relim()
-        ax.autoscale_view()
+        twin = getattr(ax, "_rcsim_twin", None)
+        for on in (ax, twin) if twin is not None else (ax,):
+            on.relim()
+            on.autoscale_view()
         if not any(len(r.t) for r in results):  # nothing to scale to: the run's time span
             ax.set_xlim(0.0, max(1.0, 1.05 * max(float(r.t_stop) for r in results)))
-        ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False,
-                  borderaxespad=0.3, handlelength=2.2)  # beside the axes: never over a trace
+        # beside the axes (and beyond a right axis): never over a trace
+        room = LAYOUT_IN["twin"] / (ax.get_position().width * fig.get_figwidth()) if twin is not None else 0.0
+        ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.0 + room, 1.0), frameon=False,
+                  borderaxespad=0.3, handlelength=2.2)
     if title is None:  # an overlay's legend describes its results
         title = describe(results[0]) if not overlay else "overlay: " + ", ".join(r.name for r in results)
     fig.suptitle(title, fontsize=8, y=1 - 0.08 / height, va="top")

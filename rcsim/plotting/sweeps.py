@@ -3,8 +3,9 @@
 What is drawn depends on how many keys actually vary (axes with more than one value):
 
 - none or one (and every zip sweep, along its first key): one figure of small multiples, each
-  metric against the parameter (log x-axis when the values are log-spaced), runs that did not
-  complete marked with a red x;
+  metric against the parameter (log x-axis when the values are log-spaced, a categorical one,
+  its values as tick labels, when they are strings such as ``flight_condition: [fc1, fc2]``),
+  runs that did not complete marked with a red x;
 - two (grid): one figure of heatmaps, one per metric, the first key down, the second across;
 - three or more (grid): one heatmap figure per pair of keys, the other keys held at their
   middle value (stated in the title).
@@ -101,13 +102,16 @@ def _grid(sf: SweepFile, figure_metrics: list[str]) -> Figure:
 
 def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
     fig = _grid(sf, names)
+    categories: list[str] = []
     if key is None:
         x, xlabel, log = np.arange(sf.n_runs, dtype=float), "run", False
     else:
         x = np.asarray(sf.params[key])
         xlabel, log = sf.label(key), sf.is_log(key)
-        if x.dtype.kind not in "fi":
-            x = np.arange(sf.n_runs, dtype=float)
+        if x.dtype.kind not in "fi":  # strings (flight_condition: [fc1, fc2]): a categorical axis
+            categories = list(dict.fromkeys(str(v) for v in sf.axis_values(key)))
+            categories += [c for c in dict.fromkeys(str(v) for v in x) if c not in categories]
+            x = np.array([categories.index(str(v)) for v in x], dtype=float)
     order = np.argsort(x, kind="stable")
     bad = np.asarray(sf.runs["status"] != "completed")
     for ax, name in zip(fig.axes, names, strict=False):
@@ -120,6 +124,9 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
                     transform=ax.get_xaxis_transform(), clip_on=False, **BAD_MARK)
         if log:
             ax.set_xscale("log")
+        if categories:
+            ax.set_xticks(range(len(categories)), categories, fontsize=TICK_FONT_PT)
+            ax.set_xlim(-0.5, len(categories) - 0.5)
         ax.set_title(_wrap(METRICS[name]), fontsize=TITLE_FONT_PT)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(metric_label(name), fontsize=8)
@@ -133,7 +140,7 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
     return fig
 
 
-def _compact(lo: float, hi: float) -> FuncFormatter:
+def compact_format(lo: float, hi: float) -> FuncFormatter:
     """Tick labels of a colour bar over ``[lo, hi]``: fixed-point with as many decimals as the
     tick spacing (about an eighth of the range) needs, ``.3g``-like for very large or small
     magnitudes; never an offset."""
@@ -160,7 +167,7 @@ def _colorbar(fig: Figure, ax, mesh, z: np.ndarray, name: str) -> None:
             cb.set_label(f"{label}\nconstant: {mid:.4g} (spread {hi - lo:.1g})", fontsize=7)
             cb.ax.tick_params(labelsize=TICK_FONT_PT)
             return
-        cb = fig.colorbar(mesh, ax=ax, format=_compact(lo, hi))
+        cb = fig.colorbar(mesh, ax=ax, format=compact_format(lo, hi))
     else:
         cb = fig.colorbar(mesh, ax=ax)
         label += "\n(no values)"
@@ -268,25 +275,42 @@ def campaign_success_figure(success_rate_pct: Mapping[str, float], n_draws: int,
     return fig
 
 
+THRESHOLD_STYLE = {"color": "C3", "linestyle": "--", "linewidth": 1.0}
+"""A campaign's success threshold (tracking tolerance, deflection limit) on its metrics figure."""
+
+
 def campaign_metrics_figure(tracking_deg: Mapping[str, np.ndarray], deflection_deg: Mapping[str, np.ndarray],
                             n_draws: int, name: str = "", tracking_label: str = "peak tracking error",
-                            deflection_label: str = "peak deflection") -> Figure:
-    """Box plots per controller of each run's tracking error and deflection (deg), titled with
-    the campaign and saying which quantities they are (``tracking_label``, e.g. 'largest of
-    peak |phi - phi_ref|, peak |alpha - alpha_ref|, peak |beta|')."""
+                            deflection_label: str = "peak deflection", tracking_tol_deg: float | None = None,
+                            delta_limit_deg: float | None = None) -> Figure:
+    """Box plots per controller of each run's tracking error (log axis: it spans decades) and
+    deflection (linear axis, deg), titled with the campaign and saying which quantities they are
+    (``tracking_label``, e.g. 'largest of peak |phi - phi_ref|, peak |alpha - alpha_ref|, peak
+    |beta|'); the success thresholds ``tracking_tol_deg`` and ``delta_limit_deg``, when given, are
+    dashed red lines, named in a legend under the panels."""
     labels = list(tracking_deg)
-    fig = Figure(figsize=(7.0, 3.0), layout="constrained")
+    fig = Figure(figsize=(7.0, 3.2), layout="constrained")
     FigureCanvasAgg(fig)
-    for j, (quantity, what, values) in enumerate((("tracking error", tracking_label, tracking_deg),
-                                                  ("deflection", deflection_label, deflection_deg))):
+    thresholds = []
+    for j, (quantity, what, values, limit, scale) in enumerate((
+            ("tracking error", tracking_label, tracking_deg, tracking_tol_deg, "log"),
+            ("deflection", deflection_label, deflection_deg, delta_limit_deg, "linear"))):
         ax = fig.add_subplot(1, 2, j + 1)
         data = [np.asarray(values[k], dtype=float) for k in labels]
         ax.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=labels)
-        ax.set_yscale("log")
+        ax.set_yscale(scale)
+        if limit is not None:
+            line = ax.axhline(limit, **THRESHOLD_STYLE)
+            thresholds.append((line, rf"success: {quantity} $\leq$ {limit:g} deg"))
+            if scale == "linear":
+                ax.set_ylim(0.0, max([limit, *(float(np.nanmax(d)) for d in data if d.size)]) * 1.08)
         ax.set_title(_wrap(what, 56), fontsize=7)
         ax.set_ylabel(f"{quantity} per run (deg)", fontsize=8)
         ax.set_xlabel("controller", fontsize=8)
         ax.tick_params(axis="x", labelsize=7, rotation=20)
+    if thresholds:  # under the panels: never over a box
+        fig.legend(*zip(*thresholds, strict=True), loc="outside lower center", ncol=len(thresholds),
+                   frameon=False, fontsize=7)
     runs = sum(len(np.asarray(v)) for v in tracking_deg.values())
     fig.suptitle(f"{'Campaign ' + name + ': t' if name else 'T'}racking error and deflection per run "
                  f"({n_draws} parameter sets per controller, {runs} runs with a result)", fontsize=8)
@@ -296,7 +320,8 @@ def campaign_metrics_figure(tracking_deg: Mapping[str, np.ndarray], deflection_d
 def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mapping[str, np.ndarray],
                      deflection_deg: Mapping[str, np.ndarray], n_draws: int,
                      out_dir: str | Path, name: str = "", tracking_label: str = "peak tracking error",
-                     deflection_label: str = "peak deflection") -> list[Path]:
+                     deflection_label: str = "peak deflection", tracking_tol_deg: float | None = None,
+                     delta_limit_deg: float | None = None) -> list[Path]:
     """``success.png`` (success rate per controller, %) and ``metrics.png`` (distributions of
     each controller's peak tracking errors and peak deflections per run, deg) of a campaign
     ``name``; the campaign (:mod:`rcsim.experiments.campaign`) decides what success is and
@@ -304,8 +329,9 @@ def campaign_figures(success_rate_pct: Mapping[str, float], tracking_deg: Mappin
     out_dir = Path(out_dir)
     written = []
     for file, fig in (("success.png", campaign_success_figure(success_rate_pct, n_draws, name)),
-                      ("metrics.png", campaign_metrics_figure(tracking_deg, deflection_deg, n_draws, name,
-                                                              tracking_label, deflection_label))):
+                      ("metrics.png", campaign_metrics_figure(
+                          tracking_deg, deflection_deg, n_draws, name, tracking_label, deflection_label,
+                          tracking_tol_deg, delta_limit_deg))):
         written.append(save_png(fig, out_dir / file, CAMPAIGN_DPI))
     return written
 

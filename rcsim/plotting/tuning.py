@@ -3,9 +3,10 @@ the law's free gains with infeasible points marked and the chosen points starred
 
 A panel shows one or two axes of an N-D grid, the others held at a given point's values: a
 line (log axes where the values are log-spaced; the z2-loop bandwidth on a second axis) for
-one, a heatmap (cells evenly spaced by index, values on the ticks, a log colour scale) for
-two. Infeasible points carry a red x; marks (chosen, runner-up, matched) are drawn where they
-lie on the panel's slice. The caller decides what is feasible and chosen
+one, a heatmap (cells evenly spaced by index, values on the ticks) for two: its colour bar
+carries the objective's name and unit, on a log scale when the objective spans more than a
+decade, linear otherwise. Infeasible points carry a red x; marks (chosen, runner-up, matched)
+are drawn where they lie on the panel's slice. The caller decides what is feasible and chosen
 (:mod:`rcsim.experiments.tuning`); this module only draws.
 """
 
@@ -23,6 +24,7 @@ from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from .files import save_figure
+from .sweeps import compact_format
 from .ticks import cell_ticks, declutter, set_cell_ticks
 
 CMAP = colormaps["viridis_r"].with_extremes(bad="0.8")
@@ -31,6 +33,9 @@ MARKS = {"chosen": ("*", "gold", 16), "runner-up": ("o", "white", 8), "matched":
 PANEL_IN = (4.6, 3.5)
 MAX_TICKS = 8
 TICK_FONT_PT = 7
+LOG_SPREAD = 10.0
+"""A heatmap's colours are log-scaled only when its objective spans more than this factor; a
+smaller spread is linear (a log scale of 0.17..0.19 deg labels every tick 10^-1)."""
 
 
 @dataclass(frozen=True)
@@ -124,8 +129,12 @@ def _heatmap(fig: Figure, ax, p: Panel) -> list[tuple]:
     z = p.sliced(p.objective)
     ok = p.sliced(p.feasible).astype(bool)
     positive = z[np.isfinite(z) & (z > 0)]
-    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size else None
-    z = np.where(z > 0, z, np.nan)
+    log = bool(positive.size) and positive.max() > LOG_SPREAD * positive.min()
+    if log:  # a spread of decades: a log scale, on which a non-positive value has no colour
+        norm = LogNorm(vmin=positive.min(), vmax=positive.max())
+        z = np.where(z > 0, z, np.nan)
+    else:
+        norm = None
     mesh = ax.pcolormesh(np.ma.masked_invalid(z), cmap=CMAP, norm=norm, shading="flat")
     bad = np.argwhere(~ok)
     if bad.size:
@@ -133,7 +142,11 @@ def _heatmap(fig: Figure, ax, p: Panel) -> list[tuple]:
     for label, (r, c) in p.on_slice().items():
         marker, colour, size = MARKS[label]
         ax.plot([c + 0.5], [r + 0.5], marker, mfc=colour, mec="k", ms=size, label=label, zorder=5)
-    fig.colorbar(mesh, ax=ax, label=p.objective_label)
+    finite = z[np.isfinite(z)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    cb = fig.colorbar(mesh, ax=ax, format=None if log else compact_format(lo, hi))
+    cb.set_label(p.objective_label if "(" in p.objective_label else f"{p.objective_label} (deg)")
+    cb.ax.yaxis.get_offset_text().set_visible(False)
     cells: list[tuple] = []
     for axis, a, length, across in ((ax.yaxis, p.axes[i], PANEL_IN[1] - 1.2, False),
                                     (ax.xaxis, p.axes[j], PANEL_IN[0] - 1.9, True)):
