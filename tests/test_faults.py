@@ -588,6 +588,10 @@ def _api_calls(tmp_path: Path):
         "run_sweep(): plan must be a Plan": lambda: rcsim.run_sweep(3, tmp_path / "s.h5"),
         "load_campaign(): path must be a path": lambda: rcsim.load_campaign(3),
         "run_campaign(): plan must be a CampaignPlan": lambda: rcsim.run_campaign(3, tmp_path / "c"),
+        "trim(): c must be an Aircraft": lambda: rcsim.trim("fc1", [0.0, 0.0, 0.0]),
+        "steady_rolls(): aircraft must be an Aircraft": lambda: rcsim.steady_rolls("fc1", delta_e=-0.05),
+        "roll_diagrams(): delta_e_values must be a sequence": lambda: rcsim.roll_diagrams(
+            rcsim.flight_condition("fc1"), -0.05),
     }
 
 

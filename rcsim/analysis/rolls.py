@@ -19,9 +19,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..base.errors import InputError
+from ..base.validation import type_argument
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from . import continuation as cont
 from .trim import CONTROLS, RATE_STATES, rate_jacobians, rate_model, steady_states, trim
+
+AN_AIRCRAFT = "an Aircraft (rcsim.flight_condition('fc1'), rcsim.load_parameter_file(path))"
 
 DEFAULT_DELTA_A_RANGE = (np.radians(-40.0), np.radians(40.0))
 """Default aileron range (rad): beyond the published folds (about +-29 deg at delta_e -0.05)."""
@@ -191,6 +194,7 @@ def steady_rolls(
     branch only). ``options`` tune the continuation (its ``mu_range`` is set here).
     """
     t_start = time.perf_counter()
+    type_argument(aircraft, Aircraft, "aircraft", "steady_rolls", AN_AIRCRAFT)
     delta = np.array([delta_a, delta_r, delta_e], float)
     F, J, at = _model(aircraft, parameter, delta)
     if parameter_range is None:
@@ -275,6 +279,10 @@ def roll_diagrams(aircraft: Aircraft, delta_e_values: Sequence[float], executor=
     """:func:`steady_rolls` at every elevator setting of ``delta_e_values`` (rad), merged in
     that order. ``executor``: an :mod:`rcsim.experiments.executors` executor (local processes or dask) to
     compute the diagrams in parallel; default inline."""
+    type_argument(aircraft, Aircraft, "aircraft", "roll_diagrams", AN_AIRCRAFT)
+    if isinstance(delta_e_values, str) or not isinstance(delta_e_values, Iterable):
+        raise TypeError(f"roll_diagrams(): delta_e_values must be a sequence of elevator settings (rad), got "
+                        f"{type(delta_e_values).__name__}")
     tasks = [(aircraft, {**kwargs, "delta_e": float(de)}) for de in delta_e_values]
     if executor is None:
         return merge([_diagram_task(t) for t in tasks])

@@ -25,6 +25,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..base.errors import RcsimError
+from ..base.validation import type_argument
+from ..model.aircraft import Aircraft, Coefficients
 from ..model.plant import full_model
 
 FULL_STATES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
@@ -42,9 +44,13 @@ class OptionalDependencyError(RcsimError, ImportError):
     """An optional extra that a requested feature needs is not installed."""
 
 
-def coefficients_of(aircraft_or_c):
-    """The :class:`~rcsim.model.aircraft.Coefficients` of an Aircraft, or the argument itself."""
-    return getattr(aircraft_or_c, "coefficients", aircraft_or_c)
+def coefficients_of(aircraft_or_c, function: str = "coefficients_of"):
+    """The :class:`~rcsim.model.aircraft.Coefficients` of an Aircraft, or the argument itself;
+    anything else is a ``TypeError`` naming ``function``'s parameter ``c``."""
+    if isinstance(aircraft_or_c, Aircraft):
+        return aircraft_or_c.coefficients
+    return type_argument(aircraft_or_c, Coefficients, "c", function,
+                         "an Aircraft (rcsim.flight_condition('fc1')) or its Coefficients")
 
 
 def embed(y: np.ndarray, c) -> np.ndarray:
@@ -152,7 +158,7 @@ def linearise(x: np.ndarray, delta: np.ndarray, c, model: str = "full") -> Linea
     """A and B of the ``"full"`` 7-state model (``x`` (7,)) or of the ``"rate"`` model
     (``x`` (5,), gravity dropped) about ``x`` and ``delta``; ``c`` an Aircraft or its
     Coefficients."""
-    c = coefficients_of(c)
+    c = coefficients_of(c, "linearise")
     if model == "full":
         A, B = full_jacobians(np.asarray(x, float), np.asarray(delta, float), c)
         states = FULL_STATES
@@ -195,7 +201,7 @@ def trim(c, delta, y0=None, tol: float = TRIM_TOL, max_iter: int = 50) -> Steady
     default the untrimmed start alpha = alpha0, everything else 0): damped Newton with the
     analytic Jacobian. ``c``: an Aircraft or its Coefficients. Raises
     :class:`SteadyStateError` if it does not converge."""
-    c = coefficients_of(c)
+    c = coefficients_of(c, "trim")
     delta = np.asarray(delta, float)
     y = np.array([c.alpha0, 0.0, 0.0, 0.0, 0.0]) if y0 is None else np.array(y0, float)
     f = rate_model(y, delta, c)
@@ -261,7 +267,7 @@ def steady_states(c, delta, p_max: float = 12.0, n_grid: int = 1201,
     are discarded by that polish). Sorted by p; near-duplicates merged. ``c``: an Aircraft or
     its Coefficients.
     """
-    c = coefficients_of(c)
+    c = coefficients_of(c, "steady_states")
     delta = np.asarray(delta, float)
     f0, f1, M0, M1 = _affine_in_u(c, delta)
 
