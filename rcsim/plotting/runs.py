@@ -265,7 +265,7 @@ def _estimate_panel(ax, results, extract, ylabel, title):
                 transform=ax.transAxes, **OFF_SCALE)
         handles.append(Line2D([], [], marker=marker, color=f"C{i}", linestyle="none", markersize=5))
         labels.append(f"true {_short(true)}\n(off scale)")
-    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 4), useMathText=True)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 4))
     ax.set_ylabel(ylabel)
     ax.set_title(title, y=1.0)  # a fixed place: no search for decorations to avoid
     return handles, labels
