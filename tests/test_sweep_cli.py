@@ -82,7 +82,7 @@ def test_bad_specs_exit_2_with_one_line_and_no_output(short_base, tmp_path, case
     (("gamma", "{base}", "--gamma3", "-1"), "--gamma3: controller.gamma[2]: value -1.0"),
     (("gamma", "{base}", "--gamma1", "1", "--save-histories", "x"), "--save-histories"),
     (("gamma", "{base}", "--gamma1", "1", "--save-histories", "4"),
-     "save_histories: run index 4 out of range"),
+     "error: --save-histories: run index 4 out of range"),  # the option, not the config (issue 18)
     (("gamma", "{base}", "--gamma1", "1", "--scheduler", "tcp://h:1"), "only with --executor dask"),
     (("gamma", "{base}", "--gamma1", "1", "--workers", "0"), "--workers: must be at least 1"),
     (("{spec}", "--gamma1", "1"), "--gamma1: only with 'rcsim sweep gamma"),
