@@ -627,7 +627,10 @@ def test_tuning_a_packaged_config_never_writes_into_the_package(tmp_path):
     assert r.exit_code == 0, r.output
     assert f"wrote {out / 'fc1_vsc_nominal_tuned.yaml'}" in r.output
     assert rcsim.load_config(out / "fc1_vsc_nominal_tuned.yaml").controller.K == [200.0] * 3
-    for where in (["--configs-dir", CONFIGS], ["--configs-dir", tmp_path / "c", "--out", CONFIGS / "tuning"]):
+    from rcsim.io.config import packaged_configs_dir
+
+    for where in (["--configs-dir", CONFIGS], ["--configs-dir", packaged_configs_dir()],
+                  ["--configs-dir", tmp_path / "c", "--out", CONFIGS / "tuning"]):
         r = _run("tune", base, "--over", "controller.K=2,200", "--out", out, *where, "--force")
         _one_line(r, "is inside the rcsim package", "tuning never writes there")
     assert _package_files() == before

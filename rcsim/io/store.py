@@ -66,8 +66,14 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 
 def inside_package(path: Path | str) -> bool:
     """Whether ``path`` (symbolic links followed, e.g. a checkout's ``configs/``, a link into
-    ``rcsim/data/configs``) lies in the running rcsim package's directory."""
-    return Path(path).resolve().is_relative_to(PACKAGE_DIR)
+    ``rcsim/data/configs``) lies in an rcsim package: the running one, or any other copy (a
+    directory ``rcsim`` with an ``__init__.py`` and ``data/configs``: a source tree the running,
+    installed copy was built from)."""
+    resolved = Path(path).resolve()
+    if resolved.is_relative_to(PACKAGE_DIR):
+        return True
+    return any(d.name == "rcsim" and (d / "__init__.py").is_file() and (d / "data" / "configs").is_dir()
+               for d in (resolved, *resolved.parents))
 
 
 def source_checkout(package_dir: Path | str | None = None) -> Path | None:
