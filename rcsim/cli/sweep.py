@@ -289,7 +289,7 @@ def bench_command(
         report = run_benchmark(settings, log=lambda msg: err_console.print(msg, highlight=False))
     except RcsimError as exc:
         fail(exc)
-    out = console if console.is_terminal else Console(width=TABLE_WIDTH, emoji=False)
+    out = console if console.is_terminal else Console(file=console.file, width=TABLE_WIDTH, emoji=False)
     table = Table(title="single runs: rcsim as shipped vs the fastest plain loops at no worse accuracy",
                   header_style="bold")
     for col in report.single_columns:
