@@ -27,6 +27,7 @@ from .base.errors import (
     OutputExistsError,
     OutputLockedError,
     OutputPathError,
+    OutputWriteError,
     ParameterFileError,
     RcsimError,
     ResultFileError,
@@ -47,7 +48,8 @@ from .sim.simulate import simulate
 
 __all__ = [
     "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
-    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "ParameterFileError",
+    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "OutputWriteError",
+    "ParameterFileError",
     "RcsimError",
     "Result", "ResultFileError", "Role", "SDU", "SignalSpec", "Status", "build_case", "default_output",
     "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",

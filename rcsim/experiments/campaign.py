@@ -53,12 +53,12 @@ from pydantic import Field, PositiveFloat, PositiveInt
 from ..base.clock import utc_now_iso
 from ..base.errors import CampaignError, ConfigError
 from ..base.schema import Model
-from ..base.validation import validate
+from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
 from ..io.lock import output_lock
 from ..io.result import Status
-from ..io.store import atomic_write, check_writable, code_provenance
+from ..io.store import check_writable, code_provenance, write_bytes
 from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
 from ..model.plant import B_ENTRIES
 from ..plotting.sweeps import campaign_figures
@@ -176,7 +176,7 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
     """Read, validate and plan a campaign: every run's config is built before anything runs.
     More than ``max_runs`` runs (controllers x draws; None: no limit) are refused before any
     is built; ``progress(done, total)`` follows the building."""
-    p = Path(path)
+    p = path_argument(path, "path", "load_campaign")
     spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
     unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
     if unknown:
@@ -317,7 +317,8 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
     ``execute(plan, path, executor, resume, force)`` runs the sweep (default
     :func:`rcsim.experiments.sweeps.engine.run_sweep`; the CLI passes one with a progress bar).
     """
-    out_dir = Path(out_dir)
+    type_argument(plan, CampaignPlan, "plan", "run_campaign", "a CampaignPlan (rcsim.load_campaign)")
+    out_dir = path_argument(out_dir, "out_dir", "run_campaign")
     check_writable(out_dir, kind="directory")
     with output_lock(out_dir):  # one campaign per directory at a time (<out_dir>.lock beside it)
         return _run_locked(plan, out_dir, executor, resume, force, execute)
@@ -337,17 +338,17 @@ def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force
     data = {"name": plan.name, "created": utc_now_iso(), **code_provenance(),
             "campaign": spec.model_dump(mode="json"), "summary": summary,
             "sweep_file": str(out_dir / "campaign.h5")}
-    atomic_write(out_dir / "report.json", lambda p: p.write_text(json.dumps(data, indent=1, default=_nan)),
-                 force=True)
-    atomic_write(out_dir / "report.md", lambda p: p.write_text(report_markdown(plan.name, spec, summary)),
-                 force=True)
+    write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_nan), force=True)
+    write_bytes(out_dir / "report.md", report_markdown(plan.name, spec, summary), force=True)
     by = {label: [r for r in outcome.records if r.index // spec.draws == i] for i, label in enumerate(labels)}
     campaign_figures({label: 100 * float(np.mean([succeeded(r, spec.success) for r in rs]))
                       for label, rs in by.items()},
                      {label: _peaks(rs, TRACKING) for label, rs in by.items()},
                      {label: _peaks(rs, DEFLECTIONS) for label, rs in by.items()}, spec.draws, out_dir,
                      name=plan.name, tracking_label=_largest_of(TRACKING),
-                     deflection_label=_largest_of(DEFLECTIONS))
+                     deflection_label=_largest_of(DEFLECTIONS),
+                     tracking_tol_deg=spec.success.tracking_tol_deg,
+                     delta_limit_deg=spec.success.delta_limit_deg)
     return summary
 
 
