@@ -157,6 +157,7 @@ def synthetic_result(name: str = "run", status: str = "completed", t_stop: float
     """A :class:`~rcsim.io.result.Result` with smooth made-up signals on ``[0, t_stop]``
     (``n`` samples; ``n = 0``: none), ending with ``status`` (nothing simulated)."""
     from rcsim.io.result import Result, Status
+    from rcsim.model.layout import Role, SignalSpec
 
     t = np.linspace(0.0, t_stop, n)
     w = np.sin(np.outer(t, [1.0, 0.7, 1.3])) * scale
@@ -168,9 +169,16 @@ def synthetic_result(name: str = "run", status: str = "completed", t_stop: float
     sig["phi_ref"] = 0.25 * (1 - np.exp(-t))
     sig["alpha_ref"] = 0.1 + 0.0 * t
     attrs = {"law": "avsc", "flight_condition_label": "FC1"}
+    specs = {k: SignalSpec(k, (k,), "rad", Role.REFERENCE, of=(k[:-4],)) for k in ("phi_ref", "alpha_ref")}
+    true_values = {}
     if adaptive:
+        from rcsim.model.regressor import W_A_NAMES
+
         sig["w_a_hat"] = np.outer(1 - np.exp(-t), np.linspace(0.1, 1.0, 42))
         sig["u_s1_hat"] = 0.5 * (1 - np.exp(-t))
         attrs.update(law="adaptive", w_a_true=np.linspace(0.1, 1.0, 42), u_s1_true=0.5)
+        specs["w_a_hat"] = SignalSpec("w_a_hat", W_A_NAMES, "mixed", Role.ESTIMATE)
+        specs["u_s1_hat"] = SignalSpec("u_s1_hat", ("u_s1_hat",), "1", Role.ESTIMATE)
+        true_values.update(w_a_hat=attrs["w_a_true"], u_s1_hat=0.5)
     return Result(name=name, status=Status(status), status_detail=detail, t_stop=t_stop, signals=sig,
-                  attrs=attrs)
+                  attrs=attrs, specs=specs, true_values=true_values)

@@ -493,33 +493,27 @@ def test_tolerances_out_of_any_sensible_range_are_refused_with_the_range(tmp_pat
 # ------------------------------------------------------------------------- group 5: law modules
 
 LAW = '''\
-from typing import Literal, NamedTuple
+from typing import Literal
 
-import numpy as np
-
-from rcsim.laws import Built, Law, register
-from rcsim.laws.step1 import AdaptiveStep1
+from rcsim.laws import Built, Law, LawOutput, register, step1
 
 
-class Config_{name}(AdaptiveStep1):
+class Config_{name}(step1.AdaptiveStep1):
     law: Literal["{name}"]
 
 
-class Params_{name}(NamedTuple):
-    k: float
-
-
-def control(t, y, kn, lp, la, L, out):
-    return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+def control(inp):
+    f = step1.front(inp)
+    return LawOutput(0 * f.s.z2, f.rates, f.signals)
 
 
 def build(ctx):
     {build}
-    return Built(lp=Params_{name}(1.0), la=np.zeros(1))
+    return Built(params=step1.step1_params(ctx))
 
 
-register(Law(name="{name}", label="{name}", config=Config_{name}, params_type=Params_{name}, build=build,
-             control=control))
+register(Law(name="{name}", label="{name}", config=Config_{name}, control=control, build=build,
+             params=step1.PARAMS, blocks=step1.BLOCKS, signals=step1.SIGNALS))
 '''
 
 
@@ -592,6 +586,12 @@ def _api_calls(tmp_path: Path):
         "steady_rolls(): aircraft must be an Aircraft": lambda: rcsim.steady_rolls("fc1", delta_e=-0.05),
         "roll_diagrams(): delta_e_values must be a sequence": lambda: rcsim.roll_diagrams(
             rcsim.flight_condition("fc1"), -0.05),
+        "flight_condition(): name must be a flight condition's name": lambda: rcsim.flight_condition(3),
+        "load_parameter_file(): path must be a path": lambda: rcsim.load_parameter_file(3),
+        "build_case(): cfg must be a validated Config": lambda: rcsim.build_case(3),
+        "simulate(): case must be a Case": lambda: rcsim.simulate(cfg),
+        "load_law_module(): path must be a path": lambda: rcsim.load_law_module(3),
+        "sdu(): B and gamma must be arrays of numbers": lambda: rcsim.sdu("B", [1, 1, 1]),
     }
 
 

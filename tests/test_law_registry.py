@@ -99,7 +99,7 @@ def test_a_built_in_laws_name_cannot_be_taken(tmp_path):
 def test_a_law_module_that_calls_sys_exit_is_one_line(tmp_path):
     path = tmp_path / "exits.py"
     path.write_text("import sys\nsys.exit(3)\n")
-    with pytest.raises(rcsim.InputError, match="line 2: the module called sys.exit"):
+    with pytest.raises(rcsim.InputError, match="line 2: the law module called sys.exit"):
         rcsim.load_law_module(path)
 
 

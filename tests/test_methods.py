@@ -209,3 +209,22 @@ def test_compile_warnings_are_warnings_not_errors():
     with warnings.catch_warnings():
         warnings.simplefilter("error", codegen.CompileWarning)
         assert rcsim.run(CONFIGS / "fc1_open_loop.yaml").status is rcsim.Status.COMPLETED
+
+
+def test_a_compile_is_announced_once_per_process(tmp_path, monkeypatch, caplog):
+    """A first run that compiles logs one line (the CLI prints it on stderr); a second run of
+    the same structure, and a second structure compiled in the same process, log nothing more
+    than one line each."""
+    import logging
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("RCSIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "NOTICE_AFTER_S", 0.0)
+    monkeypatch.setattr(codegen, "_CACHE", {})
+    cfg = load_config(CONFIGS / "fc1_open_loop.yaml").with_updates({"duration_s": 0.1})
+    with caplog.at_level(logging.INFO, logger="rcsim.compile"):
+        rcsim.run(cfg)
+        rcsim.run(cfg)
+    lines = [r.getMessage() for r in caplog.records if r.name == "rcsim.compile"]
+    assert len(lines) == 1 and lines[0].startswith("compiling the open_loop closed loop, once")

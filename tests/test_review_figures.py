@@ -126,6 +126,7 @@ def test_symbols_are_drawn_as_symbols():
 def _adaptive(true_scale: float):
     res = synthetic_result("est", adaptive=True)
     res.attrs.update(w_a_true=true_scale * np.linspace(0.1, 1.0, 42), u_s1_true=0.5)
+    res.true_values.update(w_a_hat=res.attrs["w_a_true"])
     return res
 
 

@@ -16,6 +16,7 @@ interrupted (Ctrl-C), 143 terminated (SIGTERM), in both cases nothing partial wr
 from __future__ import annotations
 
 import errno
+import logging
 import os
 import signal
 import sys
@@ -142,6 +143,23 @@ class App(typer.Typer):
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised where Python next runs (between two chunks of compiled work)."""
+
+
+class _StderrLines(logging.Handler):
+    """rcsim's notices (the compile notice), one plain line each on stderr: no wrapping."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        with suppress(OSError, ValueError):
+            sys.stderr.write(self.format(record) + "\n")
+            sys.stderr.flush()
+
+
+def show_notices() -> None:
+    """Print the ``rcsim`` loggers' INFO lines on stderr (once per process)."""
+    log = logging.getLogger("rcsim")
+    if not any(isinstance(h, _StderrLines) for h in log.handlers):
+        log.addHandler(_StderrLines())
+        log.setLevel(logging.INFO)
 
 
 @contextmanager

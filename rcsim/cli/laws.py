@@ -51,20 +51,10 @@ def _exit_text(exc: SystemExit) -> str:
 
 
 def load(path: Path) -> None:
-    """Load the law module ``path``; its failure is an :class:`InputError` naming the file and
-    the line (``sys.exit`` at import included)."""
-    resolved = Path(path).resolve()
-    try:
-        load_law_module(path)
-    except InputError as exc:
-        hit = _where(exc, {resolved})
-        raise InputError(path, f"line {hit[1]}" if hit else None, exc.reason) from None
-    except SystemExit as exc:
-        hit = _where(exc, {resolved})
-        raise InputError(path, f"line {hit[1]}" if hit else None,
-                         f"the law module {_exit_text(exc)} while it was loaded; a law module defines and "
-                         "registers laws, it must not end the process") from None
-    LOADED.append(resolved)
+    """Load the law module ``path`` (:func:`rcsim.laws.load_law_module`, whose failures already
+    name the file and the line, ``sys.exit`` at import included) and remember it."""
+    load_law_module(path)
+    LOADED.append(Path(path).resolve())
 
 
 def law_module_error(exc: BaseException) -> InputError | None:

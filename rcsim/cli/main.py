@@ -20,7 +20,7 @@ from ..io.lock import output_lock
 from ..io.result import Result, Status
 from ..io.store import check_writable, write_result
 from ..sim.simulate import simulate
-from .console import EXIT_FAILED, App, console, err_console, fail, interruptible
+from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, show_notices
 from .laws import load as load_law
 from .rolls import rolls_command
 from .sweep import bench_command, sweep_command
@@ -42,6 +42,7 @@ def _options(
         show_default=False)] = None,
 ) -> None:
     """Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce."""
+    show_notices()
     for path in law_module or ():
         try:
             load_law(path)
@@ -105,7 +106,7 @@ def run(
         fail(exc)
     with interruptible(f"the run of {config}"):
         try:
-            result = simulate(case, notice=lambda msg: err_console.print(msg, highlight=False))
+            result = simulate(case)
         except MemoryError:
             fail(InputError(config, "solver.output_dt_s", f"out of memory for {len(case.t_out)} output "
                             "samples of the run; raise solver.output_dt_s or shorten duration_s"))

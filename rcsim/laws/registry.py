@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import InputError
+from ..base.validation import path_argument
 from ..model.aircraft import Known
 from ..model.layout import BlockSpec, SignalSpec
 
@@ -175,7 +176,7 @@ def load_law_module(path: str | Path) -> list[Law]:
     """Import a Python file that defines and registers laws (docs/writing-a-law.md); returns
     the laws it registered. Raises :class:`~rcsim.base.errors.InputError` naming the file (and
     the line, for an error in the module)."""
-    path = Path(path)
+    path = path_argument(path, "path", "load_law_module")
     if not path.is_file():
         raise InputError(path, None, "law module not found")
     name = f"rcsim_law_{hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]}"
@@ -191,7 +192,10 @@ def load_law_module(path: str | Path) -> list[Law]:
         sys.modules.pop(name, None)
         for added in set(_LAWS) - before:
             del _LAWS[added]
-        raise InputError(path, None, f"cannot load the law module: {describe_error(exc, path)}") from None
+        line, text = describe_error(exc, path)
+        reason = (f"the law module {text} while it was loaded; a law module defines and registers laws, it "
+                  "must not end the process") if isinstance(exc, SystemExit) else f"cannot load the law module: {text}"
+        raise InputError(path, line, reason) from None
     added = [_LAWS[n] for n in _LAWS if n not in before]
     if not added:
         raise InputError(path, None, "the module registered no law (call rcsim.laws.register(Law(...)))")
@@ -199,9 +203,9 @@ def load_law_module(path: str | Path) -> list[Law]:
     return added
 
 
-def describe_error(exc: BaseException, path: str | Path) -> str:
-    """``line N: Type: message`` of an exception raised in the file ``path`` (the innermost
-    frame in that file), or ``Type: message``."""
+def describe_error(exc: BaseException, path: str | Path) -> tuple[str | None, str]:
+    """``("line N", "Type: message")`` of an exception raised in the file ``path`` (the
+    innermost frame in that file; None if it is not in that file)."""
     line = None
     tb = exc.__traceback__
     target = str(Path(path).resolve())
@@ -213,8 +217,8 @@ def describe_error(exc: BaseException, path: str | Path) -> str:
         line = exc.lineno
     text = f"{type(exc).__name__}: {exc}".splitlines()[0]
     if isinstance(exc, SystemExit):
-        text = f"the module called sys.exit({exc.code!r})"
-    return f"line {line}: {text}" if line else text
+        text = f"called sys.exit({exc.code!r})"
+    return (f"line {line}" if line else None), text
 
 
 def get_law(name: str) -> Law:

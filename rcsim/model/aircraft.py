@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ..base.errors import ParameterFileError
+from ..base.validation import path_argument, type_argument
 from ..base.yamlio import parse_yaml, read_yaml
 
 G0_FTPS2 = 32.174
@@ -244,7 +245,7 @@ def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
 
 def flight_condition(name: str, _depth: int = 0) -> Aircraft:
     """A built-in flight condition by name (``"fc1"`` or ``"fc2"``)."""
-    key = name.lower()
+    key = type_argument(name, str, "name", "flight_condition", "a flight condition's name ('fc1' or 'fc2')").lower()
     if key in BUILTIN:
         return _builtin(key, _depth)
     raise ParameterFileError(name, None, f"unknown flight condition (known: {', '.join(BUILTIN)})")
@@ -261,7 +262,7 @@ def _builtin(key: str, _depth: int) -> Aircraft:
 
 def load_parameter_file(path: Path | str) -> Aircraft:
     """Read a user's aircraft parameter file (same format as ``rcsim/data/fc1.yaml``)."""
-    p = Path(path)
+    p = path_argument(path, "path", "load_parameter_file")
     return _from_mapping(read_yaml(p, ParameterFileError, what="a parameter file"), str(p))
 
 

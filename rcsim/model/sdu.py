@@ -90,7 +90,12 @@ def unit_lower_inverse(L: np.ndarray) -> np.ndarray:
 
 def sdu(B: np.ndarray, gamma, pivot_rtol: float = PIVOT_RTOL) -> SDU:
     """Eqs. (9)-(11): ``B = S Ds Us`` with design parameters ``gamma`` (n,), all > 0."""
-    B = np.array(B, dtype=float)
+    try:
+        B = np.array(B, dtype=float)
+        gamma = np.array(gamma, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"sdu(): B and gamma must be arrays of numbers, got {type(B).__name__} and "
+                        f"{type(gamma).__name__}") from None
     gamma = np.array(gamma, dtype=float).reshape(-1)
     L, dstar, U = ldu(B, pivot_rtol)
     if gamma.shape != dstar.shape:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import ConfigError
+from ..base.validation import type_argument
 from ..io.config import Actuators, Config, Solver, output_samples
 from ..laws import Law, get_law
 from ..model.aircraft import Aircraft, Known, known_of, resolve_aircraft
@@ -147,6 +148,7 @@ def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None 
     """Resolve ``cfg`` (validated) into a :class:`Case`. ``aircraft``: fly this airframe
     instead of the one ``cfg`` names (its coefficient overrides still apply), e.g. one with
     another ``alpha0`` (``rcsim readings``)."""
+    type_argument(cfg, Config, "cfg", "build_case", "a validated Config (rcsim.load_config(path))")
     aircraft = (aircraft or resolve_aircraft(cfg)).with_coefficients(**cfg.coefficient_overrides)
     c = aircraft.coefficients
     law = get_law(cfg.controller.law)

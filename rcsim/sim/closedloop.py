@@ -154,8 +154,8 @@ def _law_control(law: Law, inp: LawInput):
     try:
         out = law.control(inp)
     except Exception as exc:  # noqa: BLE001 - any error in a law's code, reported as one line
-        raise LawError(law.source or law.name, None,
-                       f"law {law.name!r} fails to build: {describe_error(exc, law.source)}") from None
+        line, text = describe_error(exc, law.source)
+        raise LawError(law.source or law.name, line, f"law {law.name!r} fails to build its closed loop: {text}") from None
     missing = sorted({b.name for b in law.blocks} - set(out.rates))
     unknown = sorted(set(out.rates) - {b.name for b in law.blocks})
     sig_missing = sorted({s.name for s in law.signals} - set(out.signals))

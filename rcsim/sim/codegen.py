@@ -17,6 +17,7 @@ directory (or, failing that, the virtual machine); never a failed run.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import shutil
 import subprocess
@@ -94,27 +95,23 @@ def _load(loop: ClosedLoop, so: Path) -> ClosedLoop:
                                          ext[f.jacobian.name()]))
 
 
-_NOTICED: list[bool] = [False]
+LOG = logging.getLogger("rcsim.compile")
+"""Where the compile notice goes (the CLI prints it on stderr)."""
 
 
-def _with_notice(work: Callable[[], None], notice: Callable[[str], None] | None, what: str) -> None:
-    """Run ``work``; tell ``notice`` (once per process) if it takes over a second."""
-    timer = None
-    if notice is not None and not _NOTICED[0]:
-        def say() -> None:
-            _NOTICED[0] = True
-            notice(f"compiling the {what} closed loop (once; cached under {cache_dir()}) ...")
-        timer = threading.Timer(NOTICE_AFTER_S, say)
-        timer.daemon = True
-        timer.start()
+def _with_notice(work: Callable[[], None], what: str) -> None:
+    """Run ``work``; log one INFO line if it takes over :data:`NOTICE_AFTER_S` (a compile)."""
+    timer = threading.Timer(NOTICE_AFTER_S, LOG.info,
+                            (f"compiling the {what} closed loop, once (cached under {cache_dir()}) ...",))
+    timer.daemon = True
+    timer.start()
     try:
         work()
     finally:
-        if timer is not None:
-            timer.cancel()
+        timer.cancel()
 
 
-def _compiled_with(loop: ClosedLoop, mode: str, notice: Callable[[str], None] | None) -> ClosedLoop:
+def _compiled_with(loop: ClosedLoop, mode: str) -> ClosedLoop:
     cc = compiler()
     if mode == "off" or (mode == "auto" and cc is None):
         return loop
@@ -129,7 +126,7 @@ def _compiled_with(loop: ClosedLoop, mode: str, notice: Callable[[str], None] | 
         except RuntimeError:
             _warn(f"rcsim: the compiled closed loop {so} is damaged; compiling it again")
     try:
-        _with_notice(lambda: _compile(text, so, cc), notice, loop.law.name)
+        _with_notice(lambda: _compile(text, so, cc), loop.law.name)
         return _load(loop, so)
     except (OSError, RuntimeError) as exc:
         _warn(f"rcsim: cannot use the cache {so.parent} ({type(exc).__name__}: {exc}); compiling into a "
@@ -148,13 +145,14 @@ def _compiled_with(loop: ClosedLoop, mode: str, notice: Callable[[str], None] | 
 _CACHE: dict[tuple, ClosedLoop] = {}
 
 
-def compiled(loop: ClosedLoop, mode: str = "auto", notice: Callable[[str], None] | None = None) -> ClosedLoop:
-    """``loop`` with compiled functions (module docstring); once per process and structure."""
+def compiled(loop: ClosedLoop, mode: str = "auto") -> ClosedLoop:
+    """``loop`` with compiled functions (module docstring); once per process and structure. A
+    compile that takes over a second logs one line to the ``rcsim.compile`` logger."""
     key = (loop.structure, mode)
     hit = _CACHE.get(key)
     if hit is None:
         start = time.perf_counter()
-        hit = _CACHE[key] = _compiled_with(loop, mode, notice)
+        hit = _CACHE[key] = _compiled_with(loop, mode)
         _BUILD_S[key] = time.perf_counter() - start
     return hit
 

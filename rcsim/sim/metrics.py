@@ -318,7 +318,7 @@ def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
     signal, i = found
     v, true = np.asarray(result.signals[signal]), np.atleast_1d(result.true_values[signal])
     if name == "w_norm":
-        return np.linalg.norm(v.reshape(len(v), -1), axis=1), float(np.linalg.norm(true))
+        return np.linalg.norm(v.reshape(len(v), result.specs[signal].size), axis=1), float(np.linalg.norm(true))
     return (v if v.ndim == 1 else v[:, i]), float(true[i])
 
 

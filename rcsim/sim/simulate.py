@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+from ..base.validation import type_argument
 from ..io.result import Result, Status
 from . import codegen
 from .case import Case
@@ -25,9 +26,9 @@ _EXITS = {
 reports the law's :attr:`~rcsim.laws.Law.margin_message`."""
 
 
-def compiled_loop(case: Case, notice: Callable[[str], None] | None = None) -> ClosedLoop:
+def compiled_loop(case: Case) -> ClosedLoop:
     """The case's closed loop, compiled per ``solver.jit`` (once per process and structure)."""
-    return codegen.compiled(case.loop, case.solver.jit, notice)
+    return codegen.compiled(case.loop, case.solver.jit)
 
 
 def describe(traj: Trajectory, case: Case) -> tuple[Status, str]:
@@ -45,15 +46,15 @@ def describe(traj: Trajectory, case: Case) -> tuple[Status, str]:
     return Status.FAILED, f"{traj.outcome.message} {traj.detail}{advice}"
 
 
-def simulate(case: Case, notice: Callable[[str], None] | None = None,
-             between_chunks: Callable[[], None] | None = None) -> Result:
+def simulate(case: Case, between_chunks: Callable[[], None] | None = None) -> Result:
     """Integrate the closed loop of ``case`` and package the time histories.
 
-    ``notice`` receives a one-line message if the closed loop has to be compiled first (a
-    fresh cache); ``between_chunks`` runs between the integrator's chunks of a long run.
+    ``between_chunks`` runs between the integrator's chunks of a long run. A first run that
+    compiles the closed loop logs one line to the ``rcsim.compile`` logger (the CLI prints it).
     """
+    type_argument(case, Case, "case", "simulate", "a Case (rcsim.build_case(config) or rcsim.load_case(path))")
     start = time.perf_counter()
-    loop = compiled_loop(case, notice)
+    loop = compiled_loop(case)
     build_s = time.perf_counter() - start
     seed = case.config.actuators.noise.seed if case.config.actuators.noise is not None else 0
     traj = integrate(loop, case.p, case.y0, case.t_out, case.solver, case.sample_dt, case.noise_sigma, seed,
