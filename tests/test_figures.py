@@ -172,26 +172,14 @@ def _tuning_figure():
     return draw_landscape([heat, line], suptitle="tuning")
 
 
-def _bench_figure():
-    from rcsim.experiments.bench import Point
-    from rcsim.plotting.bench import work_precision_figure
-
-    errors = np.geomspace(1e-10, 1e-3, 7)
-    down, up = np.geomspace(1.0, 1e-3, 7), np.geomspace(1e-3, 1.0, 7)  # curves through every corner
-    curves = {f"fig2|{m}": [Point(m, 1e-6, w, e, 100) for e, w in zip(errors, walls, strict=True)]
-              for m, walls in (("rcsim auto", down), ("LSODA", up))}
-    return work_precision_figure(curves, ["fig2"], accuracy=1e-6)
-
-
 def _sweep_lines_figure(tmp_path):
     path = synthetic_sweep(tmp_path / "line.h5", 1, 240, failed=(5, 30, 55, 200), scattered=True)
     return sweeps._lines(read_sweep(path), "controller.C1", list(sweeps.METRICS)[:4])
 
 
-@pytest.mark.parametrize("kind", ["sweep lines", "tuning landscape", "work-precision"])
+@pytest.mark.parametrize("kind", ["sweep lines", "tuning landscape"])
 def test_legends_never_cover_data(kind, tmp_path):
-    fig = {"sweep lines": lambda: _sweep_lines_figure(tmp_path), "tuning landscape": _tuning_figure,
-           "work-precision": _bench_figure}[kind]()
+    fig = {"sweep lines": lambda: _sweep_lines_figure(tmp_path), "tuning landscape": _tuning_figure}[kind]()
     renderer = renderer_of(fig)
     legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
     assert legends, "the figure has its legend"

@@ -124,11 +124,6 @@ def test_a_huge_list_of_elevator_settings_is_one_line(tmp_path):
               "--delta-e-deg: 10000000000 values, more than the limit of 1000")
 
 
-def test_bench_arguments_are_checked(tmp_path):
-    _one_line(_run("bench", "--repeats", "0"), "--repeats: must be at least 1")
-    _one_line(_run("bench", "--sizes", "0,10"), "--sizes: expected positive integers")
-
-
 def test_reproduce_check_refuses_a_bad_expected_file_before_the_runs(tmp_path, monkeypatch):
     """On main a malformed expected-values file was found after the 13 cases had run and
     their files had been written."""
@@ -157,7 +152,6 @@ def no_work(monkeypatch):
     import importlib
 
     import rcsim.analysis.rolls
-    import rcsim.experiments.bench
     import rcsim.experiments.reproduce
     import rcsim.experiments.sweeps.engine as engine
 
@@ -166,10 +160,9 @@ def no_work(monkeypatch):
     monkeypatch.setattr(engine, "run_chunk", _must_not_run)
     monkeypatch.setattr(rcsim.experiments.reproduce, "run_cases", _must_not_run)
     monkeypatch.setattr(rcsim.analysis.rolls, "roll_diagrams", _must_not_run)
-    monkeypatch.setattr(rcsim.experiments.bench, "run_benchmark", _must_not_run)
 
 
-FILE_OUTPUTS = ["run", "sweep", "rolls", "bench"]
+FILE_OUTPUTS = ["run", "sweep", "rolls"]
 DIR_OUTPUTS = ["campaign", "plot", "reproduce"]
 
 
@@ -181,7 +174,6 @@ def _command(kind: str, out: Path, short: Path, tmp_path: Path) -> list:
     return {"run": ["run", short, "--out", out],
             "sweep": ["sweep", "gamma", short, "--gamma1", "1,2", "--out", out],
             "rolls": ["rolls", "fc1", "--delta-e-deg", "-3", "--out", out],
-            "bench": ["bench", "--quick", "--work-precision", out],
             "campaign": ["campaign", camp, "--out", out],
             "plot": ["plot", stored, "--out", out],
             "reproduce": ["reproduce", "--out", out]}[kind]
@@ -204,7 +196,7 @@ def test_an_output_that_cannot_be_written_is_refused_before_the_work(short, tmp_
     args = _command(kind, out, short, tmp_path)
     before = _listing(tmp_path)
     reason = "file.txt is a file, not a directory" if where == "under_a_file" else "is not writable"
-    _one_line(_run(*args, *(["--force"] if kind in ("run", "sweep", "rolls", "bench") else [])),
+    _one_line(_run(*args, *(["--force"] if kind in ("run", "sweep", "rolls") else [])),
               f"{out}: ", reason)
     assert _listing(tmp_path) == before
 
@@ -271,8 +263,7 @@ def test_a_campaign_with_failed_runs_exits_3_with_strict(short, tmp_path):
     assert (tmp_path / "c2" / "report.json").exists()
 
 
-@pytest.mark.parametrize("command", ["run", "sweep", "campaign", "reproduce", "rolls", "plot", "bench",
-                                     "validate"])
+@pytest.mark.parametrize("command", ["run", "sweep", "campaign", "reproduce", "rolls", "plot", "validate"])
 def test_every_help_documents_the_exit_codes(command):
     r = runner.invoke(app, [command, "--help"], env={"COLUMNS": "200"})
     assert r.exit_code == 0

@@ -1,14 +1,16 @@
-"""``rcsim sweep`` and ``rcsim bench`` through the command line (exit codes, messages, files)."""
+"""``rcsim sweep`` through the command line (exit codes, messages, files)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
-from conftest import CONFIGS, write_yaml
+from conftest import CONFIGS, ROOT, write_yaml
 from typer.testing import CliRunner
 
+import rcsim
 from rcsim.cli import app
 from rcsim.experiments.sweeps.engine import run_sweep
 from rcsim.experiments.sweeps.journal import partial_dir
@@ -123,20 +125,22 @@ def test_failures_are_listed_in_the_summary(short_base, tmp_path):
     assert "run 0 (max_steps=10): failed: the integrator took solver.max_steps steps" in r.output
 
 
-def test_bench_runs_small(tmp_path):
-    from rcsim.experiments.bench import CASES
+def test_the_plain_casadi_benchmark_script_is_an_independent_implementation():
+    """benchmarks/plain_casadi.py, written from the paper's equations (not from rcsim's code),
+    agrees with rcsim on Figs. 2 and 4 (gamma2 = 1.00) at equal tolerances: the states and the
+    deflections at every output sample within 1e-9 rad, and the benchmark compares like with like."""
+    import sys
 
-    for name in set(CASES.values()):
-        text = (CONFIGS / name).read_text().replace("duration_s: 10.0", "duration_s: 0.05")
-        write_yaml(tmp_path / name, text)
-    wp = tmp_path / "wp.png"
-    r = _run("bench", "--configs", tmp_path, "--quick", "--no-sweeps", "--repeats", "1",
-             "--work-precision", wp)
-    assert r.exit_code == 0, r.output
-    assert "fastest plain loops" in r.output and "FC1 AVSC (Fig. 2)" in r.output
-    assert "target single run FC1 AVSC" in r.output and wp.stat().st_size > 10_000
-    bad = _run("bench", "--configs", tmp_path, "--sizes", "x")
-    assert bad.exit_code == 2
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import plain_casadi
+
+    for law, config in (("avsc", "fc1_avsc.yaml"), ("adaptive", "fc1_adaptive_gamma2_1.yaml")):
+        Y, D = plain_casadi.build("fc1", law, jit=False).run()
+        r = rcsim.run(CONFIGS / config)
+        for i, k in enumerate(("phi", "alpha", "beta")):
+            assert np.max(np.abs(Y[:, i] - r[k][1:])) <= 1e-9, (law, k)
+        for i, k in enumerate(("delta_a", "delta_r", "delta_e")):
+            assert np.max(np.abs(D[:, i] - r[k][1:])) <= 1e-9, (law, k)
 
 
 def test_set_overrides_every_run_and_is_recorded(short_base, tmp_path):

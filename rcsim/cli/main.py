@@ -23,7 +23,7 @@ from ..sim.simulate import simulate
 from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, show_notices
 from .laws import load as load_law
 from .rolls import rolls_command
-from .sweep import bench_command, sweep_command
+from .sweep import sweep_command
 from .tune import tune_command
 
 app = App(
@@ -51,7 +51,6 @@ def _options(
 
 
 app.command("sweep")(sweep_command)
-app.command("bench")(bench_command)
 app.command("rolls")(rolls_command)
 app.command("tune")(tune_command)
 

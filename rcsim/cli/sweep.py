@@ -1,8 +1,8 @@
-"""The ``rcsim sweep`` and ``rcsim bench`` commands (registered on :data:`rcsim.cli.app`).
+"""The ``rcsim sweep`` command (registered on :data:`rcsim.cli.app`).
 
 Thin: parse options, plan (every error before any run: one line on stderr, exit 2, nothing
-written), run with a progress bar, print a summary. The work is in :mod:`rcsim.experiments.sweeps` and
-:mod:`rcsim.experiments.bench`.
+written), run with a progress bar, print a summary. The work is in :mod:`rcsim.experiments.sweeps`.
+The speed benchmark is a script, ``benchmarks/bench.py``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -23,15 +22,12 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
-from rich.table import Table
 
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..experiments.sweeps.engine import SweepOutcome, SweepProgress, run_sweep
 from ..experiments.sweeps.journal import partial_dir
 from ..experiments.sweeps.plan import MAX_RUNS, Plan, default_sweep_output, gamma_plan, load_spec
-from ..io.config import packaged_configs_dir
 from ..io.result import Status
-from ..io.store import check_writable
 from .console import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
@@ -45,10 +41,6 @@ from .console import (
 from .options import parse_histories, parse_overrides
 
 MAX_FAILURES_SHOWN = 5
-
-TABLE_WIDTH = 160
-"""Width of the benchmark table when the output is not a terminal (a log file, a pipe, CI)."""
-
 
 class ExecutorName(StrEnum):
     """Choices of ``--executor``."""
@@ -239,76 +231,4 @@ def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> Swe
     return outcome
 
 
-def bench_command(
-    configs: Annotated[Path | None, typer.Option(
-        "--configs", help="directory holding the paper configs (default: the configs packaged with "
-        "rcsim)")] = None,
-    sizes: Annotated[str, typer.Option("--sizes", help="gamma sweep sizes, comma-separated")] = "100,1000",
-    repeats: Annotated[int, typer.Option("--repeats", help="timed repetitions of each run")] = 5,
-    workers: Annotated[int | None, typer.Option("--workers", "-j", help="sweep workers")] = None,
-    quick: Annotated[bool, typer.Option(
-        "--quick", help="a short run: FC1 AVSC and FC1 adaptive, rtol 1e-5..1e-9, --sizes 100, --repeats 3, "
-        "no cold start")] = False,
-    work_precision: Annotated[Path | None, typer.Option(
-        "--work-precision", help="also draw the work-precision diagram of FC1 AVSC and FC1 adaptive into "
-        "this PNG")] = None,
-    no_sweeps: Annotated[bool, typer.Option("--no-sweeps", help="single runs only")] = False,
-    no_cold_start: Annotated[bool, typer.Option("--no-cold-start", help="skip the empty-cache runs")] = False,
-    set_: Annotated[list[str] | None, typer.Option(
-        "--set", help="KEY=VALUE applied to every case, e.g. solver.rtol=1e-9 (repeatable)")] = None,
-    force: Annotated[bool, typer.Option(
-        "--force", help="overwrite an existing --work-precision file")] = False,
-) -> None:
-    """Time rcsim against the best plain scipy loop at equal accuracy; sweeps, campaign,
-    reproduce, per-run overhead, cold start (a benchmark, not a test)."""
-    from ..experiments.bench import LADDER, BenchSettings, run_benchmark
-
-    try:
-        size_list = [int(s) for s in sizes.split(",") if s.strip()]
-        if any(n < 1 for n in size_list):
-            raise ValueError
-    except ValueError:
-        fail(InputError("--sizes", None, f"expected positive integers such as 100,1000, got {sizes!r}"))
-    if repeats < 1:
-        fail(InputError("--repeats", None, f"must be at least 1, got {repeats}"))
-    if work_precision is not None:
-        try:
-            check_writable(work_precision, force)
-        except RcsimError as exc:
-            fail(exc)
-    kwargs: dict = {}
-    if quick:
-        size_list, repeats = [100], 3
-        kwargs = {"cases": ("FC1 AVSC (Fig. 2)", "FC1 adaptive (Figs. 4-5)"), "ladder": LADDER[1:-1]}
-    try:
-        settings = BenchSettings(configs=configs or packaged_configs_dir(), sizes=tuple(size_list),
-                                 repeats=repeats, workers=workers, sweeps=not no_sweeps,
-                                 cold_start=not (no_cold_start or quick),
-                                 work_precision=work_precision is not None,
-                                 overrides=parse_overrides(set_), **kwargs)
-        report = run_benchmark(settings, log=lambda msg: err_console.print(msg, highlight=False))
-    except RcsimError as exc:
-        fail(exc)
-    out = console if console.is_terminal else Console(file=console.file, width=TABLE_WIDTH, emoji=False)
-    table = Table(title="single runs: rcsim as shipped vs the fastest plain loops at no worse accuracy",
-                  header_style="bold")
-    for col in report.single_columns:
-        table.add_column(col, justify="left" if col in ("case", "best plain loop") else "right")
-    for row in report.single_rows:
-        table.add_row(*row)
-    out.print(table)
-    for note in report.notes:
-        console.print(note, highlight=False)
-    if work_precision is not None:
-        from ..experiments.bench import ACCURACY, WORK_PRECISION_CASES
-        from ..plotting.bench import save_work_precision
-
-        cases = [c for c in WORK_PRECISION_CASES if c in settings.cases]
-        try:
-            path = save_work_precision(report.curves, cases, work_precision, ACCURACY, force=force)
-        except RcsimError as exc:
-            fail(exc)
-        console.print(f"wrote {path}", highlight=False)
-
-
-__all__ = ["bench_command", "sweep_command"]
+__all__ = ["sweep_command"]
