@@ -152,6 +152,13 @@ def segment_integrator(loop: ClosedLoop, method: str, options: tuple, k: int) ->
     return ca.integrator(f"seg{k}", METHODS[method].plugin, loop.functions.ode, 0.0, grid, dict(options))
 
 
+@functools.lru_cache(maxsize=64)
+def cached_call(fn: ca.Function) -> Call:
+    """A :class:`~rcsim.base.buffers.Call` of ``fn`` kept for reuse (making a buffer costs
+    about as much as evaluating a small function)."""
+    return Call(fn)
+
+
 @functools.lru_cache(maxsize=16)
 def mapped(fn: ca.Function, k: int) -> ca.Function:
     """``fn(t, x, p, u)`` evaluated at ``k`` points ``(t_i, x_i, u_i)`` in one call, ``p``
@@ -190,29 +197,29 @@ def _outputs(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: n
     k = len(t)
     out = np.empty((k, loop.outputs.n))
     if k:
-        Call(mapped(loop.functions.outputs, k))(
+        cached_call(mapped(loop.functions.outputs, k))(
             {0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: out})
     return out
 
 
 def _margins(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """The smallest margin at each of ``k`` points (NaN or a non-finite state counts as
-    outside: ``-inf``): (k,)."""
+    """The smallest margin at each of ``k`` points of finite states (NaN counts as outside:
+    ``-inf``): (k,)."""
     k = len(t)
     m = np.empty((k, len(MARGINS)))
     if k:
-        Call(mapped(loop.functions.margins, k))({0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: m})
-    return _smallest(m, Y)
+        cached_call(mapped(loop.functions.margins, k))({0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: m})
+    return _smallest(m)
 
 
-def _smallest(m: np.ndarray, Y: np.ndarray) -> np.ndarray:
+def _smallest(m: np.ndarray) -> np.ndarray:
     low = np.min(m, axis=1)  # a law without a margin of its own has +inf there
-    return np.where(~np.isnan(low) & np.all(np.isfinite(Y), axis=1), low, -np.inf)
+    return np.where(np.isnan(low), -np.inf, low)
 
 
-def _margin_rows(loop: ClosedLoop, O: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """The smallest margin of each row of outputs ``O`` at states ``Y``."""
-    return _smallest(O[:, loop.outputs["margins"].slice], Y)
+def _margin_rows(loop: ClosedLoop, O: np.ndarray) -> np.ndarray:
+    """The smallest margin of each row of outputs ``O`` (rows of finite states)."""
+    return _smallest(O[:, loop.outputs["margins"].slice])
 
 
 def _flag(exc: RuntimeError) -> tuple[Outcome, str]:
@@ -339,31 +346,31 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     Y[0] = y0
     U = np.tile(u0, (m, 1))
     O = np.empty((m, loop.outputs.n))
-    O[0:1] = _outputs(loop, t_out[0:1], Y[0:1], p, U[0:1])
     stats: dict[str, Any] = {"chunks": 0}
     key = _key(settings)
     i0 = 0
-    if _margin_rows(loop, O[0:1], Y[0:1])[0] <= 0.0:
-        return Trajectory(Outcome.LEFT_REGION, t_out[:1], Y[:1], U[:1], O[:1], float(t_out[0]), None,
-                          f"the initial state is outside the region (t = {t_out[0]:.4g} s)", stats)
     while i0 < m - 1:
         i1 = min(m - 1, i0 + CHUNK_INTERVALS)
         k = i1 - i0
         seg = segment_integrator(loop, settings.method, key, k)
         p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
-        failure, call = None, Call(seg)
+        failure, call = None, cached_call(seg)
         try:
             call({0: f64(Y[i0]), 2: p_seg, 3: f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
         except RuntimeError as exc:
             failure = _flag(exc)
         _add_stats(stats, call)
         stats["chunks"] += 1
-        good = np.all(np.isfinite(Y[i0 + 1:i1 + 1]), axis=1)
+        good = np.isfinite(Y[i0 + 1:i1 + 1]).all(axis=1)
         last = i0 + (int(np.argmin(good)) if not good.all() else k)  # last row reached
-        O[i0 + 1:last + 1] = _outputs(loop, t_out[i0 + 1:last + 1], Y[i0 + 1:last + 1], p, U[i0 + 1:last + 1])
-        bad = np.flatnonzero(_margin_rows(loop, O[i0 + 1:last + 1], Y[i0 + 1:last + 1]) <= 0.0)
+        first = 0 if i0 == 0 else i0 + 1  # the first chunk also checks the initial state
+        O[first:last + 1] = _outputs(loop, t_out[first:last + 1], Y[first:last + 1], p, U[first:last + 1])
+        bad = np.flatnonzero(_margin_rows(loop, O[first:last + 1]) <= 0.0)
+        if bad.size and first + bad[0] == 0:
+            return Trajectory(Outcome.LEFT_REGION, t_out[:1], Y[:1], U[:1], O[:1], float(t_out[0]), None,
+                              f"the initial state is outside the region (t = {t_out[0]:.4g} s)", stats)
         if bad.size:
-            return _exit_result(loop, settings, t_out, Y, U, O, i0 + 1 + int(bad[0]), p, stats)
+            return _exit_result(loop, settings, t_out, Y, U, O, first + int(bad[0]), p, stats)
         if failure is not None or last < i1:  # the integrator stopped after row `last`: where, and why?
             return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats, failure)
         i0 = i1
