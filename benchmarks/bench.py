@@ -180,8 +180,8 @@ def _ms(s: float) -> str:
 def _row(row: dict) -> str:
     plain = row.get("plain")
     scipy = row.get("scipy")
-    parts = [f"{row['case']:26s} rcsim.run {_ms(row['rcsim_s'])} (error {row['error']:.1e}, {row['nfev']} ev.; "
-             f"integration {_ms(row['integration_s'])})"]
+    parts = [f"{row['case']:26s} rcsim.run {_ms(row['rcsim_s'])} (error {row['error']:.1e}, "
+             f"{row['nfev']} ev.; integration {_ms(row['integration_s'])})"]
     if plain is not None:
         parts.append(f"plain CasADi {_ms(plain[0])} at rtol {plain[2]:g} (error {plain[1]:.1e}): "
                      f"rcsim/plain {row['rcsim_s'] / plain[0]:.2f}")
@@ -189,7 +189,8 @@ def _row(row: dict) -> str:
         parts.append("plain CasADi: no rung as accurate")
     if scipy is not None:
         m, (s, e, rt) = scipy
-        parts.append(f"fastest scipy {m} {_ms(s)} at rtol {rt:g} (error {e:.1e}): speed-up {s / row['rcsim_s']:.1f}x")
+        parts.append(f"fastest scipy {m} {_ms(s)} at rtol {rt:g} (error {e:.1e}): "
+                     f"speed-up {s / row['rcsim_s']:.1f}x")
     parts.append(f"reference spread (CVODES vs IDAS at 1e-12) {row['ref_spread']:.1e}")
     return "\n    ".join(parts)
 
@@ -228,8 +229,8 @@ def main() -> None:
     load_before = os.getloadavg()[0]
     tmp = Path(tempfile.mkdtemp(prefix="rcsim-bench-"))
     os.chdir(tmp)  # the plain script's jit writes its C files into the working directory
-    print("single runs (median of repeats; equal accuracy: each alternative at its fastest rung no less accurate "
-          "than rcsim):", flush=True)
+    print("single runs (median of repeats; equal accuracy: each alternative at its fastest rung "
+          "no less accurate than rcsim):", flush=True)
     rows, _ = single_runs(args.quick, args.repeats)
     timings: dict[str, float] = {}
     n_side = 5 if args.quick else 10
@@ -261,7 +262,8 @@ def main() -> None:
         law = HERE.parent / "tests" / "law_pid.py"
         if law.is_file():
             cfg = tmp / "pid.yaml"
-            cfg.write_text("flight_condition: fc1\nduration_s: 10.0\ncontroller: {law: pid, kp: [0.35, 2.0, 1.0], "
+            cfg.write_text("flight_condition: fc1\nduration_s: 10.0\n"
+                           "controller: {law: pid, kp: [0.35, 2.0, 1.0], "
                            "kd: [0.12, 0.5, 0.15], ki_a: 0.05, ki_e: 1.0}\n")
             timings["--law-module law, first run on an empty cache (whole process)"] = _process(
                 [*RCSIM, "--law-module", str(law), "run", str(cfg), "--out",
@@ -274,7 +276,8 @@ def main() -> None:
     avsc = by.get("FC1 AVSC (Fig. 2)")
     if avsc is not None and avsc.get("plain"):
         print(f"  FC1 AVSC rcsim.run {_ms(avsc['rcsim_s'])} (target <= 1.2 ms), error {avsc['error']:.1e} "
-              f"(target <= 2e-8 rad), {avsc['rcsim_s'] / avsc['plain'][0]:.2f} x the plain script (target <= 1)")
+              f"(target <= 2e-8 rad), {avsc['rcsim_s'] / avsc['plain'][0]:.2f} x the plain script "
+              "(target <= 1)")
     for label in ("FC1 adaptive (Figs. 4-5)", "FC1 adaptive, gamma2 = 1"):
         if label in by:
             print(f"  {label}: rcsim.run {_ms(by[label]['rcsim_s'])} (target <= 2.5 ms)")
@@ -283,12 +286,13 @@ def main() -> None:
     print(f"  {key}: CLI / plain serial loop = {ratio:.2f} (target <= 0.8)")
     for k, target in (("first rcsim run on an empty cache (whole process)", 5.0),
                       ("--law-module law, first run on an empty cache (whole process)", 3.0),
-                      ("rcsim reproduce (in process, warm)", 1.5), ("400-run campaign (in process, warm)", 1.5)):
+                      ("rcsim reproduce (in process, warm)", 1.5),
+                      ("400-run campaign (in process, warm)", 1.5)):
         if k in timings:
             print(f"  {k}: {timings[k]:.2f} s (target <= {target:g} s): "
                   f"{'met' if timings[k] <= target else 'MISSED'}")
-    print(f"\n1-minute load average before / after: {load_before:.2f} / {os.getloadavg()[0]:.2f} (2 cores; a high "
-          "'before' means other jobs shared the machine)")
+    print(f"\n1-minute load average before / after: {load_before:.2f} / {os.getloadavg()[0]:.2f} "
+          "(2 cores; a high 'before' means other jobs shared the machine)")
     if math.isnan(ratio):
         sys.exit(1)
 

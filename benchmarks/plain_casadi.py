@@ -33,8 +33,8 @@ def _plant(x, d, c):
     return ca.vertcat(
         p + q * ca.tan(th) * ca.sin(phi) + r * ca.tan(th) * ca.cos(phi),
         q - p * beta + c.z_alpha * dal + grav + c.z_de * de,
-        c.y_beta * beta + p * (math.sin(c.alpha0) + dal) - r * math.cos(c.alpha0) + c.gV * ca.cos(th) * ca.sin(phi)
-        + c.y_da * da + c.y_dr * dr,
+        c.y_beta * beta + p * (math.sin(c.alpha0) + dal) - r * math.cos(c.alpha0)
+        + c.gV * ca.cos(th) * ca.sin(phi) + c.y_da * da + c.y_dr * dr,
         c.l_beta * beta + c.l_q * q + c.l_r * r + (c.l_betaalpha * beta + c.l_ralpha * r) * dal + c.l_p * p
         - c.i1 * q * r + (c.l_da + c.l_alphada * dal) * da + c.l_dr * dr,
         c.n_beta * beta + c.n_r * r + c.n_p * p + c.n_palpha * p * dal - c.i3 * p * q + c.n_q * q
@@ -49,7 +49,8 @@ def _x2d(x1, th, xs, x1r, x1r_d, lh, gV, a0, C1, K0):
     phi, alpha, beta = x1[0], x1[1], x1[2]
     f10 = ca.vertcat(0, gV * (ca.cos(th) * ca.cos(phi) - 1), gV * ca.cos(th) * ca.sin(phi))
     f11 = ca.vertcat(ca.horzcat(0, 0), ca.horzcat(alpha - a0, 0), ca.horzcat(0, beta))
-    G1 = ca.vertcat(ca.horzcat(1, ca.tan(th) * ca.cos(phi), ca.tan(th) * ca.sin(phi)), ca.horzcat(-beta, 0, 1),
+    G1 = ca.vertcat(ca.horzcat(1, ca.tan(th) * ca.cos(phi), ca.tan(th) * ca.sin(phi)),
+                    ca.horzcat(-beta, 0, 1),
                     ca.horzcat(math.sin(a0) + alpha - a0, -math.cos(a0), 0))
     xt = x1 - x1r
     z1 = xt + K0 * xs
@@ -181,7 +182,8 @@ def main() -> None:
             start = time.perf_counter()
             pr.run()
             times.append(time.perf_counter() - start)
-        print(f"FC1 {law}: build (with jit) {built:.2f} s, run {np.median(times) * 1e3:.2f} ms (median of 20)")
+        print(f"FC1 {law}: build (with jit) {built:.2f} s, "
+              f"run {np.median(times) * 1e3:.2f} ms (median of 20)")
 
 
 if __name__ == "__main__":

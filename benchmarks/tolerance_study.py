@@ -53,7 +53,8 @@ def main() -> None:
                 for g in itertools.product(GRID, GRID, GRID)]
         refs = []
         for cfg in cfgs:
-            tight = {"solver.method": "idas", "solver.rtol": 1e-11, "solver.atol": 1e-13, "solver.max_steps": 200_000}
+            tight = {"solver.method": "idas", "solver.rtol": 1e-11, "solver.atol": 1e-13,
+                     "solver.max_steps": 200_000}
             r = rcsim.run(cfg.with_updates(tight))
             refs.append((r.status, metrics(r)))
         for rtol in RTOLS:
@@ -71,7 +72,8 @@ def main() -> None:
                 if score > worst:
                     worst, worst_key = score, key
             print(f"{name:13s} rtol {rtol:g}: {n_out} of {len(cfgs)} outside the bound; worst {worst_key} "
-                  f"at {worst:.3f} x its bound; {steps / len(cfgs):.0f} steps a run; serial time {wall:.2f} s",
+                  f"at {worst:.3f} x its bound; {steps / len(cfgs):.0f} steps a run; "
+                  f"serial time {wall:.2f} s",
                   flush=True)
 
 

@@ -5,68 +5,51 @@ The data flow is one line: config (validated) -> case -> simulate -> result -> H
 Sweeps and campaigns (:func:`load_spec`, :func:`gamma_plan`, :func:`run_sweep`,
 :func:`load_campaign`, :func:`run_campaign`) write one sweep file; :func:`read_sweep` reads it
 back, ``.to_xarray()`` and ``.to_pandas()`` as labelled arrays.
+
+Every name is imported on first use (:data:`_EXPORTS`): ``import rcsim`` itself loads nothing
+heavy, so the command line starts fast and a command loads only what it needs.
 """
 
-from .analysis import (  # steady rolls (issue 12, docs/rolls.md)
-    SteadyRolls,
-    linearise,
-    read_rolls,
-    roll_diagrams,
-    steady_rolls,
-    steady_states,
-    trim,
-    write_rolls,
-)
-from .api import default_output, load_case, run
-from .base.errors import (
-    CampaignError,
-    ConfigError,
-    DecompositionError,
-    InputError,
-    MissingExtraError,
-    OutputExistsError,
-    OutputLockedError,
-    OutputPathError,
-    OutputWriteError,
-    ParameterFileError,
-    RcsimError,
-    ResultFileError,
-    SweepError,
-)
-from .experiments.sweeps.engine import run_sweep
-from .experiments.sweeps.plan import gamma_plan, load_spec
-from .io.config import Config, load_config, validate_config
-from .io.result import Result, Status
-from .io.store import read_result, write_result
-from .io.sweep_file import SweepFile, read_sweep
-from .laws import Built, Law, get_law, load_law_module, register
-from .model.aircraft import Aircraft, Coefficients, flight_condition, load_parameter_file
-from .model.layout import Role, SignalSpec
-from .model.sdu import SDU, sdu
-from .sim.case import Analysis, Case, build_case, true_analysis
-from .sim.simulate import simulate
+from __future__ import annotations
 
-__all__ = [
-    "Aircraft", "Analysis", "Case", "Coefficients", "Config", "ConfigError", "DecompositionError",
-    "InputError", "OutputExistsError", "OutputLockedError", "OutputPathError", "OutputWriteError",
-    "ParameterFileError",
-    "RcsimError",
-    "Result", "ResultFileError", "Role", "SDU", "SignalSpec", "Status", "build_case", "default_output",
-    "flight_condition", "load_case", "load_config", "load_parameter_file", "read_result", "run",
-    "sdu", "simulate", "true_analysis", "validate_config", "write_result",
-    "Built", "Law", "get_law", "load_law_module", "register",
-    "SteadyRolls", "linearise", "read_rolls", "roll_diagrams", "steady_rolls", "steady_states", "trim",
-    "write_rolls",
-    "CampaignError", "MissingExtraError", "SweepError", "SweepFile", "gamma_plan", "load_campaign",
-    "load_spec", "read_sweep", "run_campaign", "run_sweep",
-]
+import importlib
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "rcsim.analysis": ("SteadyRolls", "linearise", "read_rolls", "roll_diagrams", "steady_rolls",
+                       "steady_states", "trim", "write_rolls"),
+    "rcsim.api": ("default_output", "load_case", "run"),
+    "rcsim.base.errors": ("CampaignError", "ConfigError", "DecompositionError", "InputError",
+                          "MissingExtraError", "OutputExistsError", "OutputLockedError", "OutputPathError",
+                          "OutputWriteError", "ParameterFileError", "RcsimError", "ResultFileError",
+                          "SweepError"),
+    "rcsim.experiments.campaign": ("load_campaign", "run_campaign"),
+    "rcsim.experiments.sweeps.engine": ("run_sweep",),
+    "rcsim.experiments.sweeps.plan": ("gamma_plan", "load_spec"),
+    "rcsim.io.config": ("Config", "load_config", "validate_config"),
+    "rcsim.io.result": ("Result", "Status"),
+    "rcsim.io.store": ("read_result", "write_result"),
+    "rcsim.io.sweep_file": ("SweepFile", "read_sweep"),
+    "rcsim.laws": ("Built", "Law", "get_law", "load_law_module", "register"),
+    "rcsim.model.aircraft": ("Aircraft", "Coefficients", "flight_condition", "load_parameter_file"),
+    "rcsim.model.layout": ("Role", "SignalSpec"),
+    "rcsim.model.sdu": ("SDU", "sdu"),
+    "rcsim.sim.case": ("Analysis", "Case", "build_case", "true_analysis"),
+    "rcsim.sim.simulate": ("simulate",),
+}
+"""Module -> the public names it provides."""
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_MODULE_OF)
 
 
 def __getattr__(name: str):
-    """``load_campaign`` and ``run_campaign``, imported on first use: a campaign draws its
-    figures with matplotlib, which ``import rcsim`` (so every ``rcsim`` command) need not load."""
-    if name in ("load_campaign", "run_campaign"):
-        from .experiments import campaign
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rcsim' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # once: later lookups are plain attribute reads
+    return value
 
-        return getattr(campaign, name)
-    raise AttributeError(f"module 'rcsim' has no attribute {name!r}")
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -67,6 +67,7 @@ LAW = register(Law(
     name="pid", label="PID (test law)", config=PIDConfig, control=control, build=build,
     params=(vector("kp", 3, "1"), vector("kd", 3, "s"), vector("ki", 2, "1/s")),
     blocks=(E_INT,),
-    signals=(SignalSpec("e", ("phi", "alpha", "beta"), "rad", Role.TRACKING_ERROR, of=("phi", "alpha", "beta")),
+    signals=(SignalSpec("e", ("phi", "alpha", "beta"), "rad", Role.TRACKING_ERROR,
+                        of=("phi", "alpha", "beta")),
              SignalSpec("e_int", E_INT.entries, E_INT.units, Role.INTERNAL)),
 ))

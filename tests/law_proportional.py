@@ -32,7 +32,8 @@ def control(inp: LawInput) -> LawOutput:
 
 
 def build(ctx) -> Built:
-    return Built(params={**step1.step1_params(ctx), "k": ctx.controller.k}, true_values=step1.true_lambda(ctx))
+    return Built(params={**step1.step1_params(ctx), "k": ctx.controller.k},
+                 true_values=step1.true_lambda(ctx))
 
 
 LAW = register(Law(name="proportional", label="proportional Step 2 (test law)", config=ProportionalConfig,

@@ -23,8 +23,8 @@ def rhs(y, case, t=0.0):
     """The closed-loop vector field ``f(t, y)`` (n,) of ``case``."""
     loop = case.loop
     out = np.empty(loop.n)
-    Call(loop.functions.ode)({0: np.array([t]), 1: np.array(y, float), 3: np.concatenate([case.p, [0.0, 1.0]]),
-                               4: case.u0()}, {0: out})
+    Call(loop.functions.ode)({0: np.array([t]), 1: np.array(y, float),
+                              3: np.concatenate([case.p, [0.0, 1.0]]), 4: case.u0()}, {0: out})
     return out
 
 
@@ -78,8 +78,8 @@ def lyapunov_V(y, case):
     lt = np.array(lam(case.aircraft.coefficients)) - y[lay["lambda_hat"].slice]
     wt = a.w_a - y[lay["w_a_hat"].slice]
     ut = a.u_s1 - y[lay["u_s1_hat"].start]
-    return 0.5 * (z1 @ z1 + lt @ (lt / pr["Gamma1_inv"]) + z2 @ a.sdu.S_inv @ z2 + wt @ (wt / pr["Gamma_a_inv"])
-                  + ut**2 / pr["Gamma_s_inv"][0])
+    return 0.5 * (z1 @ z1 + lt @ (lt / pr["Gamma1_inv"]) + z2 @ a.sdu.S_inv @ z2
+                  + wt @ (wt / pr["Gamma_a_inv"]) + ut**2 / pr["Gamma_s_inv"][0])
 
 
 def dissipation(y, case):

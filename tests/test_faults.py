@@ -154,7 +154,7 @@ def no_run(monkeypatch):
     def must_not_run(*args, **kwargs):
         raise AssertionError("the work started before the output was checked")
 
-    monkeypatch.setattr(importlib.import_module("rcsim.cli.main"), "simulate", must_not_run)
+    monkeypatch.setattr(importlib.import_module("rcsim.sim.simulate"), "simulate", must_not_run)
 
 
 @pytest.mark.parametrize("kind", ["dangling", "loop"])
@@ -199,7 +199,7 @@ def test_the_output_directory_replaced_by_a_file_during_a_run_is_one_line(short,
     import importlib
     import shutil
 
-    cli_main = importlib.import_module("rcsim.cli.main")
+    cli_main = importlib.import_module("rcsim.sim.simulate")  # rcsim run imports simulate from here
 
     out = tmp_path / "res" / "x.h5"
     out.parent.mkdir()
@@ -242,7 +242,7 @@ def test_two_runs_racing_for_one_output_never_overwrite_each_other(short, tmp_pa
     check, or, in the window between check and rename, silently replaced the winner's file."""
     import importlib
 
-    cli_main = importlib.import_module("rcsim.cli.main")
+    cli_main = importlib.import_module("rcsim.sim.simulate")  # rcsim run imports simulate from here
 
     out = tmp_path / "x.h5" if named else Path("results") / "short.h5"
     real = cli_main.simulate

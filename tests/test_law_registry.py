@@ -37,7 +37,8 @@ def pid():
 
 @pytest.fixture(scope="module")
 def pid_run(pid):
-    return rcsim.run(rcsim.validate_config({"flight_condition": "fc1", "duration_s": 10.0, "controller": PID}))
+    return rcsim.run(rcsim.validate_config({"flight_condition": "fc1", "duration_s": 10.0,
+                                            "controller": PID}))
 
 
 def test_a_pid_law_is_a_law_like_any_other(pid_run):
@@ -80,7 +81,8 @@ def test_an_error_in_a_laws_code_is_one_line_naming_its_file_and_line(tmp_path):
         'Literal["pid"]', 'Literal["broken"]').replace(
         "    e = inp.x1 - inp.ref.x1r\n", "    e = inp.x1 - inp.ref.x1r\n    e = e @ e.T @ inp.x\n"))
     rcsim.load_law_module(path)
-    cfg = rcsim.validate_config({"flight_condition": "fc1", "duration_s": 1.0, "controller": {**PID, "law": "broken"}})
+    cfg = rcsim.validate_config({"flight_condition": "fc1", "duration_s": 1.0,
+                                 "controller": {**PID, "law": "broken"}})
     with pytest.raises(rcsim.InputError) as info:
         rcsim.run(cfg)
     text = str(info.value)

@@ -60,8 +60,8 @@ def test_cvodes_agrees_with_scipys_radau(config):
     assert _deviation(got, ref) <= 1e-6
 
 
-@pytest.mark.parametrize("config,cap", [("fc1_avsc.yaml", 600), ("fc2_avsc.yaml", 600), ("fc1_adaptive.yaml", 1000),
-                                        ("fc1_open_loop.yaml", 1500)])
+@pytest.mark.parametrize("config,cap", [("fc1_avsc.yaml", 600), ("fc2_avsc.yaml", 600),
+                                        ("fc1_adaptive.yaml", 1000), ("fc1_open_loop.yaml", 1500)])
 def test_evaluation_counts_stay_capped(config, cap):
     """At the default tolerances CVODES took 421 (FC1 AVSC), 409 (FC2 AVSC), 728 (FC1
     adaptive) and 1,104 (open loop) evaluations when this was written; the numba core's radau5
@@ -144,8 +144,8 @@ def _run_fresh(env_extra: dict, config=CONFIGS / "fc1_avsc.yaml") -> tuple[dict,
     import json
 
     env = {**os.environ, **env_extra}
-    out = subprocess.run([sys.executable, "-P", "-c", RUN, str(config)], capture_output=True, text=True, env=env,
-                         timeout=300)
+    out = subprocess.run([sys.executable, "-P", "-c", RUN, str(config)], capture_output=True, text=True,
+                         env=env, timeout=300)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1]), out.stderr
 
@@ -158,7 +158,8 @@ def test_a_second_process_loads_the_compiled_loop_from_the_cache(tmp_path):
     assert first["compiled"] and len(files) == 1
     stamp = files[0].stat().st_mtime_ns
     second, err = _run_fresh(env)
-    assert second["compiled"] and files[0].stat().st_mtime_ns == stamp and sorted(tmp_path.rglob("*.so")) == files
+    assert (second["compiled"] and files[0].stat().st_mtime_ns == stamp
+            and sorted(tmp_path.rglob("*.so")) == files)
     assert second["build_s"] < 0.5 * first["build_s"]  # loading, not compiling (same test, same machine)
     assert second["phi"] == first["phi"] and "Warning" not in err
 

@@ -51,7 +51,8 @@ def test_hdf5_round_trip(fig1, tmp_path):
         for name, unit in units.items():
             ds = f["signals"][name]
             assert ds.ndim == 1 and ds.compression == "gzip" and ds.attrs["units"] == unit
-        assert f["signals"]["phi"].attrs["role"] == "state" and f["signals"]["delta_a"].attrs["role"] == "deflection"
+        assert (f["signals"]["phi"].attrs["role"] == "state"
+                and f["signals"]["delta_a"].attrs["role"] == "deflection")
     assert back.specs == fig1.specs
 
 

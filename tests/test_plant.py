@@ -65,7 +65,8 @@ def test_pieces_reproduce_the_design_model(rng):
         np.testing.assert_allclose(x1dot, full[0:3], rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(x2dot, full[3:6], rtol=1e-13, atol=1e-13)
         # f2 w alone is the zero-input x2 derivative; B delta the input part at dalpha = 0.
-        np.testing.assert_allclose(num(plant.f2w(x, C)), num(plant.full_model(x, np.zeros(3), c0))[3:6], atol=1e-13)
+        np.testing.assert_allclose(num(plant.f2w(x, C)), num(plant.full_model(x, np.zeros(3), c0))[3:6],
+                                   atol=1e-13)
         xt = x.copy()
         xt[1] = C.alpha0
         Bd = num(plant.full_model(xt, delta, C))[3:6] - num(plant.full_model(xt, np.zeros(3), C))[3:6]

@@ -155,7 +155,7 @@ def no_work(monkeypatch):
     import rcsim.experiments.reproduce
     import rcsim.experiments.sweeps.engine as engine
 
-    monkeypatch.setattr(importlib.import_module("rcsim.cli.main"), "simulate", _must_not_run)
+    monkeypatch.setattr(importlib.import_module("rcsim.sim.simulate"), "simulate", _must_not_run)
     monkeypatch.setattr(engine, "warm_up", _must_not_run)
     monkeypatch.setattr(engine, "run_chunk", _must_not_run)
     monkeypatch.setattr(rcsim.experiments.reproduce, "run_cases", _must_not_run)
@@ -598,7 +598,8 @@ def test_run_files_attach_t_as_dimension_scale_and_label_columns(tmp_path):
     assert cols["xs"] == ["xs_phi", "xs_alpha", "xs_beta"]
     from rcsim.model.regressor import W_A_NAMES
 
-    assert cols["w_a_hat"] == list(W_A_NAMES) and len(W_A_NAMES) == 42  # the products' names (s11*l_beta, ...)
+    # the products' names (s11*l_beta, ...)
+    assert cols["w_a_hat"] == list(W_A_NAMES) and len(W_A_NAMES) == 42
     for name, arr in result.signals.items():  # every (N, k) signal is labelled, none of the (N,) ones
         assert (name in cols) == (np.ndim(arr) == 2), name
     assert read_result(path).columns == result.columns

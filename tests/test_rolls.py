@@ -383,13 +383,16 @@ def test_full_A_matches_central_differences_and_B_the_control_terms(rng):
             for k in range(7):
                 e = np.zeros(7)
                 e[k] = 1e-6
-                fd[:, k] = (np.ravel(full_model(x + e, delta, c)) - np.ravel(full_model(x - e, delta, c))) / 2e-6
+                fd[:, k] = (np.ravel(full_model(x + e, delta, c))
+                            - np.ravel(full_model(x - e, delta, c))) / 2e-6
             np.testing.assert_allclose(A, fd, rtol=1e-6, atol=1e-6 * (1 + np.abs(A).max()))
             # the model is affine in the controls: B is the coefficient of delta, exactly
             for k in range(3):
                 e = np.zeros(3)
                 e[k] = 1.0
-                np.testing.assert_allclose(B[:, k], np.ravel(full_model(x, delta + e, c)) - np.ravel(full_model(x, delta, c)),
+                np.testing.assert_allclose(B[:, k],
+                                           np.ravel(full_model(x, delta + e, c))
+                                           - np.ravel(full_model(x, delta, c)),
                                            atol=1e-9)
             dal = x[1] - c.alpha0
             assert B[3].tolist() == pytest.approx([c.l_da + c.l_alphada * dal, c.l_dr, 0.0])
@@ -409,7 +412,8 @@ def test_rate_model_is_the_full_model_without_gravity(rng):
         np.testing.assert_array_equal(rate_model(y, d, c), np.ravel(full_model(x, d, c))[1:6])
         grav_free = c._replace(gV=0.0)
         x_any = np.r_[rng.uniform(-3, 3), y, rng.uniform(-1, 1)]
-        np.testing.assert_allclose(rate_model(y, d, c), np.ravel(full_model(x_any, d, grav_free))[1:6], atol=1e-12)
+        np.testing.assert_allclose(rate_model(y, d, c), np.ravel(full_model(x_any, d, grav_free))[1:6],
+                                   atol=1e-12)
         A, B = rate_jacobians(y, d, c)
         Af, Bf = full_jacobians(x, d, c)
         np.testing.assert_array_equal(A, Af[1:6, 1:6])

@@ -14,7 +14,6 @@ from pathlib import Path
 from types import TracebackType
 
 from ..base.errors import InputError
-from ..laws import load_law_module
 
 LOADED: list[Path] = []
 """The law modules this process loaded through ``--law-module`` (resolved paths)."""
@@ -53,6 +52,8 @@ def _exit_text(exc: SystemExit) -> str:
 def load(path: Path) -> None:
     """Load the law module ``path`` (:func:`rcsim.laws.load_law_module`, whose failures already
     name the file and the line, ``sys.exit`` at import included) and remember it."""
+    from ..laws import load_law_module
+
     load_law_module(path)
     LOADED.append(Path(path).resolve())
 

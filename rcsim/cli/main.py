@@ -8,23 +8,23 @@ from __future__ import annotations
 
 import signal
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from ..api import default_output, load_case
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
-from ..experiments.sweeps.plan import MAX_RUNS
-from ..io.lock import output_lock
-from ..io.result import Result, Status
-from ..io.store import check_writable, write_result
-from ..sim.simulate import simulate
+from ..base.limits import MAX_RUNS
 from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, show_notices
-from .laws import load as load_law
 from .rolls import rolls_command
 from .sweep import sweep_command
 from .tune import tune_command
+
+if TYPE_CHECKING:
+    from ..io.result import Result
+
+# Each command imports what it needs when it runs: ``rcsim --help`` loads none of the numerical
+# core, plotting or scipy (tests/test_startup.py).
 
 app = App(
     name="rcsim",
@@ -44,6 +44,8 @@ def _options(
     """Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce."""
     show_notices()
     for path in law_module or ():
+        from .laws import load as load_law
+
         try:
             load_law(path)
         except InputError as exc:
@@ -70,8 +72,10 @@ def print_summary(result: Result, out: Path | None = None) -> None:
         ("peak delta_a, delta_r, delta_e",
          f"{s['delta_a_peak_deg']:.2f}, {s['delta_r_peak_deg']:.2f}, {s['delta_e_peak_deg']:.2f} deg"),
         ("solver", f"{result.attrs.get('solver_method', '?')}: {int(result.stats.get('nfev', 0))} "
-                   f"evaluations, {result.stats.get('wall_s', 0.0):.3f} s"),
+                   f"evaluations, {1e3 * result.stats.get('integration_s', 0.0):.1f} ms"),
     ]
+    if result.stats.get("build_s", 0.0) >= 0.1:  # the closed loop was compiled (or built) first
+        rows.append(("closed loop built and compiled", f"{result.stats['build_s']:.2f} s, once"))
     for k, v in rows:
         table.add_row(k, v)
     console.print(table)
@@ -96,6 +100,11 @@ def run(
 ) -> None:
     """Run one config and write its time histories to HDF5 (never over an existing result
     unless --out and --force name it)."""
+    from ..api import default_output, load_case
+    from ..io.result import Status
+    from ..io.store import check_writable, write_result
+    from ..sim.simulate import simulate
+
     target = out if out is not None else default_output(config)
     number = out is None and not force
     try:
@@ -123,6 +132,8 @@ def run(
 @app.command()
 def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config")]) -> None:
     """Check a config (and the aircraft data it names) without running it."""
+    from ..api import load_case
+
     try:
         case = load_case(config)
     except RcsimError as exc:
@@ -148,7 +159,7 @@ def plot(
     file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more), or with --histories the
     runs it kept; for rolls files, the bifurcation diagrams (several side by side)."""
     from ..analysis.rolls_store import is_rolls_file
-    from ..io.store import read_result
+    from ..io.store import check_writable, read_result
     from ..io.sweep_file import is_sweep_file, read_sweep
     from ..plotting.files import check_format, overlay_stem
     from ..plotting.rolls import plot_rolls
@@ -223,6 +234,8 @@ def reproduce(
     from rich.progress import Progress
 
     from ..experiments import reproduce as rp
+    from ..io.lock import output_lock
+    from ..io.store import check_writable
 
     if readings_search:
         if check or update_expected or expected is not None:
@@ -285,6 +298,7 @@ def readings(
     from rich.progress import Progress
 
     from ..experiments import readings as rd
+    from ..io.lock import output_lock
 
     try:
         rd.check_output(out, force)

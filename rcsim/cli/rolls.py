@@ -5,20 +5,22 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
 import typer
 from rich.table import Table
 
 from ..base.errors import InputError, RcsimError
-from ..io.store import check_writable
-from ..model.aircraft import BUILTIN, Aircraft, flight_condition, load_parameter_file
 from .console import console, err_console, fail
+
+if TYPE_CHECKING:
+    from ..model.aircraft import Aircraft
 
 
 def resolve_aircraft(spec: str) -> Aircraft:
     """A built-in flight condition by name, or an aircraft parameter file by path."""
+    from ..model.aircraft import BUILTIN, flight_condition, load_parameter_file
+
     if spec.lower() in BUILTIN:
         return flight_condition(spec)
     if Path(spec).is_file():
@@ -64,7 +66,8 @@ def _summary(rolls, out: Path) -> None:
     for col in ("delta_e (deg)", "branches", "fold delta_a (deg)", "p at fold (deg/s)", "Hopf delta_a (deg)"):
         table.add_column(col, justify="right")
     for de in rolls.delta_e_values:
-        ks = [k for k, b in enumerate(rolls.branches) if np.isclose(b["delta_e"][0], de)]
+        ks = [k for k, b in enumerate(rolls.branches)
+              if math.isclose(float(b["delta_e"][0]), de, rel_tol=1e-9, abs_tol=1e-12)]
         folds = sorted((f for f in rolls.folds if f.branch in ks), key=lambda f: f.mu)
         hopf = sorted(c.mu for c in rolls.changes if c.branch in ks and c.kind == "hopf")
         table.add_row(f"{math.degrees(de):g}", str(len(ks)),
@@ -97,6 +100,8 @@ def rolls_command(
     from ..analysis.rolls_store import write_rolls
     from ..analysis.trim import SteadyStateError
     from ..experiments.executors import make_executor
+    from ..io.store import check_writable
+    from ..model.aircraft import BUILTIN
 
     try:
         ac = resolve_aircraft(aircraft)

@@ -11,7 +11,7 @@ import signal
 import time
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import (
@@ -24,10 +24,7 @@ from rich.progress import (
 )
 
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
-from ..experiments.sweeps.engine import SweepOutcome, SweepProgress, run_sweep
-from ..experiments.sweeps.journal import partial_dir
-from ..experiments.sweeps.plan import MAX_RUNS, Plan, default_sweep_output, gamma_plan, load_spec
-from ..io.result import Status
+from ..base.limits import MAX_RUNS
 from .console import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
@@ -39,6 +36,10 @@ from .console import (
     fail,
 )
 from .options import parse_histories, parse_overrides
+
+if TYPE_CHECKING:
+    from ..experiments.sweeps.engine import SweepOutcome, SweepProgress
+    from ..experiments.sweeps.plan import Plan
 
 MAX_FAILURES_SHOWN = 5
 
@@ -73,6 +74,8 @@ class _ProgressBar:
 
 
 def _print_outcome(plan: Plan, outcome: SweepOutcome) -> None:
+    from ..io.result import Status
+
     if outcome.already_complete:
         console.print(f"{outcome.path}: already complete ({plan.n_runs} runs); nothing to do",
                       highlight=False)
@@ -121,6 +124,8 @@ def sweep_command(
 ) -> None:
     """Run a parameter sweep into one HDF5 file: a gamma sweep or any keys of a sweep spec."""
     from ..experiments.executors import make_executor
+    from ..experiments.sweeps.plan import default_sweep_output, gamma_plan, load_spec
+    from ..io.result import Status
 
     gammas = {1: gamma1, 2: gamma2, 3: gamma3}
     planning = PlanningProgress()
@@ -201,6 +206,9 @@ def execute(plan: Plan, target_path: Path, ex, resume: bool, force: bool) -> Swe
     """Run ``plan`` with a progress bar; bad input ends in :func:`fail`, Ctrl-C (exit 130) and
     SIGTERM (exit 143) with the finished runs safe in the journal. Shared by ``sweep`` and
     ``campaign``."""
+    from ..experiments.sweeps.engine import run_sweep
+    from ..experiments.sweeps.journal import partial_dir
+
     bar = _ProgressBar(plan.name)
 
     def on_term(signum, frame):

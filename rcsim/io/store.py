@@ -651,7 +651,8 @@ def _true_value(v):
 def _spec(name: str, ds: h5py.Dataset, columns: tuple[str, ...], units: str, legacy: bool) -> SignalSpec:
     """A stored signal's :class:`~rcsim.model.layout.SignalSpec` from its attributes."""
     if "role" not in ds.attrs:
-        return _legacy_spec(name, columns, units) if legacy else SignalSpec(name, columns, units, Role.INTERNAL)
+        return (_legacy_spec(name, columns, units) if legacy
+                else SignalSpec(name, columns, units, Role.INTERNAL))
     try:
         role = Role(attr_value(ds.attrs["role"]))
     except ValueError:
@@ -664,8 +665,9 @@ _LEGACY_ROLES = {"phi_ref": (Role.REFERENCE, ("phi",)), "alpha_ref": (Role.REFER
                  "beta_ref": (Role.REFERENCE, ("beta",)), "delta_cmd": (Role.COMMAND, SURFACES),
                  "noise": (Role.MEASUREMENT_ERROR, ()), "z1": (Role.TRACKING_ERROR, ("phi", "alpha", "beta")),
                  "z2": (Role.TRACKING_ERROR, ("p", "r", "q")), "lambda_hat": (Role.ESTIMATE, ()),
-                 "u_s1_hat": (Role.ESTIMATE, ()), "w_a_hat": (Role.ESTIMATE, ()), "w_hat": (Role.ESTIMATE, ()),
-                 "B_hat": (Role.ESTIMATE, ()), "lambda2_hat": (Role.ESTIMATE, ())}
+                 "u_s1_hat": (Role.ESTIMATE, ()), "w_a_hat": (Role.ESTIMATE, ()),
+                 "w_hat": (Role.ESTIMATE, ()), "B_hat": (Role.ESTIMATE, ()),
+                 "lambda2_hat": (Role.ESTIMATE, ())}
 """The roles of the signals rcsim 0.1 wrote (format ``rcsim-run/1``, before signals had roles)."""
 
 

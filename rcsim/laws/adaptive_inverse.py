@@ -38,10 +38,11 @@ B_HAT = BlockSpec("B_hat", tuple(f"{b}_hat" for b in B_ENTRIES), "1/s^2 (l_da, l
 """The estimate of B's five structural entries (Eq. 6)."""
 LAMBDA2_HAT = BlockSpec("lambda2_hat", ("z_alpha_hat2", "y_beta_hat2"), "1/s")
 """The Step-2 estimate of lambda."""
-PARAMS = (*step1.PARAMS, vector("C2", 1, "1/s"), vector("Gamma_w_inv", N_W, "-"), vector("Gamma_B_inv", 5, "-"),
-          vector("Gamma_lam2_inv", 2, "-"), vector("det_B0", 1, "1/s^4"), vector("det_B_rel_min", 1, "-"))
-SIGNALS = (*step1.SIGNALS, *(SignalSpec(b.name, b.entries, b.units, Role.ESTIMATE) for b in (B_HAT, LAMBDA2_HAT,
-                                                                                              W_HAT)))
+PARAMS = (*step1.PARAMS, vector("C2", 1, "1/s"), vector("Gamma_w_inv", N_W, "-"),
+          vector("Gamma_B_inv", 5, "-"), vector("Gamma_lam2_inv", 2, "-"), vector("det_B0", 1, "1/s^4"),
+          vector("det_B_rel_min", 1, "-"))
+SIGNALS = (*step1.SIGNALS,
+           *(SignalSpec(b.name, b.entries, b.units, Role.ESTIMATE) for b in (B_HAT, LAMBDA2_HAT, W_HAT)))
 
 
 class AdaptiveInverse(AdaptiveStep1):
@@ -56,7 +57,8 @@ class AdaptiveInverse(AdaptiveStep1):
         default=None, description="w_hat(0), lambda_hat(0), lambda2_hat(0) from this model (default 0)"
     )
     det_B_rel_min: PosFloat = Field(
-        1e-3, description="stop when |det B_hat| falls below this fraction of |det B_hat(0)| (docs/baselines.md)"
+        1e-3,
+        description="stop when |det B_hat| falls below this fraction of |det B_hat(0)| (docs/baselines.md)",
     )
 
 
@@ -95,7 +97,8 @@ def build(ctx) -> Built:
     if det_B0 == 0.0:
         raise ConfigError(ctx.source, "controller.initial_B", "B_hat(0) is singular")
     params = {**step1.step1_params(ctx), "C2": float(ctl.C2), "Gamma_w_inv": 1.0 / as_array(ctl.Gamma_w, N_W),
-              "Gamma_B_inv": 1.0 / as_array(ctl.Gamma_B, 5), "Gamma_lam2_inv": 1.0 / as_array(ctl.Gamma_lambda2, 2),
+              "Gamma_B_inv": 1.0 / as_array(ctl.Gamma_B, 5),
+              "Gamma_lam2_inv": 1.0 / as_array(ctl.Gamma_lambda2, 2),
               "det_B0": det_B0, "det_B_rel_min": float(ctl.det_B_rel_min)}
     initial = {"B_hat": [B0[0, 0], B0[0, 1], B0[1, 0], B0[1, 1], B0[2, 2]]}
     if ctl.initial_w is not None:

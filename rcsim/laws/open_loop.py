@@ -45,7 +45,8 @@ def build(ctx) -> Built:
     ctl = ctx.controller
     return Built(params={"delta_open": [math.radians(v) for v in (ctl.delta_a_deg, ctl.delta_r_deg,
                                                                   ctl.delta_e_deg)],
-                         "ramp_s": float(ctl.ramp_s), "hold_s": math.inf if ctl.hold_s is None else float(ctl.hold_s)})
+                         "ramp_s": float(ctl.ramp_s),
+                         "hold_s": math.inf if ctl.hold_s is None else float(ctl.hold_s)})
 
 
 LAW = register(

@@ -193,8 +193,9 @@ def load_law_module(path: str | Path) -> list[Law]:
         for added in set(_LAWS) - before:
             del _LAWS[added]
         line, text = describe_error(exc, path)
-        reason = (f"the law module {text} while it was loaded; a law module defines and registers laws, it "
-                  "must not end the process") if isinstance(exc, SystemExit) else f"cannot load the law module: {text}"
+        reason = ((f"the law module {text} while it was loaded; a law module defines and registers laws, it "
+                   "must not end the process") if isinstance(exc, SystemExit)
+                  else f"cannot load the law module: {text}")
         raise InputError(path, line, reason) from None
     added = [_LAWS[n] for n in _LAWS if n not in before]
     if not added:

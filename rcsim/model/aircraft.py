@@ -245,7 +245,8 @@ def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
 
 def flight_condition(name: str, _depth: int = 0) -> Aircraft:
     """A built-in flight condition by name (``"fc1"`` or ``"fc2"``)."""
-    key = type_argument(name, str, "name", "flight_condition", "a flight condition's name ('fc1' or 'fc2')").lower()
+    key = type_argument(name, str, "name", "flight_condition",
+                        "a flight condition's name ('fc1' or 'fc2')").lower()
     if key in BUILTIN:
         return _builtin(key, _depth)
     raise ParameterFileError(name, None, f"unknown flight condition (known: {', '.join(BUILTIN)})")

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 PLANT_ENTRIES = ("phi", "alpha", "beta", "p", "r", "q", "theta")
 """x1 = (phi, alpha, beta), x2 = (p, r, q), x3 = theta (SPEC section 1)."""
@@ -124,7 +124,7 @@ def make_layout(specs: Sequence[BlockSpec]) -> Layout:
     return Layout(tuple(blocks))
 
 
-class Role(str, Enum):
+class Role(StrEnum):
     """What a recorded signal is. Plots and metrics choose signals by role."""
 
     STATE = "state"

@@ -25,8 +25,8 @@ import casadi as ca
 
 from ..model.layout import PLANT_ENTRIES, SURFACES, BlockSpec
 
-PARAMS = (BlockSpec("actuator", ("pos_max_a", "pos_max_r", "pos_max_e", "rate_max_a", "rate_max_r", "rate_max_e",
-                                 "tau_a", "tau_r", "tau_e", "sample_dt"), "rad, rad/s, s"),)
+PARAMS = (BlockSpec("actuator", ("pos_max_a", "pos_max_r", "pos_max_e", "rate_max_a", "rate_max_r",
+                                 "rate_max_e", "tau_a", "tau_r", "tau_e", "sample_dt"), "rad, rad/s, s"),)
 """Position limits, rate limits, lag time constants and the sample interval."""
 HELD = BlockSpec("held", tuple(f"{s}_held" for s in SURFACES), "rad")
 """The held command (delta_a, delta_r, delta_e) of a sampled-data controller."""

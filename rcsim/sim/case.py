@@ -158,7 +158,8 @@ def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None 
     built = law.build(LawContext(cfg, cfg.controller, aircraft, loop.states, source))
     unknown = sorted(set(built.initial) - {b.name for b in law.blocks})
     if unknown:
-        raise ConfigError(source, "controller.law", f"law {law.name!r} set initial values of unknown blocks {unknown}")
+        raise ConfigError(source, "controller.law",
+                          f"law {law.name!r} set initial values of unknown blocks {unknown}")
     kn = known_of(c)
     tg = cfg.targets
     values = {"plant": c, "known": kn,
@@ -171,8 +172,8 @@ def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None 
     if need > MAX_OUTPUT_BYTES:
         raise ConfigError(
             source, "solver.output_dt_s",
-            f"{n_out} output samples of a {loop.states.n}-entry state need about {need / 2**30:.1f} GiB, more "
-            f"than the limit of {MAX_OUTPUT_BYTES / 2**30:.0f} GiB; use output_dt_s >= "
+            f"{n_out} output samples of a {loop.states.n}-entry state need about {need / 2**30:.1f} GiB, "
+            f"more than the limit of {MAX_OUTPUT_BYTES / 2**30:.0f} GiB; use output_dt_s >= "
             f"{cfg.solver.output_dt_s * need / MAX_OUTPUT_BYTES:.3g} s or a shorter duration_s")
     return Case(
         name=cfg.name or Path(source).stem,

@@ -130,7 +130,8 @@ def signal_specs(law: Law, hw: Hardware) -> tuple[SignalSpec, ...]:
     """The plant states, the deflections, the command (with actuators), the measurement error
     (with noise), the references (with the generators) and the law's own signals."""
     return (*PLANT_SIGNALS, *DEFLECTION_SIGNALS, *((COMMAND_SIGNAL,) if hw.active else ()),
-            *((NOISE_SIGNAL,) if hw.noisy else ()), *(REFERENCE_SIGNALS if law.reference else ()), *law.signals)
+            *((NOISE_SIGNAL,) if hw.noisy else ()), *(REFERENCE_SIGNALS if law.reference else ()),
+            *law.signals)
 
 
 def _views(layout: Layout, v) -> dict[str, Any]:
@@ -155,11 +156,13 @@ def _law_control(law: Law, inp: LawInput):
         out = law.control(inp)
     except Exception as exc:  # noqa: BLE001 - any error in a law's code, reported as one line
         line, text = describe_error(exc, law.source)
-        raise LawError(law.source or law.name, line, f"law {law.name!r} fails to build its closed loop: {text}") from None
+        raise LawError(law.source or law.name, line,
+                       f"law {law.name!r} fails to build its closed loop: {text}") from None
     missing = sorted({b.name for b in law.blocks} - set(out.rates))
     unknown = sorted(set(out.rates) - {b.name for b in law.blocks})
     sig_missing = sorted({s.name for s in law.signals} - set(out.signals))
-    for what, names in (("gives no rate for its blocks", missing), ("gives rates of undeclared blocks", unknown),
+    for what, names in (("gives no rate for its blocks", missing),
+                        ("gives rates of undeclared blocks", unknown),
                         ("gives no value for its signals", sig_missing)):
         if names:
             raise LawError(law.source or law.name, None, f"law {law.name!r} {what} {names}")

@@ -82,9 +82,11 @@ def _compile(text: str, target: Path, cc: str) -> None:
     with tempfile.TemporaryDirectory(dir=target.parent, prefix=".build-") as tmp:
         c_file, so_file = Path(tmp) / "loop.c", Path(tmp) / "loop.so"
         c_file.write_text(text)
-        run = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], capture_output=True, text=True)
+        run = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], capture_output=True,
+                             text=True)
         if run.returncode != 0:
-            raise RuntimeError(f"{cc} failed: {run.stderr.strip().splitlines()[-1] if run.stderr else run.returncode}")
+            raise RuntimeError(
+                f"{cc} failed: {run.stderr.strip().splitlines()[-1] if run.stderr else run.returncode}")
         os.replace(so_file, target)
 
 

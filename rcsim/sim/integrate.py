@@ -61,7 +61,8 @@ class Outcome(Enum):
     LAW_MARGIN = ("the law's own margin was crossed", "")
     NONFINITE = ("the state became non-finite", "tighten solver.rtol/atol or shorten the run")
     MAX_STEPS = ("the integrator took solver.max_steps steps within one output interval",
-                 "raise solver.max_steps; a discontinuous law (switching: sgn) needs actuators.sample_rate_hz")
+                 "raise solver.max_steps; a discontinuous law (switching: sgn) needs "
+                 "actuators.sample_rate_hz")
     STEP_FAILURE = ("the integrator could not take a step (error or convergence test failed repeatedly)",
                     "tighten solver.rtol/atol, or try solver.method: idas; a discontinuous law needs "
                     "actuators.sample_rate_hz")
@@ -93,7 +94,8 @@ class Method:
 
 
 def _sundials(s) -> dict:
-    return {"reltol": s.rtol, "abstol": s.atol, "max_num_steps": s.max_steps, "disable_internal_warnings": True,
+    return {"reltol": s.rtol, "abstol": s.atol, "max_num_steps": s.max_steps,
+            "disable_internal_warnings": True,
             **({"max_step_size": s.max_step_s} if s.max_step_s is not None else {})}
 
 
@@ -174,13 +176,15 @@ def sampled_loop(loop: ClosedLoop, method: str, options: tuple, k: int) -> ca.Fu
     n, nu, nn = loop.n, loop.memory.n, 7
     seg = segment_integrator(loop, method, options, 1)
     x, u, p = ca.MX.sym("x", n), ca.MX.sym("u", nu), ca.MX.sym("p", loop.params.n)
-    t_a, h, is_sample, noise = ca.MX.sym("t_a"), ca.MX.sym("h"), ca.MX.sym("is_sample"), ca.MX.sym("noise", nn)
+    t_a, h, is_sample, noise = (ca.MX.sym("t_a"), ca.MX.sym("h"), ca.MX.sym("is_sample"),
+                                ca.MX.sym("noise", nn))
     x_next = seg(x0=x, p=ca.vertcat(p, t_a, h), u=u)["xf"]
     u_new = loop.functions.sample(t_a + h, x_next, p, u, noise)
     u_next = ca.if_else(is_sample, u_new, u)
     step = ca.Function("interval", [x, u, p, t_a, h, is_sample, noise], [x_next, u_next])
     run = step.mapaccum("intervals", k, [0, 1], [0, 1])
-    per = [ca.MX.sym("t_a", 1, k), ca.MX.sym("h", 1, k), ca.MX.sym("is_sample", 1, k), ca.MX.sym("noise", nn, k)]
+    per = [ca.MX.sym("t_a", 1, k), ca.MX.sym("h", 1, k), ca.MX.sym("is_sample", 1, k),
+           ca.MX.sym("noise", nn, k)]
     X, U = run(x, u, ca.repmat(p, 1, k), *per)
     return ca.Function("sampled", [x, u, p, *per], [X, U])
 
@@ -192,24 +196,32 @@ def _key(settings: Settings) -> tuple:
 # --- evaluation -------------------------------------------------------------------------------
 
 
+MAP_BLOCK = 256
+"""Points per mapped call of ``outputs`` and ``margins``: building a CasADi map costs time in
+proportion to its size (20 ms for 2,001 points), so long grids go through one map of this size
+and one of the remainder."""
+
+
+def _mapped_eval(fn: ca.Function, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray,
+                 out: np.ndarray) -> np.ndarray:
+    """``fn(t_i, Y_i, p, U_i)`` for every row ``i`` into the rows of ``out``."""
+    k = len(t)
+    t, Y, p, U = f64(t), f64(Y), f64(p), f64(U)
+    for i in range(0, k, MAP_BLOCK):
+        j = min(k, i + MAP_BLOCK)
+        cached_call(mapped(fn, j - i))({0: t[i:j], 1: Y[i:j], 2: p, 3: U[i:j]}, {0: out[i:j]})
+    return out
+
+
 def _outputs(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
     """The outputs at ``t`` (k,) for states ``Y`` (k, n) and memory ``U`` (k, nu): (k, n_out)."""
-    k = len(t)
-    out = np.empty((k, loop.outputs.n))
-    if k:
-        cached_call(mapped(loop.functions.outputs, k))(
-            {0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: out})
-    return out
+    return _mapped_eval(loop.functions.outputs, t, Y, p, U, np.empty((len(t), loop.outputs.n)))
 
 
 def _margins(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray, p: np.ndarray, U: np.ndarray) -> np.ndarray:
     """The smallest margin at each of ``k`` points of finite states (NaN counts as outside:
     ``-inf``): (k,)."""
-    k = len(t)
-    m = np.empty((k, len(MARGINS)))
-    if k:
-        cached_call(mapped(loop.functions.margins, k))({0: f64(t), 1: f64(Y), 2: f64(p), 3: f64(U)}, {0: m})
-    return _smallest(m)
+    return _smallest(_mapped_eval(loop.functions.margins, t, Y, p, U, np.empty((len(t), len(MARGINS)))))
 
 
 def _smallest(m: np.ndarray) -> np.ndarray:
@@ -251,8 +263,8 @@ def _advance(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray,
     return out if np.all(np.isfinite(out)) else None
 
 
-def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
-                 h: float) -> tuple[float, np.ndarray, int]:
+def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray,
+                 t_a: float, h: float) -> tuple[float, np.ndarray, int]:
     """The first time in ``(t_a, t_a + h]`` at which a margin is not positive, by the Illinois
     method on ``g(s) = min margin(x(t_a + s))`` (a failed integration counts as outside).
     Returns ``(t, state there, index of the margin)``; the state is at or just past the edge.
@@ -300,25 +312,27 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
 # --- continuous runs -----------------------------------------------------------------------------
 
 
-def _stop_between(loop, settings, grid, X, U, j, p, stats, failure=None) -> tuple[float, np.ndarray, np.ndarray,
-                                                                                  np.ndarray, Trajectory]:
+def _stop_between(loop, settings, grid, X, U, j, p, stats,
+                  failure=None) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, Trajectory]:
     """Points ``< j`` of ``grid`` good, point ``j`` outside (or not reached: ``failure``, the
     SUNDIALS error): locate the stop in between; returns ``(t, y, u, outputs)`` there and a
     template trajectory with the outcome (its arrays are filled in by the caller)."""
-    t_stop, y_stop, which = _locate_exit(loop, settings, X[j - 1], p, U[j - 1], grid[j - 1], grid[j] - grid[j - 1])
+    t_stop, y_stop, which = _locate_exit(loop, settings, X[j - 1], p, U[j - 1], grid[j - 1],
+                                         grid[j] - grid[j - 1])
     u_stop = U[j - 1]
     o_stop = _outputs(loop, np.array([t_stop]), y_stop[None, :], p, u_stop[None, :])[0]
     empty = np.empty(0)
     if which >= 0 and np.all(np.isfinite(y_stop)):
         outcome = Outcome.LAW_MARGIN if MARGINS[which] == "law" else Outcome.LEFT_REGION
-        traj = Trajectory(outcome, empty, empty, empty, empty, t_stop, MARGINS[which], f"at t = {t_stop:.4g} s", stats)
+        traj = Trajectory(outcome, empty, empty, empty, empty, t_stop, MARGINS[which],
+                          f"at t = {t_stop:.4g} s", stats)
     elif failure is not None:
         outcome, flag = failure
         traj = Trajectory(outcome, empty, empty, empty, empty, t_stop, None,
                           f"at t = {t_stop:.6g} s (SUNDIALS: {flag})", stats)
     else:
-        traj = Trajectory(Outcome.NONFINITE, empty, empty, empty, empty, t_stop, None, f"at t = {t_stop:.6g} s",
-                          stats)
+        traj = Trajectory(Outcome.NONFINITE, empty, empty, empty, empty, t_stop, None,
+                          f"at t = {t_stop:.6g} s", stats)
     return t_stop, y_stop, u_stop, o_stop, traj
 
 
@@ -326,7 +340,8 @@ def _exit_result(loop, settings, t_out, Y, U, O, j, p, stats, failure=None) -> T
     """Rows ``< j`` good, row ``j`` outside or not reached: end the trajectory at the stop."""
     t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, t_out, Y, U, j, p, stats, failure)
     traj.t = np.append(t_out[:j], t_stop)
-    traj.Y, traj.U, traj.O = np.vstack([Y[:j], y_stop]), np.vstack([U[:j], u_stop]), np.vstack([O[:j], o_stop])
+    traj.Y, traj.U, traj.O = (np.vstack([Y[:j], y_stop]), np.vstack([U[:j], u_stop]),
+                              np.vstack([O[:j], o_stop]))
     return traj
 
 
@@ -376,8 +391,8 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
         i0 = i1
         if between_chunks is not None and i0 < m - 1:
             between_chunks()
-    return Trajectory(Outcome.SUCCESSFUL, t_out, Y, U, O, float(t_out[-1]), None, f"ran to t = {t_out[-1]:.4g} s",
-                      stats)
+    return Trajectory(Outcome.SUCCESSFUL, t_out, Y, U, O, float(t_out[-1]), None,
+                      f"ran to t = {t_out[-1]:.4g} s", stats)
 
 
 # --- sampled-data runs -------------------------------------------------------------------------
@@ -419,10 +434,12 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     while stop is None and failure is None and j0 < n_int:
         j1 = min(n_int, j0 + SAMPLED_CHUNK)
         k = j1 - j0
-        args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]), 4: f64(np.diff(grid[j0:j1 + 1])),
-                5: is_sample[j0 + 1:j1 + 1].astype(float), 6: f64(noise[j0 + 1:j1 + 1])}
+        args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]),
+                4: f64(np.diff(grid[j0:j1 + 1])), 5: is_sample[j0 + 1:j1 + 1].astype(float),
+                6: f64(noise[j0 + 1:j1 + 1])}
         try:
-            Call(sampled_loop(loop, settings.method, key, k))(args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
+            Call(sampled_loop(loop, settings.method, key, k))(
+                args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
         except RuntimeError as exc:
             failure = _flag(exc)
         stats["chunks"] += 1
@@ -444,7 +461,8 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     t, Y, U = grid[rows], X[rows], Um[rows]
     O = _outputs(loop, t, Y, p, U)
     if stop is None:
-        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s", stats)
+        return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s",
+                          stats)
     if stop == 0:
         return Trajectory(Outcome.LEFT_REGION, t, Y, U, O, float(grid[0]), None,
                           f"the initial state is outside the region (t = {grid[0]:.4g} s)", stats)

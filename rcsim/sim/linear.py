@@ -10,19 +10,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base.buffers import Call, f64
+from ..base.buffers import f64
 from .case import Case
 from .closedloop import ClosedLoop
+from .integrate import cached_call
 from .simulate import compiled_loop
 
 
-def jacobian(loop: ClosedLoop, p: np.ndarray, t: float, x: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
+def jacobian(loop: ClosedLoop, p: np.ndarray, t: float, x: np.ndarray,
+             u: np.ndarray | None = None) -> np.ndarray:
     """``d f / d x`` (n, n) of the closed loop with parameters ``p`` at ``(t, x)`` (memory ``u``)."""
     jac = loop.functions.jacobian
     sp = jac.sparsity_out(1)
     nz = np.empty(sp.nnz())
     u = np.zeros(loop.memory.n) if u is None else f64(u)
-    Call(jac)({0: np.array([float(t)]), 1: f64(x), 3: np.concatenate([p, [0.0, 1.0]]), 4: u}, {1: nz})
+    cached_call(jac)({0: np.array([float(t)]), 1: f64(x), 3: np.concatenate([p, [0.0, 1.0]]), 4: u}, {1: nz})
     rows, cols = sp.get_triplet()
     A = np.zeros((loop.n, loop.n))
     A[rows, cols] = nz

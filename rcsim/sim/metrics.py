@@ -243,9 +243,9 @@ def settle_time(t: np.ndarray, err: np.ndarray, band: float = TARGET_BAND_DEG) -
 def settling(t: np.ndarray, signals, targets_deg: tuple[float, float],
              band: SettleBand) -> tuple[tuple[float, float], float, float]:
     """Settling of phi and alpha (``signals`` maps ``phi``, ``alpha`` and their references
-    ``phi_ref``, ``alpha_ref`` to arrays, rad) on their targets (deg) within ``band``: the two half-widths (deg), the
-    time after which both stay within them, and the same for the commands alone (NaN: not
-    settled by the end)."""
+    ``phi_ref``, ``alpha_ref`` to arrays, rad) on their targets (deg) within ``band``: the two
+    half-widths (deg), the time after which both stay within them, and the same for the commands
+    alone (NaN: not settled by the end)."""
     widths, response, command = [], [], []
     for channel, target in zip(("phi", "alpha"), targets_deg, strict=True):
         ref = np.degrees(signals[f"{channel}_ref"])
@@ -297,7 +297,8 @@ def quasi_static_elevator_deg(mbar_alpha: float, mbar_de: float, alpha0: float, 
     return float(np.degrees(-mbar_alpha * (alpha - alpha0) / mbar_de))
 
 
-ESTIMATE_COLUMNS = {"w_a10": "s11*z_alpha", "w_a13": "s12*y_beta", "u_s1": "u_s1_hat", "w_norm": "s11*z_alpha"}
+ESTIMATE_COLUMNS = {"w_a10": "s11*z_alpha", "w_a13": "s12*y_beta", "u_s1": "u_s1_hat",
+                    "w_norm": "s11*z_alpha"}
 """The estimate column each of :data:`ESTIMATES` reads (``w_norm``: the norm of the estimate
 signal that has that column)."""
 
@@ -318,7 +319,8 @@ def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
     signal, i = found
     v, true = np.asarray(result.signals[signal]), np.atleast_1d(result.true_values[signal])
     if name == "w_norm":
-        return np.linalg.norm(v.reshape(len(v), result.specs[signal].size), axis=1), float(np.linalg.norm(true))
+        return (np.linalg.norm(v.reshape(len(v), result.specs[signal].size), axis=1),
+                float(np.linalg.norm(true)))
     return (v if v.ndim == 1 else v[:, i]), float(true[i])
 
 

@@ -52,7 +52,8 @@ def simulate(case: Case, between_chunks: Callable[[], None] | None = None) -> Re
     ``between_chunks`` runs between the integrator's chunks of a long run. A first run that
     compiles the closed loop logs one line to the ``rcsim.compile`` logger (the CLI prints it).
     """
-    type_argument(case, Case, "case", "simulate", "a Case (rcsim.build_case(config) or rcsim.load_case(path))")
+    type_argument(case, Case, "case", "simulate",
+                  "a Case (rcsim.build_case(config) or rcsim.load_case(path))")
     start = time.perf_counter()
     loop = compiled_loop(case)
     build_s = time.perf_counter() - start

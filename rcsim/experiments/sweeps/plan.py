@@ -35,6 +35,7 @@ from pydantic import Field, field_validator
 
 from ...base.dotted import split_key
 from ...base.errors import ConfigError, InputError, SweepError
+from ...base.limits import MAX_RUNS
 from ...base.schema import Model
 from ...base.validation import path_argument, type_argument, validate
 from ...base.yamlio import read_yaml
@@ -44,10 +45,6 @@ from .values import GAMMA_KEYS, TooManyValuesError, axis_label, axis_values, for
 
 MODES = ("grid", "zip")
 
-MAX_RUNS = 100_000
-"""Largest plan built without ``--max-runs`` (``max_runs=``): building a run's config takes
-about 50 us, so 100,000 runs plan in about 5 s; a bigger spec is more likely a typo
-(``0:1:lin:1000000``) than a plan, and is refused, with its count, before anything is built."""
 PROGRESS_EVERY = 1000
 """Runs between two calls of a planning ``progress`` callback."""
 

@@ -41,7 +41,8 @@ CASES = {
     "adaptive_initial": ("fc1_adaptive_gamma2_1.yaml",
                          {"controller.initial_estimates": {"flight_condition": "fc1", "scale": 0.5}}),
     "adaptive_zoh_limits": ("fc1_adaptive_gamma2_1.yaml",
-                            {"actuators.sample_rate_hz": 1000.0, "actuators.rate_limit_degps": [80.0, 60.0, 40.0],
+                            {"actuators.sample_rate_hz": 1000.0,
+                             "actuators.rate_limit_degps": [80.0, 60.0, 40.0],
                              "actuators.position_limit_deg": [25.0, 25.0, 20.0]}),
     "backstepping_known": ("fc1_backstepping_known.yaml", {}),
     "vsc_nominal": ("fc1_vsc_nominal.yaml", {}),
@@ -98,12 +99,13 @@ def main() -> None:
         loop, f = case.loop, case.functions
         F = np.array([f.rhs(t[k], y[k], d[k], loop) for k in range(N)])
         order = np.argsort(t)
-        D, Dc, Z1, Z2, X2D = f.outputs(t[order], np.ascontiguousarray(y[order]), np.ascontiguousarray(d[order]),
-                                      loop)
+        D, Dc, Z1, Z2, X2D = f.outputs(t[order], np.ascontiguousarray(y[order]),
+                                       np.ascontiguousarray(d[order]), loop)
         inv = np.argsort(order)
         np.savez_compressed(
             HERE / f"{name}.npz", t=t, y=y, d=d, F=F, delta=D[inv], delta_cmd=Dc[inv], z1=Z1[inv], z2=Z2[inv],
-            x2d=X2D[inv], blocks=np.array(json.dumps([[b.name, b.start, b.size] for b in case.layout.blocks])),
+            x2d=X2D[inv],
+            blocks=np.array(json.dumps([[b.name, b.start, b.size] for b in case.layout.blocks])),
             config=np.array(json.dumps(cfg.model_dump(mode="json"))), status=np.array(result.status.value))
         print(f"{name}: n = {case.layout.n}, run {result.status.value}, |F| max {np.max(np.abs(F)):.3g}",
               file=sys.stderr)

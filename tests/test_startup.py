@@ -1,0 +1,51 @@
+"""Start-up: ``import rcsim`` and ``rcsim --help`` load none of the numerical core, plotting or
+scipy's optimisers (each command imports what it needs when it runs). Checked in a fresh
+process by the modules it has loaded, not by wall time."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("casadi", "matplotlib", "scipy", "scipy.optimize", "h5py", "rcsim.laws", "rcsim.sim.closedloop",
+         "rcsim.sim.codegen")
+
+PROBE = ("import json, sys\n{code}\n"
+         "print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))\n")
+
+
+def _loaded(code: str) -> list[str]:
+    out = subprocess.run([sys.executable, "-P", "-c", PROBE.format(code=code, heavy=HEAVY)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("code", [
+    "import rcsim",
+    "from rcsim.cli import app",
+    "import contextlib, io\nfrom rcsim.cli import app\nwith contextlib.suppress(SystemExit), "
+    "contextlib.redirect_stdout(io.StringIO()):\n    app(['--help'])",
+    "import contextlib, io\nfrom rcsim.cli import app\nwith contextlib.suppress(SystemExit), "
+    "contextlib.redirect_stdout(io.StringIO()):\n    app(['sweep', '--help'])",
+])
+def test_import_and_help_load_nothing_heavy(code):
+    assert _loaded(code) == []
+
+
+def test_a_name_of_the_api_loads_its_module_on_first_use():
+    loaded = _loaded("import rcsim\nrcsim.validate_config")
+    assert "casadi" in loaded and "rcsim.laws" in loaded  # the config schema is the registered laws'
+    assert "matplotlib" not in loaded and "scipy.optimize" not in loaded
+
+
+def test_every_public_name_resolves():
+    import rcsim
+
+    for name in rcsim.__all__:
+        assert getattr(rcsim, name) is not None, name
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        rcsim.nope  # noqa: B018
