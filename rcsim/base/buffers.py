@@ -84,21 +84,26 @@ class Call:
             self.buf.set_arg(i, memoryview(a))
         for i, r in res.items():
             self.buf.set_res(i, memoryview(r))
+        if threading.current_thread() is not threading.main_thread():
+            self.trigger()  # signal handlers run in the main thread only: nothing to route here
+            return
         _STATE["inside"] = True
         try:
             self.trigger()
         except RuntimeError:
-            _STATE["inside"] = False
-            if _STATE["stderr"] is not None:
-                sys.stderr, _STATE["stderr"] = _STATE["stderr"], None
+            self._leave()
             pending, _STATE["pending"] = _STATE["pending"], None
             if pending is not None:
                 _deliver(pending)
             raise
         finally:
-            _STATE["inside"] = False
-            if _STATE["stderr"] is not None:
-                sys.stderr, _STATE["stderr"] = _STATE["stderr"], None
+            self._leave()
+
+    @staticmethod
+    def _leave() -> None:
+        _STATE["inside"] = False
+        if _STATE["stderr"] is not None:
+            sys.stderr, _STATE["stderr"] = _STATE["stderr"], None
 
     def stats(self) -> dict:
         """The function's statistics of the last call (an integrator's counts), or ``{}``."""

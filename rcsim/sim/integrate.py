@@ -33,6 +33,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -154,11 +155,20 @@ def segment_integrator(loop: ClosedLoop, method: str, options: tuple, k: int) ->
     return ca.integrator(f"seg{k}", METHODS[method].plugin, loop.functions.ode, 0.0, grid, dict(options))
 
 
-@functools.lru_cache(maxsize=64)
+_THREAD = threading.local()
+
+
 def cached_call(fn: ca.Function) -> Call:
-    """A :class:`~rcsim.base.buffers.Call` of ``fn`` kept for reuse (making a buffer costs
-    about as much as evaluating a small function)."""
-    return Call(fn)
+    """A :class:`~rcsim.base.buffers.Call` of ``fn`` kept for reuse by this thread (making a
+    buffer costs about as much as evaluating a small function; a buffer is one evaluation's
+    memory, so threads, e.g. dask's, never share one)."""
+    calls = _THREAD.__dict__.setdefault("calls", {})
+    call = calls.get(fn)
+    if call is None:
+        if len(calls) >= 64:
+            calls.clear()
+        call = calls[fn] = Call(fn)
+    return call
 
 
 @functools.lru_cache(maxsize=16)
