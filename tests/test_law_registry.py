@@ -158,3 +158,32 @@ def test_the_registry_builds_the_config_schema_and_layout(law):
          "controller": {"law": "proportional", "C1": 4.0, "C2": 4.0, "k": [1.0, 1.0, 1.0]}}))
     assert case.layout.names == ("plant", "reference", "xs", "lambda_hat", "elapsed")
     assert case.law_spec is law
+
+
+def test_registering_a_law_builds_a_new_config_model_and_leaves_the_old_one_alone(tmp_path):
+    """No hidden state: a config validated before a law was registered keeps its model (its
+    controller union unchanged), the new law gets a model of its own, and configs of either
+    model survive pickling (sweep workers receive them so)."""
+    import pickle
+
+    from rcsim.io.config import Config, config_model
+
+    before = config_model()
+    annotation = before.model_fields["controller"].annotation
+    cfg = rcsim.load_config(Path(__file__).parents[1] / "configs" / "fc1_avsc.yaml")
+    path = tmp_path / "law_renamed.py"
+    path.write_text(PID_FILE.read_text().replace('"pid"', '"pid_renamed"'))
+    rcsim.load_law_module(path)
+    after = config_model()
+    assert after is not before and before.model_fields["controller"].annotation is annotation
+    assert config_model() is after  # built once per set of laws
+    assert isinstance(cfg, Config) and type(cfg) is before
+    assert Config.model_fields["controller"].annotation is rcsim.io.config.Model  # the base untouched
+    new = rcsim.validate_config({"flight_condition": "fc1", "duration_s": 1.0,
+                                 "controller": dict(PID, law="pid_renamed")})
+    for c in (cfg, new):
+        back = pickle.loads(pickle.dumps(c))
+        assert back == c and type(back) is type(c)
+    with pytest.raises(ValueError, match="pid_renamed"):
+        before.model_validate({"flight_condition": "fc1", "duration_s": 1.0,
+                               "controller": dict(PID, law="pid_renamed")})

@@ -8,15 +8,16 @@ values are errors. :func:`load_config` turns any failure into a one-line
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 import yaml
-from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
+from pydantic import Field, PositiveFloat, PositiveInt, create_model, field_validator, model_validator
 
 from ..base.dotted import set_dotted
 from ..base.errors import ConfigError
@@ -24,15 +25,7 @@ from ..base.schema import Model, Vec3Pos
 from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..laws import laws
-from ..laws.registry import version as registry_version
 from ..model.aircraft import BUILTIN, COEFFICIENT_NAMES
-
-
-def _controller_union() -> Any:
-    """The ``controller`` field's type: a union of the registered laws' config models,
-    told apart by their ``law`` key."""
-    models = tuple(law.config for law in laws())
-    return Annotated[Union[models], Field(discriminator="law")]  # noqa: UP007 - built at run time
 
 
 def law_names() -> tuple[str, ...]:
@@ -166,11 +159,12 @@ class Config(Model):
         description="true coefficients replaced in the plant (rad, rad/s, s), e.g. {l_da: -40.0}",
     )
     duration_s: PositiveFloat
-    controller: _controller_union()  # rebuilt when a law is registered (_refresh)
+    controller: Model = Field(description="the law's block; its model is the registered law's (config_model)")
     targets: Targets = Targets()
     solver: Solver = Solver()
     region: Region = Region()
     actuators: Actuators = Actuators()
+    law_configs: ClassVar[tuple[type, ...]] = ()  # the laws' config models (set by config_model)
 
     @field_validator("coefficient_overrides")
     @classmethod
@@ -221,25 +215,40 @@ class Config(Model):
             set_dotted(data, dotted, value, source=source, error=ConfigError)
         return validate_config(data, source)
 
+    def __reduce__(self) -> tuple:
+        # Instances belong to a model built per set of laws (config_model), which pickle cannot
+        # find by name; they travel (e.g. to sweep workers) as that set and their state.
+        return _restore, (type(self).law_configs, self.__getstate__())
 
-_SCHEMA_VERSION = [registry_version()]
+
+def _restore(law_configs: tuple[type, ...], state: dict) -> Config:
+    model = _config_model(law_configs)
+    config = model.__new__(model)
+    config.__setstate__(state)
+    return config
 
 
-def _refresh() -> None:
-    """Rebuild :class:`Config`'s controller union if a law was registered since it was built
-    (a law defined outside the package, e.g. in a notebook or a test)."""
-    if _SCHEMA_VERSION[0] != registry_version():
-        Config.model_fields["controller"].annotation = _controller_union()
-        Config.model_rebuild(force=True)
-        _SCHEMA_VERSION[0] = registry_version()
+@functools.lru_cache(maxsize=8)
+def _config_model(law_configs: tuple[type, ...]) -> type[Config]:
+    union = Annotated[Union[law_configs], Field(discriminator="law")]  # noqa: UP007 - built at run time
+    model = create_model("Config", __base__=Config, __module__=__name__, controller=(union, ...))
+    model.law_configs = law_configs
+    return model
+
+
+def config_model() -> type[Config]:
+    """The validating config model of the laws registered now: :class:`Config` with its
+    ``controller`` a union of their config models, told apart by their ``law`` key. Built once
+    per set of laws (a law registered later, e.g. from a notebook, gets a new model; nothing is
+    changed in place); its instances are :class:`Config` instances."""
+    return _config_model(tuple(law.config for law in laws()))
 
 
 def validate_config(data: object, source: str | Path = "<config>") -> Config:
     """Validate a parsed mapping; raise :class:`ConfigError` on the first problem."""
-    _refresh()
     if not isinstance(data, dict):
         raise ConfigError(source, None, "a config must be a YAML mapping")
-    return validate(Config, data, source, ConfigError, tags={"law": law_names()})
+    return validate(config_model(), data, source, ConfigError, tags={"law": law_names()})
 
 
 def load_config(path: str | Path) -> Config:

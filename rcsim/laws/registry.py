@@ -147,7 +147,6 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 _LAWS: dict[str, Law] = {}
 _LOADED: dict[str, tuple[Law, ...]] = {}
 _BUILTIN: set[str] = set()
-_VERSION = [0]
 
 
 def register(law: Law) -> Law:
@@ -168,7 +167,6 @@ def register(law: Law) -> Law:
     _LAWS[law.name] = law
     if not law.external:
         _BUILTIN.add(law.name)
-    _VERSION[0] += 1
     return law
 
 
@@ -237,10 +235,6 @@ def laws() -> tuple[Law, ...]:
     return tuple(_LAWS.values())
 
 
-def version() -> int:
-    """Changes whenever a law is registered (the config schema is rebuilt then)."""
-    return _VERSION[0]
-
 
 def as_array(values, n: int) -> np.ndarray:
     """A float array (n,) from a scalar or a sequence."""
@@ -248,4 +242,4 @@ def as_array(values, n: int) -> np.ndarray:
 
 
 __all__ = ["Built", "Law", "LawInput", "LawOutput", "Reference", "as_array", "describe_error", "get_law",
-           "laws", "load_law_module", "no_structure", "register", "version"]
+           "laws", "load_law_module", "no_structure", "register"]
