@@ -3,8 +3,9 @@
     python benchmarks/bench.py            # every part (about 3-5 minutes on 2 cores)
     python benchmarks/bench.py --quick    # single runs and a small sweep only (about 1 minute)
 
-Compared side by side in one process, at equal accuracy (the largest deviation of phi, alpha,
-beta and the deflections from a reference at rtol 1e-12, over the 2,001 output samples):
+Compared side by side in one process, at equal accuracy (issue 16's measure: the largest
+deviation of phi, alpha and beta from a reference at rtol 1e-12, over the 2,001 output samples;
+every contender still computes the deflections):
 
 - **rcsim**: ``rcsim.run(config)`` as shipped (config object to Result: case build,
   integration, every signal, packaging), median of repeats;
@@ -59,7 +60,7 @@ CASES = {  # label -> (config, the plain script's (fc, law, gamma) or None)
 LADDER = (1e-6, 2e-7, 1e-7, 5e-8, 2e-8, 1e-8, 5e-9, 2e-9, 1e-9, 1e-10)
 """rtol of the alternatives (atol = rtol / 100)."""
 SCIPY = ("LSODA", "BDF", "Radau")
-OBSERVED = ("phi", "alpha", "beta", "delta_a", "delta_r", "delta_e")
+OBSERVED = ("phi", "alpha", "beta")
 
 
 def median_time(fn: Callable[[], object], repeats: int) -> float:
@@ -142,8 +143,7 @@ def plain_points(spec, ref: np.ndarray, repeats: int) -> list[tuple[float, float
     for rtol in LADDER:
         pr = plain_casadi.build(fc, law, rtol=rtol, atol=rtol / 100, gamma=gamma)
         Y, D = pr.run()
-        got = np.column_stack([Y[:, 0:3], D])
-        err = float(np.max(np.abs(got - ref[1:])))
+        err = float(np.max(np.abs(Y[:, 0:3] - ref[1:])))
         pts.append((median_time(pr.run, repeats), err, rtol))
     return pts
 

@@ -16,7 +16,7 @@ from rcsim.base.dotted import get_dotted, set_dotted, split_key
 from rcsim.base.errors import ConfigError, InputError, ParameterFileError
 from rcsim.base.validation import format_validation_error
 from rcsim.base.yamlio import MAX_BYTES, parse_yaml, read_text, read_yaml
-from rcsim.io.config import Config, load_config
+from rcsim.io.config import config_model, load_config
 
 # ------------------------------------------------------------------------------------ YAML
 
@@ -96,7 +96,7 @@ def test_missing_files_directories_and_non_mappings(tmp_path):
 
 def _error(data):
     try:
-        Config.model_validate(data)
+        config_model().model_validate(data)
     except ValidationError as exc:
         return format_validation_error(exc, data, {"law": rcsim.io.config.law_names()})
     raise AssertionError("valid")

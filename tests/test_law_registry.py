@@ -187,3 +187,12 @@ def test_registering_a_law_builds_a_new_config_model_and_leaves_the_old_one_alon
     with pytest.raises(ValueError, match="pid_renamed"):
         before.model_validate({"flight_condition": "fc1", "duration_s": 1.0,
                                "controller": dict(PID, law="pid_renamed")})
+
+
+def test_the_base_config_class_refuses_to_validate():
+    """Config's controller is only a placeholder: validating with it would accept no law, so it
+    says which function to use instead."""
+    from rcsim.io.config import Config
+
+    with pytest.raises(TypeError, match="validate_config"):
+        Config.model_validate({"flight_condition": "fc1", "duration_s": 1.0, "controller": {}})

@@ -166,6 +166,14 @@ class Config(Model):
     actuators: Actuators = Actuators()
     law_configs: ClassVar[tuple[type, ...]] = ()  # the laws' config models (set by config_model)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _not_the_base(cls, data: Any) -> Any:
+        if cls is Config:
+            raise TypeError("Config is the base of the validating models: validate with "
+                            "rcsim.validate_config(data) or config_model().model_validate(data)")
+        return data
+
     @field_validator("coefficient_overrides")
     @classmethod
     def _known_coefficients(cls, v: dict[str, float]) -> dict[str, float]:
