@@ -289,8 +289,10 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
     """On main the second sweep called the running one's journal "interrupted", and
     ``--resume`` / ``--force`` while it ran crashed with FileNotFoundError when it finished."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.15 s a run
-    spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:40\n")
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.5 s a run (1e5 steps)
+    # 8 runs: the first sweep is still running for several seconds after its first journal line,
+    # and the resumed sweep has at most 7 runs left (the test's cost, about 5 s)
+    spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"
     first = subprocess.Popen([*RCSIM, "sweep", str(spec), "--out", str(out), "-j", "1"],
@@ -308,7 +310,7 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
     assert lock_path(out).exists() and not out.exists()  # SIGKILL: a stale lock, the journal kept
     r = _run("sweep", spec, "--out", out, "-j", "1", "--resume")
     assert r.exit_code == 0 and "from the journal" in r.output, r.output
-    assert rcsim.read_sweep(out).n_runs == 40
+    assert rcsim.read_sweep(out).n_runs == 8
     assert not lock_path(out).exists() and not journal.parent.exists()
 
 
@@ -316,8 +318,8 @@ def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
     """SIGTERM ends a sweep like Ctrl-C: one line, exit 143, the journal kept for --resume, the
     lock removed. On main SIGTERM killed the process (no message, the lock code absent)."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")
-    spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:40\n")
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.5 s a run
+    spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"
     proc = subprocess.Popen([*RCSIM, "sweep", str(spec), "--out", str(out), "-j", "2"],

@@ -188,19 +188,23 @@ def test_check_fails_on_a_perturbed_expected_value(reproduction, tmp_path):
     assert len(drifts) == 1 and drifts[0].startswith("fig2.beta_peak_abs_deg")
 
 
-def test_cli_check_exits_nonzero_on_drift(tmp_path):
+def test_check_finds_drift_and_the_cli_exits_nonzero_on_it(reproduction, tmp_path, monkeypatch):
+    """check_expected on the reproduction's measured values: a shifted expected value is a drift,
+    the shipped file none. The command's exit codes are checked over the same measured values
+    (the CLI's own reproduction is what CI's ``rcsim reproduce --check`` runs)."""
+    _, report, measured, results = reproduction
     exp = shutil.copy(rp.expected_path(), tmp_path / "expected.json")
     data = json.loads(exp.read_text())
     data["cases"]["fig4"]["delta_a_peak_deg"] += 0.01
     exp.write_text(json.dumps(data))
+    drifts = rp.check_expected(measured, exp)
+    assert len(drifts) == 1 and drifts[0].startswith("fig4.delta_a_peak_deg"), drifts
+    assert rp.check_expected(measured, rp.expected_path()) == []
+    monkeypatch.setattr(rp, "reproduce", lambda *a, **k: (report, results, measured))
     r = runner.invoke(app, ["reproduce", "--check", "--expected", str(exp), "--out", str(tmp_path / "o")])
-    assert r.exit_code == 1, r.output
-    assert "fig4.delta_a_peak_deg" in r.output
-    # and the unmodified file passes
-    exp.write_text(rp.expected_path().read_text())
-    r = runner.invoke(app, ["reproduce", "--check", "--expected", str(exp), "--out", str(tmp_path / "o"),
-                            "--force"])
-    assert r.exit_code == 0, r.output
+    assert r.exit_code == 1 and "fig4.delta_a_peak_deg" in r.output, r.output
+    r = runner.invoke(app, ["reproduce", "--check", "--out", str(tmp_path / "p")])
+    assert r.exit_code == 0 and "every key figure within tolerance" in r.output, r.output
 
 
 def test_figures_are_numbered_as_the_papers(reproduction):

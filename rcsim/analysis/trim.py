@@ -18,13 +18,13 @@ Pure functions: no I/O, no printing, no state.
 
 from __future__ import annotations
 
-import functools
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..base.buffers import Call, f64
+from ..base.buffers import Call
 from ..base.errors import RcsimError
 from ..base.validation import type_argument
 from ..model.aircraft import Aircraft, Coefficients
@@ -64,47 +64,71 @@ def embed(y: np.ndarray, c) -> np.ndarray:
 
 class _Plant:
     """Eq. (1) and its exact derivatives at one point (:func:`rcsim.model.plant.plant_function`),
-    evaluated in place: ``(xdot (7,), A (7, 7), B (7, 3), dxdot/dc (7, 33))``."""
+    evaluated in place on arrays bound once: :meth:`xdot` (7,) alone, or :meth:`all`
+    ``(xdot (7,), A (7, 7), B (7, 3), dxdot/dc (7, 33))``. One per thread (the bound arrays
+    are its state)."""
 
     def __init__(self) -> None:
         fn = plant_function("full")
-        self.call = Call(fn)
+        self.x, self.delta, self.c = np.empty(7), np.empty(3), np.empty(fn.size1_in(2))
+        args = {0: self.x, 1: self.delta, 2: self.c}
         self.sp = [fn.sparsity_out(i) for i in range(4)]
-        self.trip = [sp.get_triplet() for sp in self.sp]
+        self.flat = [np.ravel_multi_index(sp.get_triplet(), sp.shape) for sp in self.sp]
+        self.nz = [np.empty(sp.nnz()) for sp in self.sp]
+        self.call_all = Call(fn)
+        self.call_all.bind(args, dict(enumerate(self.nz)))
+        self.xdot_out = np.empty(7)
+        self.call_xdot = Call(fn.slice("xdot", [0, 1, 2], [0]))
+        self.call_xdot.bind(args, {0: self.xdot_out})
 
-    def __call__(self, x, delta, c) -> list[np.ndarray]:
-        nz = [np.empty(sp.nnz()) for sp in self.sp]
-        self.call({0: f64(x), 1: f64(delta), 2: np.array(c, dtype=float)}, dict(enumerate(nz)))
+    def _load(self, x, delta, c) -> None:
+        self.x[:] = x
+        self.delta[:] = delta
+        self.c[:] = c
+
+    def xdot(self, x, delta, c) -> np.ndarray:
+        self._load(x, delta, c)
+        self.call_xdot.run()
+        return self.xdot_out.copy()
+
+    def all(self, x, delta, c) -> list[np.ndarray]:
+        self._load(x, delta, c)
+        self.call_all.run()
         out = []
-        for sp, (rows, cols), v in zip(self.sp, self.trip, nz, strict=True):
+        for sp, flat, v in zip(self.sp, self.flat, self.nz, strict=True):
             m = np.zeros(sp.shape)
-            m[rows, cols] = v
+            m.flat[flat] = v
             out.append(m)
         return [out[0][:, 0], out[1], out[2], out[3]]
 
 
-@functools.cache
+_LOCAL = threading.local()
+
+
 def _plant() -> _Plant:
-    return _Plant()
+    if not hasattr(_LOCAL, "plant"):
+        _LOCAL.plant = _Plant()
+    return _LOCAL.plant
 
 
 def rate_model(y: np.ndarray, delta: np.ndarray, c) -> np.ndarray:
     """The rate model: Eq. (1) rows alpha', beta', p', r', q' without the gravity terms.
     ``y`` (5,), ``delta`` (3,) -> (5,)."""
-    return _plant()(embed(np.asarray(y, float), c), delta, c)[0][RATE_SLICE]
+    return _plant().xdot(embed(np.asarray(y, float), c), delta, c)[RATE_SLICE]
 
 
 def full_jacobians(x: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (1) linearised: ``A = d xdot / dx`` (7, 7) and ``B = d xdot / d delta`` (7, 3) at
     any ``x`` (7,) and ``delta`` (3,), exactly (CasADi's AD of :func:`~rcsim.model.plant.full_model`;
     rows and columns in plant order)."""
-    _, A, B, _ = _plant()(x, delta, c)
+    _, A, B, _ = _plant().all(x, delta, c)
     return A, B
 
 
 def coefficient_derivative(y: np.ndarray, delta: np.ndarray, c, name: str) -> np.ndarray:
     """``d (rate model) / d c_name`` (5,) for a coefficient (or ``alpha0``) by name, exactly."""
-    return _plant()(embed(np.asarray(y, float), c), delta, c)[3][RATE_SLICE, Coefficients._fields.index(name)]
+    dc = _plant().all(embed(np.asarray(y, float), c), delta, c)[3]
+    return dc[RATE_SLICE, Coefficients._fields.index(name)]
 
 
 def rate_jacobians(y: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.ndarray]:

@@ -79,11 +79,20 @@ class Call:
         self._keep: list = []
 
     def __call__(self, args: dict[int, np.ndarray], res: dict[int, np.ndarray]) -> None:
+        self.bind(args, res)
+        self.run()
+
+    def bind(self, args: dict[int, np.ndarray], res: dict[int, np.ndarray]) -> None:
+        r"""Point the inputs and outputs at these arrays (kept alive here) until bound again:
+        a caller that refills the same arrays binds once and then only :meth:`run`\ s."""
         self._keep = [*args.values(), *res.values()]  # the buffers hold pointers: keep the arrays alive
         for i, a in args.items():
             self.buf.set_arg(i, memoryview(a))
         for i, r in res.items():
             self.buf.set_res(i, memoryview(r))
+
+    def run(self) -> None:
+        """Evaluate on the bound arrays."""
         if threading.current_thread() is not threading.main_thread():
             self.trigger()  # signal handlers run in the main thread only: nothing to route here
             return
