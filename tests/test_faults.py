@@ -111,11 +111,14 @@ def test_a_file_size_limit_is_one_line_exit_4_no_partial_file_no_crash(command, 
                 "plot": ["plot", stored, "--out", out],
                 "reproduce": ["reproduce", "--out", out]}[command]
 
-    # Once without the limit, elsewhere: whatever the numerical core compiles and caches is then
-    # on disk (its caches are not what this test is about).
-    warm = subprocess.run([*RCSIM, *map(str, args(tmp_path / "warm"))], capture_output=True, text=True,
-                          cwd=tmp_path, timeout=600)
-    assert warm.returncode == 0, warm.stderr
+    # The closed loops the command runs are built first, in this process: their compiled code is
+    # then in the on-disk cache the command loads (caches are not what this test is about).
+    from rcsim.experiments.reproduce import load_cases
+    from rcsim.sim.simulate import compiled_loop
+
+    cases = load_cases().values() if command == "reproduce" else [rcsim.load_case(rcsim.load_config(short))]
+    for case in cases:
+        compiled_loop(case)
     out = tmp_path / "out"
     r = _limited(10_000, *args(out), cwd=tmp_path)
     _one_line(r, "cannot write: file too large (a file-size limit, ulimit -f)", code=EXIT_WRITE)

@@ -1,5 +1,5 @@
-"""Faults end cleanly (issue 11, items 5 and 6): Ctrl-C and SIGTERM stop a long run within a
-second or two with one line, exit 130 / 143 and no partial file; a temporary file a killed
+"""Faults end cleanly (issue 11, items 5 and 6): Ctrl-C and SIGTERM stop a long run within
+half a second of CPU with one line, exit 130 / 143 and no partial file; a temporary file a killed
 write left behind is removed by the next write to the same target; a failed run exits 3."""
 
 from __future__ import annotations
@@ -31,28 +31,39 @@ def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     return proc, out
 
 
-def _wait_until_running(proc: subprocess.Popen, seconds: float = 60.0) -> None:
-    """Until the child has imported rcsim and entered the integrator (its CPU time grows)."""
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        time.sleep(0.5)
-        assert proc.poll() is None, proc.stderr.read()
-        with open(f"/proc/{proc.pid}/stat") as f:
-            utime = int(f.read().split()[13])
-        if utime > 3 * os.sysconf("SC_CLK_TCK"):  # 3 s of CPU: imports and cache load are done
-            return
-    pytest.fail("the run did not start")
+def _cpu_s(pid: int) -> float:
+    """CPU time (user + system) a live process has used so far."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wait_for_cpu(pid: int, seconds: float, proc: subprocess.Popen | None = None) -> None:
+    """Until ``pid`` has used ``seconds`` of CPU (a process doing what it was started for: its
+    imports and cache loads take less), checked every 0.1 s. No wall-clock deadline: a loaded
+    machine only makes this take longer; an ended process fails the test."""
+    while _cpu_s(pid) < seconds:
+        if proc is not None and proc.poll() is not None:
+            pytest.fail(f"the process ended early: {proc.stderr.read() if proc.stderr else ''}")
+        time.sleep(0.1)
 
 
 @pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"),
                                            (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
+    """The run would take about a minute of CPU; after the signal it may use at most 0.5 s more
+    (CPU time, measured from the reaped child's usage, so a loaded machine does not fail it)."""
+    import resource
+
     proc, out = _start(tmp_path)
-    _wait_until_running(proc)
-    sent = time.monotonic()
+    _wait_for_cpu(proc.pid, 2.0, proc)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    at_signal = _cpu_s(proc.pid)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=30)
-    assert time.monotonic() - sent < 3.0
+    _, err = proc.communicate(timeout=120)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    used = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)  # the child's whole life
+    assert used - at_signal < 0.5, f"{used - at_signal:.2f} s of CPU after the signal"
     assert proc.returncode == code, err
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith(f"{word}:") and "Traceback" not in err
@@ -111,18 +122,20 @@ def test_sweep_workers_exit_when_their_parent_is_killed(tmp_path):
     cmd = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()", "sweep", "gamma", str(cfg),
            "--gamma1", "0.5,0.6,0.7,0.8", "-j", "2", "--out", str(tmp_path / "s.h5")]
     parent = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 120
     workers: list[int] = []
-    while time.monotonic() < deadline and len(workers) < 2:
-        time.sleep(0.5)
+    while len(workers) < 2:  # the pool starts; then each worker integrates (uses CPU)
+        assert parent.poll() is None, "the sweep ended before its pool started"
+        time.sleep(0.1)
         workers = _children(parent.pid)
-    assert len(workers) >= 2, "the pool did not start"
-    time.sleep(2.0)
+    for w in workers:
+        _wait_for_cpu(w, 1.0)
     parent.kill()
     parent.wait()
+    # A worker's parent-death signal (prctl) is delivered at once; allow its SIGTERM handling
+    # up to 5 s (a generous bound: the test fails only if a worker is still alive then).
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline and any(Path(f"/proc/{w}").exists() for w in workers):
-        time.sleep(0.2)
+        time.sleep(0.1)
     alive = [w for w in workers if Path(f"/proc/{w}").exists()
              and (Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z")]
     assert alive == []

@@ -69,13 +69,16 @@ def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
 
 
 def warm_up(configs: Sequence[Config]) -> None:
-    """Build, compile (or load from the disk cache) and run once the closed loop of every
+    """Build, compile (or load from the disk cache) and run briefly the closed loop of every
     structure among ``configs`` in this process, so that forked workers inherit the loaded
-    code and the built integrators, and no two processes compile the same code at once."""
+    code and the built integrators, and no two processes compile the same code at once. The
+    brief run covers two output intervals: what it builds does not depend on the duration."""
     seen: set = set()
     for cfg in configs:
         try:
-            case = build_case(cfg, "<warm-up>")
+            short = cfg.with_updates({"duration_s": min(cfg.duration_s, 2 * cfg.solver.output_dt_s)},
+                                     "<warm-up>")
+            case = build_case(short, "<warm-up>")
         except InputError:  # the run itself will report it
             continue
         if case.structure in seen:
