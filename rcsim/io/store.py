@@ -40,7 +40,7 @@ import uuid
 from collections.abc import Callable, Iterator
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import h5py
 import numpy as np
@@ -112,8 +112,15 @@ def _git(root: Path, *args: str) -> str | None:
     return out.stdout if out.returncode == 0 else None
 
 
+class GitState(NamedTuple):
+    """A source checkout's HEAD and whether the package's files differ from it."""
+
+    commit: str
+    dirty: bool
+
+
 @functools.lru_cache(maxsize=8)
-def git_state(package_dir: Path | str | None = None) -> tuple[str, bool] | None:
+def git_state(package_dir: Path | str | None = None) -> GitState | None:
     """``(commit, dirty)`` of the source checkout the package runs from (None if it is not
     one, or git cannot tell): the checkout's HEAD, and whether ``git status --porcelain``
     lists any change to the package's files (modified, staged or untracked). Computed once
@@ -126,13 +133,13 @@ def git_state(package_dir: Path | str | None = None) -> tuple[str, bool] | None:
     status = _git(root, "status", "--porcelain", "--", str(pkg.relative_to(root)))
     if not head or not head.strip() or status is None:
         return None
-    return head.strip(), bool(status.strip())
+    return GitState(head.strip(), bool(status.strip()))
 
 
 def git_commit() -> str | None:
     """The commit of the source checkout rcsim runs from (None for an installed copy)."""
     state = git_state()
-    return state[0] if state else None
+    return state.commit if state else None
 
 
 def code_provenance() -> dict[str, str | bool]:

@@ -1,5 +1,5 @@
 """The sweep file (format ``rcsim-sweep/1``): one HDF5 file for all the runs of a sweep or a
-campaign, written atomically, read back as per-run arrays or labelled arrays.
+campaign, written atomically, read back as per-run arrays or labelled arrays (xarray, pandas).
 
 Layout::
 
@@ -29,6 +29,7 @@ plots and analyses read it without importing the experiments layer.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +39,7 @@ import h5py
 import numpy as np
 
 from ..base.clock import utc_now_iso
-from ..base.errors import InputError, ResultFileError
+from ..base.errors import InputError, MissingExtraError, ResultFileError
 from ..base.validation import path_argument
 from .result import Result
 from .store import (
@@ -51,7 +52,6 @@ from .store import (
     reading,
     write_hdf5,
 )
-from .sweep_arrays import to_pandas, to_xarray
 
 FORMAT = "rcsim-sweep/1"
 RUN_COLUMNS = ("status", "status_detail", "t_stop_s", "wall_s", "nfev", "stiffness_per_s")
@@ -66,6 +66,30 @@ def metric_units(name: str) -> str:
         if name.endswith(suffix):
             return unit
     return ""
+
+
+EXTRA = "analysis"
+"""The optional dependency group that provides xarray and pandas (:meth:`SweepFile.to_xarray`,
+:meth:`SweepFile.to_pandas`), imported only when a conversion is asked for."""
+
+_RUN_VARIABLES = (("status", "status"), ("detail", "status_detail"), ("t_stop_s", "t_stop_s"),
+                  ("wall_s", "wall_s"), ("nfev", "nfev"), ("stiffness_per_s", "stiffness_per_s"))
+"""(variable name, ``/runs`` dataset) of the per-run variables besides the metrics."""
+
+
+def _require(module: str, what: str) -> Any:
+    """Import the optional ``module``; without it, a one-line :class:`MissingExtraError`."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(f"{what} needs {module}, which is not installed: "
+                                f"pip install 'rcsim[{EXTRA}]'") from None
+
+
+def _plain(values: Any) -> np.ndarray:
+    """Strings as a unicode array (not object), numbers as they are."""
+    a = np.asarray(values)
+    return a.astype(str) if a.dtype.kind in "OS" else a
 
 
 @dataclass(frozen=True)
@@ -205,14 +229,51 @@ class SweepFile:
             kept = read_group(f, "histories", self.path)
             return read_run_group(read_group(kept, str(int(index)), self.path), self.path)
 
+    def _per_run(self) -> dict[str, tuple[np.ndarray, dict[str, Any]]]:
+        """Every per-run variable: ``name -> (values (n_runs,), attrs)``, metrics last."""
+        out = {name: (_plain(self.runs[ds]), {}) for name, ds in _RUN_VARIABLES if ds in self.runs}
+        for name, values in self.metrics.items():
+            out[name] = (np.asarray(values, dtype=float), dict(self.metric_attrs.get(name, {})))
+        return out
+
     def to_xarray(self) -> Any:
-        """An ``xarray.Dataset``: grid sweeps on the swept keys as dimensions, zip sweeps along
-        ``run`` (see :func:`rcsim.io.sweep_arrays.to_xarray`)."""
-        return to_xarray(self)
+        """The sweep as an ``xarray.Dataset``. A grid sweep is an N-D array whose dimensions are
+        the swept keys (in the sweep's order, first key slowest) with their values as
+        coordinates; a zip sweep has one dimension ``run`` with every swept key as a coordinate
+        along it. Data variables: every metric (attrs ``units``, ``description``), ``status``,
+        ``detail``, ``t_stop_s``, ``wall_s``, ``nfev``, ``stiffness_per_s`` (files written
+        before it had none); the coordinate ``run`` gives each cell's run index; the file's root
+        attributes become the Dataset's. Needs the ``analysis`` extra."""
+        xr = _require("xarray", "to_xarray()")
+        run = np.arange(self.n_runs)
+        if self.mode == "grid" and self.axes:
+            dims, shape = tuple(self.axes), tuple(self.shape)
+            coords: dict[str, Any] = {
+                k: xr.Variable(k, _plain(self.axis_values(k)), attrs=dict(self.param_attrs[k])) for k in dims}
+            coords["run"] = (dims, run.reshape(shape))
+        else:
+            dims, shape = ("run",), (self.n_runs,)
+            coords = {"run": run}
+            for k in self.axes:
+                attrs = {a: v for a, v in self.param_attrs[k].items() if a != "values"}
+                coords[k] = xr.Variable("run", _plain(self.params[k]), attrs=attrs)
+        data = {name: xr.Variable(dims, values.reshape(shape), attrs=attrs)
+                for name, (values, attrs) in self._per_run().items()}
+        attrs = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in self.attrs.items()}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame``, one row per run (see :func:`rcsim.io.sweep_arrays.to_pandas`)."""
-        return to_pandas(self)
+        """The sweep as a ``pandas.DataFrame``: index ``run``; columns the swept keys,
+        ``status``, ``detail``, ``t_stop_s``, ``wall_s``, ``nfev``, ``stiffness_per_s`` and the
+        metrics (units in ``DataFrame.attrs["units"]``). Needs the ``analysis`` extra."""
+        pd = _require("pandas", "to_pandas()")
+        columns: dict[str, Any] = {k: _plain(self.params[k]) for k in self.axes}
+        variables = self._per_run()
+        columns.update({name: values for name, (values, _) in variables.items()})
+        frame = pd.DataFrame(columns, index=pd.RangeIndex(self.n_runs, name="run"))
+        frame.attrs["units"] = {name: a["units"] for name, (_, a) in variables.items() if "units" in a}
+        frame.attrs["name"] = self.attrs.get("name", "")
+        return frame
 
 
 def _decode(v: Any) -> Any:

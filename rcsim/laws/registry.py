@@ -18,7 +18,7 @@ import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -202,9 +202,17 @@ def load_law_module(path: str | Path) -> list[Law]:
     return added
 
 
-def describe_error(exc: BaseException, path: str | Path) -> tuple[str | None, str]:
-    """``("line N", "Type: message")`` of an exception raised in the file ``path`` (the
-    innermost frame in that file; None if it is not in that file)."""
+class ErrorPlace(NamedTuple):
+    """Where in a law's file an exception arose and what it said (:func:`describe_error`)."""
+
+    line: str | None
+    """``"line N"`` of the innermost frame in the file, None if no frame is in it."""
+    text: str
+    """``"Type: message"`` (its first line)."""
+
+
+def describe_error(exc: BaseException, path: str | Path) -> ErrorPlace:
+    """Where ``exc`` was raised in the file ``path`` and its one-line text."""
     line = None
     tb = exc.__traceback__
     target = str(Path(path).resolve())
@@ -217,7 +225,7 @@ def describe_error(exc: BaseException, path: str | Path) -> tuple[str | None, st
     text = f"{type(exc).__name__}: {exc}".splitlines()[0]
     if isinstance(exc, SystemExit):
         text = f"called sys.exit({exc.code!r})"
-    return (f"line {line}" if line else None), text
+    return ErrorPlace(f"line {line}" if line else None, text)
 
 
 def get_law(name: str) -> Law:
@@ -241,5 +249,5 @@ def as_array(values, n: int) -> np.ndarray:
     return np.array(np.broadcast_to(np.asarray(values, dtype=float), (n,)), dtype=float)
 
 
-__all__ = ["Built", "Law", "LawInput", "LawOutput", "Reference", "as_array", "describe_error", "get_law",
-           "laws", "load_law_module", "no_structure", "register"]
+__all__ = ["Built", "ErrorPlace", "Law", "LawInput", "LawOutput", "Reference", "as_array", "describe_error",
+           "get_law", "laws", "load_law_module", "no_structure", "register"]

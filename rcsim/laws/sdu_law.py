@@ -4,7 +4,7 @@ solve of Step 2 (Eq. 26)."""
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -33,7 +33,29 @@ class SDULaw(AdaptiveStep1):
     )
 
 
-def sdu_design(ctx) -> tuple[Analysis, tuple[float, float, float], float]:
+class SDUDesign(NamedTuple):
+    """What an SDU law's design takes from the aircraft (:func:`sdu_design`)."""
+
+    analysis: Analysis
+    ds: tuple[float, float, float]
+    sgn_D1: float
+
+
+class SDUParams(NamedTuple):
+    """The true analysis and the values of :data:`PARAMS` (:func:`sdu_params`)."""
+
+    analysis: Analysis
+    values: dict
+
+
+class NominalValues(NamedTuple):
+    """A nominal airframe's scaled true ``w_a`` (42,) and ``u_s1`` (:func:`nominal_values`)."""
+
+    w_a: np.ndarray
+    u_s1: float
+
+
+def sdu_design(ctx) -> SDUDesign:
     """The true analysis of the case's aircraft with the law's gamma, ``ds`` (the diagonal
     of ``Ds = diag(sgn(d*_i) gamma_i)``) and ``sgn(Delta_1)``, from the minors' signs the
     designer assumes (default: the true ones): ``sgn(d*_i) = sgn(Delta_i / Delta_(i-1))``."""
@@ -54,28 +76,28 @@ def sdu_design(ctx) -> tuple[Analysis, tuple[float, float, float], float]:
     )
     dstar_signs = signs * np.concatenate([[1.0], signs[:-1]])
     ds = dstar_signs * np.array(ctl.gamma, dtype=float)
-    return analysis, (float(ds[0]), float(ds[1]), float(ds[2])), float(signs[0])
+    return SDUDesign(analysis, (float(ds[0]), float(ds[1]), float(ds[2])), float(signs[0]))
 
 
-def nominal_values(nominal: Nominal | None, gamma, source: str, key: str) -> tuple[np.ndarray, float]:
+def nominal_values(nominal: Nominal | None, gamma, source: str, key: str) -> NominalValues:
     """``scale`` times a nominal airframe's true ``(w_a, u_s1)`` for ``gamma`` (zeros if none)."""
     if nominal is None:
-        return np.zeros(N_WA), 0.0
+        return NominalValues(np.zeros(N_WA), 0.0)
     try:
         a = true_analysis(resolve_aircraft(nominal), gamma)
     except DecompositionError as exc:
         raise ConfigError(source, key, f"nominal model: {exc}") from None
-    return nominal.scale * a.w_a, nominal.scale * a.u_s1
+    return NominalValues(nominal.scale * a.w_a, nominal.scale * a.u_s1)
 
 
 PARAMS = (vector("ds", 3, "-"), vector("sgn_D1", 1, "-"))
 """The SDU laws' design parameters: the diagonal of Ds and sgn(Delta_1)."""
 
 
-def sdu_params(ctx) -> tuple[Analysis, dict]:
+def sdu_params(ctx) -> SDUParams:
     """The true analysis and the values of :data:`PARAMS` (:func:`sdu_design`)."""
-    analysis, ds, sgn_D1 = sdu_design(ctx)
-    return analysis, {"ds": ds, "sgn_D1": sgn_D1}
+    d = sdu_design(ctx)
+    return SDUParams(d.analysis, {"ds": d.ds, "sgn_D1": d.sgn_D1})
 
 
 def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
@@ -90,4 +112,5 @@ def solve_triangular_law(u, ds, gamma1_sgn_D1_u_s1):
     return ca.vertcat(delta_a, delta_r, delta_e)
 
 
-__all__ = ["PARAMS", "SDULaw", "nominal_values", "sdu_design", "sdu_params", "solve_triangular_law"]
+__all__ = ["PARAMS", "NominalValues", "SDUDesign", "SDULaw", "SDUParams", "nominal_values", "sdu_design",
+           "sdu_params", "solve_triangular_law"]

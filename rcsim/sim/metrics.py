@@ -8,6 +8,7 @@ a :class:`~rcsim.io.result.Result`'s stored signals only. Tracking metrics need 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -311,7 +312,14 @@ def _estimate(result: Result, column: str) -> tuple[str, int] | None:
     return None
 
 
-def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
+class EstimateTrace(NamedTuple):
+    """An estimate over the output samples and the value it estimates (:func:`estimate_trace`)."""
+
+    trace: np.ndarray
+    true: float
+
+
+def estimate_trace(result: Result, name: str) -> EstimateTrace:
     """The estimate trace of :data:`ESTIMATES` ``name`` and its true value (adaptive law)."""
     found = _estimate(result, ESTIMATE_COLUMNS[name])
     if found is None:
@@ -319,9 +327,9 @@ def estimate_trace(result: Result, name: str) -> tuple[np.ndarray, float]:
     signal, i = found
     v, true = np.asarray(result.signals[signal]), np.atleast_1d(result.true_values[signal])
     if name == "w_norm":
-        return (np.linalg.norm(v.reshape(len(v), result.specs[signal].size), axis=1),
-                float(np.linalg.norm(true)))
-    return (v if v.ndim == 1 else v[:, i]), float(true[i])
+        return EstimateTrace(np.linalg.norm(v.reshape(len(v), result.specs[signal].size), axis=1),
+                             float(np.linalg.norm(true)))
+    return EstimateTrace(v if v.ndim == 1 else v[:, i], float(true[i]))
 
 
 def estimate_summary(estimate: np.ndarray, true: float) -> dict[str, float | bool]:

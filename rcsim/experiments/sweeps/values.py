@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -35,7 +35,14 @@ class TooManyValuesError(ValueError):
         super().__init__(f"{count} values, more than the limit of {limit}")
 
 
-def parse_values(text: str, limit: int | None = None) -> tuple[tuple[float, ...], str]:
+class AxisValues(NamedTuple):
+    """A swept key's values and how they were given: ``"log"``, ``"lin"`` or ``"list"``."""
+
+    values: tuple[Any, ...]
+    spacing: str
+
+
+def parse_values(text: str, limit: int | None = None) -> AxisValues:
     """``start:stop:lin|log:n`` -> n values, ``a,b,c`` -> a list, ``a`` -> one value.
 
     Returns ``(values, spacing)`` with spacing ``lin``, ``log`` or ``list``. Raises
@@ -60,15 +67,15 @@ def parse_values(text: str, limit: int | None = None) -> tuple[tuple[float, ...]
         if m["spacing"] == "log":
             if start <= 0 or stop <= 0:
                 raise ValueError(f"log range {text!r} needs start and stop > 0")
-            return tuple(float(v) for v in np.geomspace(start, stop, n)), "log"
-        return tuple(float(v) for v in np.linspace(start, stop, n)), "lin"
+            return AxisValues(tuple(float(v) for v in np.geomspace(start, stop, n)), "log")
+        return AxisValues(tuple(float(v) for v in np.linspace(start, stop, n)), "lin")
     items = [x.strip() for x in s.split(",")]
     if limit is not None and len(items) > limit:
         raise TooManyValuesError(len(items), limit)
     if any(not x for x in items):
         raise ValueError(f"empty item in list {text!r}")
     try:
-        return tuple(float(x) for x in items), "list"
+        return AxisValues(tuple(float(x) for x in items), "list")
     except ValueError:
         raise ValueError(f"malformed list {text!r} (expected numbers separated by commas, "
                          "or start:stop:lin|log:n)") from None
@@ -84,17 +91,17 @@ def looks_log_spaced(values: Sequence[float]) -> bool:
     return bool(np.allclose(ratios, ratios[0], rtol=1e-6) and not np.allclose(steps, steps[0], rtol=1e-6))
 
 
-def axis_values(raw: Any, limit: int | None = None) -> tuple[tuple[Any, ...], str]:
+def axis_values(raw: Any, limit: int | None = None) -> AxisValues:
     """A key's values as a spec gives them (text in the grammar above, a YAML list of numbers
     or strings, or one number) -> ``(values, spacing)``; raises ``ValueError``
     (:class:`TooManyValuesError` beyond ``limit``)."""
     if isinstance(raw, str):
         values, spacing = parse_values(raw, limit)
-        return values, ("log" if spacing == "list" and looks_log_spaced(values) else spacing)
+        return AxisValues(values, "log" if spacing == "list" and looks_log_spaced(values) else spacing)
     if isinstance(raw, bool):
         raise ValueError(f"values must be numbers or strings, got {raw!r}")
     if isinstance(raw, int | float):
-        return (raw,), "list"
+        return AxisValues((raw,), "list")
     if not isinstance(raw, list):
         raise ValueError("expected a list of values, a range start:stop:lin|log:n, or one value")
     if not raw:
@@ -127,6 +134,5 @@ def format_value(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-__all__ = ["GAMMA_KEYS", "SPACINGS", "TooManyValuesError", "axis_label", "axis_values", "format_value",
-           "looks_log_spaced",
-           "parse_values"]
+__all__ = ["GAMMA_KEYS", "SPACINGS", "AxisValues", "TooManyValuesError", "axis_label", "axis_values",
+           "format_value", "looks_log_spaced", "parse_values"]
