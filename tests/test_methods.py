@@ -229,3 +229,26 @@ def test_a_compile_is_announced_once_per_process(tmp_path, monkeypatch, caplog):
         rcsim.run(cfg)
     lines = [r.getMessage() for r in caplog.records if r.name == "rcsim.compile"]
     assert len(lines) == 1 and lines[0].startswith("compiling the open_loop closed loop, once")
+
+
+def test_the_method_table_is_the_one_place_a_method_is_named():
+    """solver.method's choices, the SUNDIALS-only check and the docs' table all come from
+    rcsim.solvers.METHODS: a method in the table is accepted by a config and listed in the docs;
+    a name outside it is refused."""
+    import typing
+
+    from rcsim import solvers
+    from rcsim.io.config import Solver
+
+    assert typing.get_args(Solver.model_fields["method"].annotation) == solvers.NAMES
+    assert Solver().method == "cvodes" == solvers.NAMES[0]
+    assert solvers.CASADI == ("cvodes", "idas")
+    for name in solvers.NAMES:
+        assert Solver(method=name).method == name
+    with pytest.raises(ValueError, match="cvodes"):
+        Solver(method="euler")
+    from pathlib import Path
+
+    docs = (Path(__file__).parents[1] / "docs" / "solvers.md").read_text()
+    table = docs[docs.index("## The methods"):docs.index("## What a run does")]
+    assert all(f"`{name}`" in table for name in solvers.NAMES)

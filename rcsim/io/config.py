@@ -26,6 +26,9 @@ from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..laws import laws
 from ..model.aircraft import BUILTIN, COEFFICIENT_NAMES
+from ..solvers import CASADI as CASADI_METHODS
+from ..solvers import NAMES as METHOD_NAMES
+from ..solvers import REMOVED as REMOVED_METHODS
 
 
 def law_names() -> tuple[str, ...]:
@@ -41,10 +44,6 @@ class Targets(Model):
     lambda_r: PositiveFloat = 1.5
 
 
-SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
-CASADI_METHODS = ("cvodes", "idas")
-REMOVED_METHODS = {"auto": "cvodes", "radau5": "cvodes", "dopri5": "cvodes"}
-"""Methods of rcsim's former own solvers (before 0.2) -> what replaces them."""
 
 MAX_OUTPUT_SAMPLES = 10_000_000
 """Most output samples of a run (``duration_s / solver.output_dt_s + 1``): checked when a config
@@ -78,7 +77,7 @@ class Solver(Model):
     per output interval. ``jit``: compile the closed loop to machine code (``auto``: when a C
     compiler is found; cached on disk)."""
 
-    method: Literal["cvodes", "idas", "RK45", "DOP853", "Radau", "BDF", "LSODA"] = "cvodes"
+    method: Literal[METHOD_NAMES] = METHOD_NAMES[0]  # the table in rcsim/solvers.py
     # rtol 1e-8, atol 1e-10 keep every metric of a run within 1e-3 deg of a 1e-11 run across
     # the gamma range (docs/solvers.md).
     rtol: PositiveFloat = 1e-8

@@ -44,6 +44,7 @@ import casadi as ca
 import numpy as np
 
 from ..base.buffers import Call, f64, signals_through_casadi
+from ..solvers import METHODS, Method
 from .closedloop import MARGINS, ClosedLoop
 
 CHUNK_INTERVALS = 20_000
@@ -81,34 +82,6 @@ class Outcome(Enum):
 _FLAGS = {"CV_TOO_MUCH_WORK": Outcome.MAX_STEPS, "IDA_TOO_MUCH_WORK": Outcome.MAX_STEPS,
           "CV_ERR_FAILURE": Outcome.STEP_FAILURE, "CV_CONV_FAILURE": Outcome.STEP_FAILURE,
           "IDA_ERR_FAIL": Outcome.STEP_FAILURE, "IDA_CONV_FAIL": Outcome.STEP_FAILURE}
-
-
-@dataclass(frozen=True)
-class Method:
-    """One integration method: its ``name`` (``solver.method``), the CasADi plugin (or None
-    for scipy's), what it is, and its CasADi options from the solver settings."""
-
-    name: str
-    plugin: str | None
-    description: str
-    options: Callable[[Any], dict] = lambda s: {}
-
-
-def _sundials(s) -> dict:
-    return {"reltol": s.rtol, "abstol": s.atol, "max_num_steps": s.max_steps,
-            "disable_internal_warnings": True,
-            **({"max_step_size": s.max_step_s} if s.max_step_s is not None else {})}
-
-
-METHODS: dict[str, Method] = {m.name: m for m in (
-    Method("cvodes", "cvodes", "SUNDIALS CVODES: variable-order BDF, Newton with the exact Jacobian (AD)",
-           _sundials),
-    Method("idas", "idas", "SUNDIALS IDAS: variable-order BDF for DAEs, the ODE as a DAE, exact Jacobian",
-           _sundials),
-    *(Method(n, None, f"scipy.integrate.solve_ivp {n} over the same compiled vector field (a cross-check)")
-      for n in ("RK45", "DOP853", "Radau", "BDF", "LSODA")),
-)}
-"""``solver.method`` -> :class:`Method`: the one place a method is declared."""
 
 
 @dataclass(frozen=True)
