@@ -289,7 +289,7 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
     """On main the second sweep called the running one's journal "interrupted", and
     ``--resume`` / ``--force`` while it ran crashed with FileNotFoundError when it finished."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.5 s a run (1e5 steps)
+                      + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run (25,000 steps)
     # 8 runs: the first sweep is still running for several seconds after its first journal line,
     # and the resumed sweep has at most 7 runs left (the test's cost, about 5 s)
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
@@ -318,7 +318,7 @@ def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
     """SIGTERM ends a sweep like Ctrl-C: one line, exit 143, the journal kept for --resume, the
     lock removed. On main SIGTERM killed the process (no message, the lock code absent)."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # about 0.5 s a run
+                      + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"
