@@ -17,12 +17,14 @@ from typing import Any
 @dataclass(frozen=True)
 class Method:
     """One integration method: its ``name`` (``solver.method``), the CasADi plugin (or None
-    for scipy's), what it is, and its CasADi options from the solver settings."""
+    for scipy's), what it is, its CasADi options from the solver settings, and whether it
+    takes the exact Jacobian."""
 
     name: str
     plugin: str | None
     description: str
     options: Callable[[Any], dict] = lambda s: {}
+    jacobian: bool = True
 
 
 def sundials_options(s) -> dict:
@@ -37,7 +39,8 @@ METHODS: dict[str, Method] = {m.name: m for m in (
            sundials_options),
     Method("idas", "idas", "SUNDIALS IDAS: variable-order BDF for DAEs, the ODE as a DAE, exact Jacobian",
            sundials_options),
-    *(Method(n, None, f"scipy.integrate.solve_ivp {n} over the same compiled vector field (a cross-check)")
+    *(Method(n, None, f"scipy.integrate.solve_ivp {n} over the same compiled vector field (a cross-check)",
+             jacobian=n not in ("RK45", "DOP853"))
       for n in ("RK45", "DOP853", "Radau", "BDF", "LSODA")),
 )}
 """``solver.method`` -> :class:`Method`: the one place a method is declared."""

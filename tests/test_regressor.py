@@ -46,9 +46,9 @@ def test_regressor_identity(config, rng):
     worst = 0.0
     for y in random_closed_loop_states(case, rng, 300):
         x2d_dot = along_field(lambda yy: step1_at(yy, case)[1], y, case, h=1e-4)
-        expected = S_inv @ (np.ravel(f2w(y[:N_PLANT], c)) - x2d_dot)
+        expected = S_inv @ (f2w(y[:N_PLANT], c).full().ravel() - x2d_dot)
         got = psi_at(y, case) @ case.analysis.w_a
-        scale = np.max(np.abs(S_inv @ np.ravel(f2w(y[:N_PLANT], c)))) + np.max(np.abs(S_inv @ x2d_dot))
+        scale = np.max(np.abs(S_inv @ f2w(y[:N_PLANT], c).full().ravel())) + np.max(np.abs(S_inv @ x2d_dot))
         worst = max(worst, np.max(np.abs(got - expected)) / scale)
     assert worst <= 1e-6, worst
 

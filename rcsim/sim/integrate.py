@@ -492,9 +492,9 @@ def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
         return -1.0 if math.isnan(v) else min(v, 1e300)
 
     region.terminal = True
-    implicit = settings.method in ("Radau", "BDF", "LSODA")
+    with_jac = {"jac": jacobian} if METHODS[settings.method].jacobian else {}  # explicit ones warn of a jac
     sol = solve_ivp(fun, (t_out[0], t_out[-1]), y0, method=settings.method, t_eval=t_out, events=[region],
-                    rtol=settings.rtol, atol=settings.atol, jac=jacobian if implicit else None,
+                    rtol=settings.rtol, atol=settings.atol, **with_jac,
                     max_step=settings.max_step_s if settings.max_step_s is not None else np.inf)
     Y, t = sol.y.T, sol.t
     stats = {**counts, "nlu": int(sol.nlu), "naccept": int(sol.t.size)}
