@@ -20,6 +20,28 @@ ALIAS_BOMB = "".join(f"{c}: &{c} [{', '.join(['*' + p] * 9 if p else ['x'] * 9)}
 """A YAML alias bomb: nine levels of nine aliases each, 9^9 (387 million) leaves once expanded."""
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_closed_loops(tmp_path_factory):
+    """Compile (or load from the on-disk cache) the closed loop of every shipped config and
+    every paper case before the first test. On a fresh machine the first run of each law
+    prints a compile notice; tests that count the lines a command prints must not depend on
+    whether an earlier test happened to compile that law first. Under pytest-xdist the first
+    worker compiles and the others wait on the lock and load the cache."""
+    import fcntl
+
+    import rcsim
+    from rcsim.experiments.reproduce import load_cases
+    from rcsim.sim.simulate import compiled_loop
+
+    lock = tmp_path_factory.getbasetemp().parent / "rcsim-compile.lock"
+    with open(lock, "w") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        cases = [rcsim.load_case(p) for p in sorted(CONFIGS.glob("*.yaml"))]
+        for case in [*cases, *load_cases().values()]:
+            compiled_loop(case)
+        fcntl.flock(f, fcntl.LOCK_UN)
+
+
 @pytest.fixture(autouse=True)
 def _close_figures():
     yield
