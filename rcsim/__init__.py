@@ -23,6 +23,7 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
                           "OutputWriteError", "ParameterFileError", "RcsimError", "ResultFileError",
                           "SweepError"),
     "rcsim.experiments.campaign": ("load_campaign", "run_campaign"),
+    "rcsim.experiments.margins": ("loop_margins",),
     "rcsim.experiments.sweeps.engine": ("run_sweep",),
     "rcsim.experiments.sweeps.plan": ("gamma_plan", "load_spec"),
     "rcsim.io.config": ("Config", "load_config", "validate_config"),

@@ -16,6 +16,8 @@ from rich.table import Table
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..base.limits import MAX_RUNS
 from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, show_notices
+from .frontier import frontier_command
+from .margins import margins_command
 from .rolls import rolls_command
 from .sweep import sweep_command
 from .tune import tune_command
@@ -55,6 +57,15 @@ def _options(
 app.command("sweep")(sweep_command)
 app.command("rolls")(rolls_command)
 app.command("tune")(tune_command)
+app.command("margins")(margins_command)
+app.command("frontier")(frontier_command)
+
+
+def _evaluations(result: Result) -> str:
+    """The run's right-hand-side evaluations; a sampled-data run integrates one held interval per
+    call of a mapped function, whose calls CasADi does not count."""
+    nfev = int(result.stats.get("nfev", 0))
+    return f"{nfev} evaluations" if nfev else "evaluations not counted (sampled-data run)"
 
 
 def print_summary(result: Result, out: Path | None = None) -> None:
@@ -71,8 +82,8 @@ def print_summary(result: Result, out: Path | None = None) -> None:
         ("peak p, q, r", f"{s['p_peak_degps']:.2f}, {s['q_peak_degps']:.2f}, {s['r_peak_degps']:.2f} deg/s"),
         ("peak delta_a, delta_r, delta_e",
          f"{s['delta_a_peak_deg']:.2f}, {s['delta_r_peak_deg']:.2f}, {s['delta_e_peak_deg']:.2f} deg"),
-        ("solver", f"{result.attrs.get('solver_method', '?')}: {int(result.stats.get('nfev', 0))} "
-                   f"evaluations, {1e3 * result.stats.get('integration_s', 0.0):.1f} ms"),
+        ("solver", f"{result.attrs.get('solver_method', '?')}: {_evaluations(result)}, "
+                   f"{1e3 * result.stats.get('integration_s', 0.0):.1f} ms"),
     ]
     if result.stats.get("build_s", 0.0) >= 0.1:  # the closed loop was compiled (or built) first
         rows.append(("closed loop built and compiled", f"{result.stats['build_s']:.2f} s, once"))
@@ -97,6 +108,9 @@ def run(
     ] = None,
     force: Annotated[bool, typer.Option(
         "--force", help="overwrite an existing output (without --out: results/<stem>.h5 itself)")] = False,
+    profile: Annotated[Path | None, typer.Option(
+        "--profile", help="a hardware profile laid over the config (profiles/realistic.yaml)",
+        show_default=False)] = None,
 ) -> None:
     """Run one config and write its time histories to HDF5 (never over an existing result
     unless --out and --force name it)."""
@@ -108,7 +122,13 @@ def run(
     target = out if out is not None else default_output(config)
     number = out is None and not force
     try:
-        case = load_case(config)
+        if profile is None:
+            case = load_case(config)
+        else:
+            from ..io.config import load_config
+            from ..io.profile import load_profile, profiled
+
+            case = load_case(profiled(load_config(config), load_profile(profile)), str(config))
         check_writable(target, force or number)
     except RcsimError as exc:
         fail(exc)
@@ -342,15 +362,19 @@ def campaign(
         help=f"refuse campaigns of more runs (controllers x draws) than this (default {MAX_RUNS})")] = None,
     strict: Annotated[bool, typer.Option(
         "--strict", help="exit 3 if any run failed (default: exit 0, the failures counted)")] = False,
+    profile: Annotated[Path | None, typer.Option(
+        "--profile", help="a hardware profile laid over every controller (profiles/realistic.yaml)",
+        show_default=False)] = None,
 ) -> None:
     """Run controllers on the same perturbed aircraft; report success rates and worst cases."""
     from ..experiments.campaign import load_campaign, run_campaign
     from ..experiments.executors import make_executor
-    from .sweep import PlanningProgress, execute, parse_max_runs
+    from .sweep import PlanningProgress, execute, parse_max_runs, profile_options
 
     planning = PlanningProgress()
     try:
-        plan = load_campaign(file, max_runs=parse_max_runs(max_runs), progress=planning)
+        plan = load_campaign(file, max_runs=parse_max_runs(max_runs), progress=planning,
+                             overrides=profile_options(profile))
         ex = make_executor(executor, workers=workers, scheduler=scheduler)
     except RcsimError as exc:
         planning.close()

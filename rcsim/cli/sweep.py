@@ -121,6 +121,9 @@ def sweep_command(
         = None,
     strict: Annotated[bool, typer.Option(
         "--strict", help="exit 3 if any run failed (default: exit 0, the failures listed)")] = False,
+    profile: Annotated[Path | None, typer.Option(
+        "--profile", help="a hardware profile laid over every run (profiles/realistic.yaml)",
+        show_default=False)] = None,
 ) -> None:
     """Run a parameter sweep into one HDF5 file: a gamma sweep or any keys of a sweep spec."""
     from ..experiments.executors import make_executor
@@ -132,7 +135,7 @@ def sweep_command(
     try:
         limit = parse_max_runs(max_runs)
         histories = parse_histories(save_histories)
-        overrides = parse_overrides(set_)
+        overrides = {**profile_options(profile), **parse_overrides(set_)}
         if target == "gamma":
             if base_config is None:
                 raise RcsimError("rcsim sweep gamma: BASE_CONFIG is required")
@@ -158,6 +161,15 @@ def sweep_command(
     _print_outcome(plan, outcome)
     if strict and outcome.count(Status.FAILED):
         raise typer.Exit(code=EXIT_FAILED)
+
+
+def profile_options(path: Path | None) -> dict:
+    """``--profile``: the profile's actuator keys as overrides (applied before ``--set``'s)."""
+    if path is None:
+        return {}
+    from ..io.profile import load_profile, profile_overrides
+
+    return profile_overrides(load_profile(path)[0])
 
 
 def parse_max_runs(value: int | None) -> int:

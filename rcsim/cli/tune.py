@@ -78,6 +78,9 @@ def tune_command(
         help="after tuning, write its tuned.json as the expected file (a reviewed act)")] = False,
     expected: Annotated[Path | None, typer.Option(
         "--expected", help="expected-values JSON (default rcsim/data/tuned.json)")] = None,
+    profile: Annotated[Path | None, typer.Option(
+        "--profile", help="a hardware profile laid over every run (profiles/realistic.yaml)",
+        show_default=False)] = None,
 ) -> None:
     """Tune every law's free gains by one procedure; write tuned configs and a report."""
     from ..experiments.executors import make_executor
@@ -87,7 +90,7 @@ def tune_command(
     from ..experiments.tuning.report import same_as_tuned
     from ..experiments.tuning.select import NoFeasiblePointError
     from ..experiments.tuning.spec import TuningError
-    from .sweep import execute
+    from .sweep import execute, profile_options
 
     over, set_ = list(over or ()), list(set_ or ())
     if check:
@@ -100,7 +103,11 @@ def tune_command(
             raise TuningError("rcsim tune", None, "give a tuning file, or a config and --over KEY=VALUES "
                               "(or --check)")
         data = read_yaml(target, TuningError, what="a tuning file or a config")
-        overrides = parse_overrides(set_)
+        overrides = {**profile_options(profile), **parse_overrides(set_)}
+        if isinstance(data, dict) and "cap" in data and "budget" in data:
+            _protocol(target, over, overrides, out, force, resume, make_executor(executor, workers=workers,
+                                                                                 scheduler=scheduler))
+            return
         if isinstance(data, dict) and "laws" in data:
             if over:
                 raise TuningError("--over", None, f"only with a config; {target} is a tuning file (its laws "
@@ -152,6 +159,31 @@ def tune_command(
         except RcsimError as exc:
             fail(exc)
         console.print(f"updated expected values: {path}", highlight=False)
+
+
+def _protocol(target: Path, over: list[str], overrides: dict, out: Path | None, force: bool, resume: bool,
+              ex) -> None:
+    """``rcsim tune PROTOCOL``: the comparison protocol (:mod:`rcsim.experiments.tuning.protocol`)."""
+    from ..experiments.tuning.protocol import run_protocol
+    from ..experiments.tuning.spec import TuningError
+
+    if over:
+        fail(TuningError("--over", None, f"only with a config; {target} is a protocol file"))
+    target_dir = out if out is not None else Path("results") / f"protocol_{target.stem}"
+    try:
+        outcomes = run_protocol(target, target_dir, overrides, executor=ex, force=force, resume=resume)
+    except (RcsimError, OutputExistsError) as exc:
+        fail(exc)
+    for label, o in outcomes.items():
+        if o.chosen is None:
+            console.print(f"  {label}: {o.runs} runs, no feasible point", highlight=False)
+            continue
+        bw = ", ".join(f"{b:.4g}" for b in o.bandwidth[o.chosen])
+        console.print(f"  {label}: {o.runs} runs; {_gains(o.points[o.chosen])}: robust J "
+                      f"{o.objective[o.chosen]:.4g} deg, crossovers (roll, yaw, pitch) {bw} rad/s",
+                      highlight=False, markup=False)
+    console.print(f"wrote {target_dir / 'report.md'}, report.json, sweep_*.h5, *_protocol.yaml",
+                  highlight=False)
 
 
 def _gains(point: dict) -> str:

@@ -65,7 +65,16 @@ from ..plotting.sweeps import campaign_figures
 from ..sim.case import resolve_aircraft
 from ..sim.metrics import METRICS
 from .sweeps.engine import run_sweep
-from .sweeps.plan import MAX_RUNS, PROGRESS_EVERY, Axis, Plan, PlanProgress, points_of, too_many_runs
+from .sweeps.plan import (
+    MAX_RUNS,
+    PROGRESS_EVERY,
+    Axis,
+    Plan,
+    PlanProgress,
+    apply_fixed,
+    points_of,
+    too_many_runs,
+)
 from .sweeps.records import RunRecord
 
 FLIP_TRIES = 100
@@ -172,10 +181,13 @@ class CampaignPlan(Plan):
 
 
 def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
-                  progress: PlanProgress | None = None) -> CampaignPlan:
+                  progress: PlanProgress | None = None,
+                  overrides: Mapping[str, Any] | None = None) -> CampaignPlan:
     """Read, validate and plan a campaign: every run's config is built before anything runs.
     More than ``max_runs`` runs (controllers x draws; None: no limit) are refused before any
-    is built; ``progress(done, total)`` follows the building."""
+    is built; ``progress(done, total)`` follows the building; ``overrides`` (dotted keys, e.g. a
+    hardware profile's: :func:`rcsim.io.profile.profile_overrides`) are set in every
+    controller's config after the campaign's ``fixed`` keys."""
     p = path_argument(path, "path", "load_campaign")
     spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
     unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
@@ -193,6 +205,8 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
         try:
             cfg = load_config(cpath)
             bases[label] = cfg.with_updates(dict(spec.fixed), str(p)) if spec.fixed else cfg
+            if overrides:
+                bases[label] = apply_fixed(bases[label], overrides, "--profile", "", CampaignError)
         except ConfigError as exc:
             raise CampaignError(p, f"controllers.{label}", str(exc)) from None
     first = next(iter(bases.values()))

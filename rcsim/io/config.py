@@ -86,6 +86,10 @@ class Solver(Model):
     output_dt_s: PositiveFloat = 0.005
     max_steps: PositiveInt = 50_000
     jit: Literal["auto", "on", "off"] = "auto"
+    chunk_s: PositiveFloat | None = Field(
+        None, description="integrate in chunks of at most this long (s), the region checked between them: "
+        "a run with region stop bounds then ends soon after it crosses one (default: one call per 100 s at "
+        "the default output_dt_s)")
 
     @model_validator(mode="before")
     @classmethod
@@ -115,27 +119,46 @@ class Noise(Model):
     seed: Annotated[int, Field(ge=0)] = 0
 
 
+DEFAULT_PADE_ORDER = 4
+"""The default order of the delay's Pade approximant: its phase error is 0.05 deg at
+``w tau = pi`` and 0.31 deg at ``1.25 pi`` (order 3: 1.1 and 4.2 deg; order 5: 0.001 and
+0.014 deg), and a delay margin puts ``w_c tau = PM <= pi`` at the crossover (docs/actuators.md)."""
+
+
 class Actuators(Model):
     """Actuator realism and sampled-data control (docs/actuators.md); all off by default."""
 
     position_limit_deg: Vec3Pos | None = None
     rate_limit_degps: Vec3Pos | None = None
     lag_s: Vec3Pos | None = None
+    bandwidth_radps: Vec3Pos | None = Field(
+        None, description="second-order actuators: natural frequency per surface (rad/s)")
+    damping: Vec3Pos | None = Field(None, description="second-order actuators: damping ratio per surface")
+    delay_s: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] | None = Field(
+        None, description="transport delay on the command path (s), as a Pade approximant")
+    delay_pade_order: Annotated[int, Field(ge=1, le=10)] = DEFAULT_PADE_ORDER
     sample_rate_hz: PositiveFloat | None = None
     noise: Noise | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> Actuators:
-        if self.rate_limit_degps is not None and self.lag_s is None and self.sample_rate_hz is None:
-            raise ValueError("rate_limit_degps needs lag_s (actuator states) or sample_rate_hz (ZOH)")
+        dynamic = self.lag_s is not None or self.bandwidth_radps is not None
+        if self.rate_limit_degps is not None and not dynamic and self.sample_rate_hz is None:
+            raise ValueError("rate_limit_degps needs lag_s or bandwidth_radps (actuator states) or "
+                             "sample_rate_hz (ZOH)")
         if self.noise is not None and self.sample_rate_hz is None:
             raise ValueError("noise needs sample_rate_hz (the error is drawn at each sample)")
+        if self.lag_s is not None and self.bandwidth_radps is not None:
+            raise ValueError("give lag_s (first-order actuators) or bandwidth_radps (second-order), not both")
+        if self.bandwidth_radps is not None and self.damping is None:
+            raise ValueError("bandwidth_radps needs damping (second-order actuators)")
         return self
 
     @property
     def active(self) -> bool:
         return any(v is not None for v in (self.position_limit_deg, self.rate_limit_degps, self.lag_s,
-                                           self.sample_rate_hz, self.noise))
+                                           self.bandwidth_radps, self.delay_s, self.sample_rate_hz,
+                                           self.noise))
 
 
 class Region(Model):
@@ -143,6 +166,11 @@ class Region(Model):
 
     theta_max_deg: Annotated[float, Field(gt=0.0, lt=90.0)] = 85.0
     det_G1_min: PositiveFloat = 0.01
+    deflection_max_deg: PositiveFloat | None = Field(
+        None, description="stop the run when a deflection exceeds this (deg); default: never")
+    tracking_max_deg: PositiveFloat | None = Field(
+        None, description="stop the run when |phi - phi_ref|, |alpha - alpha_ref| or |beta| exceeds this "
+        "(deg)")
 
 
 class Config(Model):
@@ -283,5 +311,6 @@ def config_to_yaml(cfg: Config) -> str:
     return yaml.dump(cfg.model_dump(mode="json"), Dumper=_DUMPER, sort_keys=False)
 
 
-__all__ = ["BUILTIN", "MAX_OUTPUT_SAMPLES", "Config", "config_to_yaml", "load_config", "output_samples",
+__all__ = ["BUILTIN", "DEFAULT_PADE_ORDER", "MAX_OUTPUT_SAMPLES",
+           "Config", "config_to_yaml", "load_config", "output_samples",
            "packaged_configs_dir", "validate_config"]

@@ -5,9 +5,16 @@ states them.
 - position limits ``|delta_i| <= pos_max_i``;
 - rate limits ``|delta_i'| <= rate_max_i``;
 - a first-order lag ``tau_i delta_i' = sat(delta_cmd_i) - delta_i`` (actuator states);
+- or a second-order actuator ``delta_i'' = omega_i^2 (sat(delta_cmd_i) - delta_i) - 2 zeta_i omega_i
+  delta_i'`` (position and rate states; the rate limit acts on the position's rate);
+- a transport delay ``delay_s`` on the command path, as a Pade approximant of stated order
+  (:func:`pade`): linear states per surface, the delay itself a parameter;
 - a sampled-data controller: the command is computed at ``t_k = k dt`` and held (ZOH);
 - seeded sensor noise: at each sample instant the controller's measurement of the plant
   state gets a fresh Gaussian error, held until the next sample.
+
+Signal path: law command -> [sample and hold] -> [delay] -> [position limit] -> [lag or
+second-order actuator, rate limit] -> plant.
 
 Semantics: the controller's own states (command generators, xs, estimates) integrate
 continuously from the (noisy, held) measurement; with ZOH only the deflection command is
@@ -19,15 +26,31 @@ an input of the closed loop that the integrator updates at sample instants (:fun
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import casadi as ca
+import numpy as np
 
-from ..model.layout import PLANT_ENTRIES, SURFACES, BlockSpec
+from ..model.layout import ACTUATOR, PLANT_ENTRIES, SURFACES, BlockSpec
 
 PARAMS = (BlockSpec("actuator", ("pos_max_a", "pos_max_r", "pos_max_e", "rate_max_a", "rate_max_r",
-                                 "rate_max_e", "tau_a", "tau_r", "tau_e", "sample_dt"), "rad, rad/s, s"),)
-"""Position limits, rate limits, lag time constants and the sample interval."""
+                                 "rate_max_e", "tau_a", "tau_r", "tau_e", "sample_dt", "omega_a", "omega_r",
+                                 "omega_e", "zeta_a", "zeta_r", "zeta_e", "delay_s"),
+                    "rad, rad/s, s, rad/s, -, s"),)
+"""Position limits, rate limits, lag time constants, the sample interval, the second-order
+actuators' natural frequencies and damping ratios, and the transport delay."""
+POS, RATE, TAU, DT = slice(0, 3), slice(3, 6), slice(6, 9), 9
+OMEGA, ZETA, DELAY = slice(10, 13), slice(13, 16), 16
+"""Where each quantity sits in the actuator parameter block."""
+ACTUATOR_RATE = BlockSpec("actuator_rate", ("delta_a_rate", "delta_r_rate", "delta_e_rate"), "rad/s")
+"""The rates of a second-order actuator's positions."""
+
+
+def delay_block(order: int) -> BlockSpec:
+    """The Pade states of the delay, ``order`` per surface (surface-major)."""
+    return BlockSpec("delay", tuple(f"{s}_pade{k}" for s in SURFACES for k in range(order)), "rad")
 HELD = BlockSpec("held", tuple(f"{s}_held" for s in SURFACES), "rad")
 """The held command (delta_a, delta_r, delta_e) of a sampled-data controller."""
 NOISE = BlockSpec("noise", tuple(f"{n}_noise" for n in PLANT_ENTRIES), "rad, rad/s (plant-state order)")
@@ -47,11 +70,27 @@ class Hardware:
     noisy: bool = False
     """sensor noise (needs ``zoh``)"""
     rate_limited: bool = False
-    """rate limits (on the actuator states with ``lag``, else on the held command)"""
+    """rate limits (on the actuator states with ``lag`` or ``second_order``, else on the held command)"""
+    second_order: bool = False
+    """second-order actuator states (position and rate)"""
+    delay_order: int = 0
+    """order of the Pade approximant of the transport delay (0: no delay states)"""
 
     @property
     def active(self) -> bool:
-        return any((self.limited, self.lag, self.zoh, self.noisy, self.rate_limited))
+        return any((self.limited, self.lag, self.zoh, self.noisy, self.rate_limited, self.second_order,
+                    self.delay_order > 0))
+
+    @property
+    def dynamic(self) -> bool:
+        """Whether the actuator positions are states (a lag or a second-order actuator)."""
+        return self.lag or self.second_order
+
+    @property
+    def blocks(self) -> tuple[BlockSpec, ...]:
+        """The actuator's state blocks: the delay's Pade states, the positions, their rates."""
+        return (((delay_block(self.delay_order),) if self.delay_order else ())
+                + ((ACTUATOR,) if self.dynamic else ()) + ((ACTUATOR_RATE,) if self.second_order else ()))
 
     @property
     def memory(self) -> tuple[BlockSpec, ...]:
@@ -64,35 +103,99 @@ def clip(v, limit):
     return ca.fmin(limit, ca.fmax(-limit, v))
 
 
-def actuate(hw: Hardware, delta_cmd, held, position, a):
-    """The deflection the plant sees, and (with a lag) the actuator states' rates.
+@functools.cache
+def pade(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """A state-space realisation ``(A, B, C, D)`` of the diagonal ``[order/order]`` Pade
+    approximant of ``exp(-s)`` (unit delay):
 
-    ``delta_cmd`` is the law's command (the ``held`` one under ZOH); it is position-limited
-    first. With a lag, ``delta' = clip((sat(cmd) - delta) / tau, +-rate_max)``; the state then
-    never leaves the position limits if it starts inside them. ``a`` is the actuator
-    parameter vector (:data:`PARAMS`). Returns ``(delta (3,), position rates (3,) or None)``.
+        exp(-s) ~ N(-s) / N(s),   N(s) = sum_k c_k s^k,   c_k = (2n - k)! n! / ((2n)! k! (n - k)!)
+
+    (Baker & Graves-Morris, *Pade Approximants*, 2nd ed., 1996, section 1.2; the all-pass form:
+    ``|N(-jw) / N(jw)| = 1``). A delay ``tau`` is then ``x' = (A x + B u) / tau``,
+    ``y = C x + D u`` (frequency scaling ``s -> s tau``). The realisation is the controllable
+    canonical one, balanced by a diagonal similarity (:func:`scipy.linalg.matrix_balance`)."""
+    from scipy.linalg import matrix_balance
+    from scipy.signal import tf2ss
+
+    if order < 1:
+        raise ValueError(f"Pade order must be >= 1, got {order}")
+    n = order
+    c = [math.factorial(2 * n - k) * math.factorial(n) / (math.factorial(2 * n) * math.factorial(k)
+                                                            * math.factorial(n - k)) for k in range(n + 1)]
+    den = c[::-1]  # highest power first
+    num = [ck * (-1) ** k for k, ck in enumerate(c)][::-1]
+    A, B, C, D = tf2ss(num, den)
+    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    T = np.diag(scale)
+    Ti = np.diag(1.0 / scale)
+    return Ti @ A @ T, Ti @ B, C @ T, float(D[0, 0])
+
+
+def pade_response(order: int, w_tau: np.ndarray) -> np.ndarray:
+    """The Pade approximant's frequency response at ``w tau`` (complex; exact: ``exp(-j w tau)``)."""
+    A, B, C, D = pade(order)
+    s = 1j * np.asarray(w_tau, dtype=float)
+    eye = np.eye(A.shape[0])
+    return np.array([(C @ np.linalg.solve(si * eye - A, B))[0, 0] + D for si in np.ravel(s)]).reshape(s.shape)
+
+
+def _delayed(order: int, cmd, states, delay):
+    """The Pade delay of ``cmd`` (3,) by ``delay``: ``(output (3,), state rates)``. At
+    ``delay = 0`` the output is ``cmd`` itself and the states decay (``x' = -x``), so that a
+    loop built for delays equals the undelayed loop there."""
+    A, B, C, D = pade(order)
+    positive = delay > 0
+    tau = ca.if_else(positive, delay, 1.0)
+    outs, rates = [], []
+    for i in range(3):
+        x = states[i * order:(i + 1) * order]
+        xdot = (ca.mtimes(ca.DM(A), x) + ca.DM(B) * cmd[i]) / tau
+        rates.append(ca.if_else(positive, xdot, -x))
+        outs.append(ca.if_else(positive, ca.mtimes(ca.DM(C), x) + D * cmd[i], cmd[i]))
+    return ca.vertcat(*outs), ca.vertcat(*rates)
+
+
+def actuate(hw: Hardware, delta_cmd, held, states: dict, a) -> tuple:
+    """The deflection the plant sees, and the rates of the actuator's state blocks.
+
+    ``delta_cmd`` is the law's command (the ``held`` one under ZOH); it is delayed (with a
+    delay), then position-limited. With a lag, ``delta' = clip((sat(cmd) - delta) / tau,
+    +-rate_max)``; with a second-order actuator, ``delta' = clip(rho, +-rate_max)``,
+    ``rho' = omega^2 (sat(cmd) - delta) - 2 zeta omega rho``. The position is clipped to the
+    position limits. ``states``: block name -> its symbols (:attr:`Hardware.blocks`); ``a``
+    the actuator parameter vector (:data:`PARAMS`). Returns ``(delta (3,), {block: rate})``.
     """
     if not hw.active:
-        return delta_cmd, None
-    pos_max, rate_max, tau = a[0:3], a[3:6], a[6:9]
+        return delta_cmd, {}
+    rates = {}
     cmd = held if hw.zoh else delta_cmd
+    if hw.delay_order:
+        cmd, rates["delay"] = _delayed(hw.delay_order, cmd, states["delay"], a[DELAY])
     if hw.limited:
-        cmd = clip(cmd, pos_max)
-    if not hw.lag:
-        return cmd, None
-    rate = (cmd - position) / tau
+        cmd = clip(cmd, a[POS])
+    if not hw.dynamic:
+        return cmd, rates
+    position = states["actuator"]
+    if hw.second_order:
+        omega, zeta, rho = a[OMEGA], a[ZETA], states["actuator_rate"]
+        rates["actuator_rate"] = omega * omega * (cmd - position) - 2.0 * zeta * omega * rho
+        rate = rho
+    else:
+        rate = (cmd - position) / a[TAU]
     if hw.rate_limited:
-        rate = clip(rate, rate_max)
-    return (clip(position, pos_max) if hw.limited else position), rate
+        rate = clip(rate, a[RATE])
+    rates["actuator"] = rate
+    return (clip(position, a[POS]) if hw.limited else position), rates
 
 
 def hold(hw: Hardware, delta_cmd, held, a):
     """The new held command at a sample instant; without a lag, rate-limited to
     ``rate_max dt`` per sample."""
-    if hw.rate_limited and not hw.lag:
-        step = a[3:6] * a[9]
+    if hw.rate_limited and not hw.dynamic:
+        step = a[RATE] * a[DT]
         return ca.fmin(held + step, ca.fmax(held - step, delta_cmd))
     return delta_cmd
 
 
-__all__ = ["HELD", "Hardware", "NOISE", "PARAMS", "actuate", "clip", "hold"]
+__all__ = ["ACTUATOR_RATE", "HELD", "Hardware", "NOISE", "PARAMS", "actuate", "clip", "delay_block", "hold",
+           "pade",           "pade_response"]

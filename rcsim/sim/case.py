@@ -100,16 +100,21 @@ def hardware(a: Actuators) -> Hardware:
     """Which actuator features a config's ``actuators`` block turns on."""
     return Hardware(limited=a.position_limit_deg is not None, lag=a.lag_s is not None,
                     zoh=a.sample_rate_hz is not None, noisy=a.noise is not None,
-                    rate_limited=a.rate_limit_degps is not None)
+                    rate_limited=a.rate_limit_degps is not None, second_order=a.bandwidth_radps is not None,
+                    delay_order=a.delay_pade_order if a.delay_s is not None else 0)
 
 
 def _actuator_params(a: Actuators) -> list[float]:
+    """The actuator parameter block (:data:`rcsim.sim.actuators.PARAMS`) of ``a``."""
     rad = np.radians
     pos = rad(a.position_limit_deg) if a.position_limit_deg else [math.inf] * 3
     rate = rad(a.rate_limit_degps) if a.rate_limit_degps else [math.inf] * 3
     tau = a.lag_s if a.lag_s else [1.0] * 3
     dt = 1.0 / a.sample_rate_hz if a.sample_rate_hz else 0.0
-    return [*map(float, pos), *map(float, rate), *map(float, tau), dt]
+    omega = a.bandwidth_radps if a.bandwidth_radps else [1.0] * 3
+    zeta = a.damping if a.damping else [1.0] * 3
+    return [*map(float, pos), *map(float, rate), *map(float, tau), dt, *map(float, omega), *map(float, zeta),
+            float(a.delay_s or 0.0)]
 
 
 def _noise_sigma(a: Actuators) -> np.ndarray:
@@ -163,7 +168,9 @@ def build_case(cfg: Config, source: str = "<config>", aircraft: Aircraft | None 
     kn = known_of(c)
     tg = cfg.targets
     values = {"plant": c, "known": kn,
-              "region": (math.radians(cfg.region.theta_max_deg), cfg.region.det_G1_min),
+              "region": (math.radians(cfg.region.theta_max_deg), cfg.region.det_G1_min,
+                         math.radians(cfg.region.deflection_max_deg or math.inf),
+                         math.radians(cfg.region.tracking_max_deg or math.inf)),
               "targets": (math.radians(tg.phi_star_deg), math.radians(tg.alpha_star_deg), tg.lambda_r),
               "actuator": _actuator_params(a), **built.params}
     # Samples: a whole number of intervals closest to output_dt_s, ending at duration_s.

@@ -16,13 +16,16 @@ measurement error of a sampled controller; empty otherwise):
   ``p_seg = [p; t_a; h]``, ``dx/dtau = h f(t_a + tau h, x)`` for ``tau`` in ``[0, 1]``, so
   that one integrator serves runs, chunks and sample intervals of any length;
 - ``outputs``: every recorded signal (:attr:`ClosedLoop.signals`) and the region margins;
-- ``margins``: ``(theta_max - |theta|, |det G1| - det_min, the law's margin)``, each negative
-  outside where the run is valid (SPEC 2);
+- ``margins``: ``(theta_max - |theta|, |det G1| - det_min, deflection_max - max |delta|,
+  tracking_max - the largest tracking error, the law's margin)``, each negative outside where
+  the run is valid (SPEC 2) or past its stop bounds (``region.deflection_max_deg``,
+  ``region.tracking_max_deg``: infinite by default);
 - ``sample``: the new memory at a sample instant, given the new measurement error.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -34,7 +37,6 @@ from ..laws import Law, LawInput, Reference, get_law
 from ..laws.registry import describe_error
 from ..model.aircraft import Coefficients, Known
 from ..model.layout import (
-    ACTUATOR,
     DEFLECTION_SIGNALS,
     PLANT,
     PLANT_SIGNALS,
@@ -54,9 +56,10 @@ from .actuators import Hardware
 
 CORE_PARAMS = (BlockSpec("plant", Coefficients._fields, "rad, rad/s, s, ft/s"),
                BlockSpec("known", Known._fields, "1/s, rad, rad"),
-               BlockSpec("region", ("theta_max", "det_G1_min"), "rad, -"))
+               BlockSpec("region", ("theta_max", "det_G1_min", "deflection_max", "tracking_max"),
+                         "rad, -, rad, rad"))
 """The airframe's true coefficients (the plant only), what the controller knows, the region."""
-MARGINS = ("theta", "det_G1", "law")
+MARGINS = ("theta", "det_G1", "deflection", "tracking", "law")
 """The margins' order (:func:`margins`)."""
 REFERENCE_SIGNALS = tuple(scalar_signal(f"{n}_ref", "rad", Role.REFERENCE, of=(n,)) for n in ("phi", "alpha",
                                                                                                  "beta"))
@@ -115,8 +118,9 @@ class ClosedLoop:
 
 def state_blocks(law: Law, hw: Hardware) -> tuple[BlockSpec, ...]:
     """The plant, the command generators (if the law uses them), the law's blocks and the
-    actuator positions (with a lag)."""
-    return (PLANT, *((REFERENCE,) if law.reference else ()), *law.blocks, *((ACTUATOR,) if hw.lag else ()))
+    actuator's states (:attr:`Hardware.blocks`: the delay's Pade states, the positions with a
+    lag or a second-order actuator, and the latter's rates)."""
+    return (PLANT, *((REFERENCE,) if law.reference else ()), *law.blocks, *hw.blocks)
 
 
 def param_blocks(law: Law, hw: Hardware) -> tuple[BlockSpec, ...]:
@@ -169,7 +173,11 @@ def _law_control(law: Law, inp: LawInput):
     return out
 
 
-def _parts(loop_layout: tuple[Layout, Layout, Layout], law: Law, st: Structure, t, x, p, u) -> _Parts:
+def _parts(loop_layout: tuple[Layout, Layout, Layout], law: Law, st: Structure, t, x, p, u,
+           measured_in=None, command_in=None) -> _Parts:
+    """The pieces of the closed loop; ``measured_in`` replaces the measured plant state the law
+    sees and ``command_in`` the command entering the actuators (the loop broken there, for
+    linear analysis: :func:`broken`)."""
     states, params, memory = loop_layout
     hw = st.hardware
     X, P, U = _views(states, x), _views(params, p), _views(memory, u)
@@ -177,6 +185,8 @@ def _parts(loop_layout: tuple[Layout, Layout, Layout], law: Law, st: Structure, 
     kn = Known(*ca.vertsplit(P["known"]))
     plant = X["plant"]
     measured = plant + U["noise"] if hw.noisy else plant
+    if measured_in is not None:
+        measured = measured_in
     rates: dict[str, Any] = {}
     ref, signals = None, {}
     if law.reference:
@@ -189,15 +199,28 @@ def _parts(loop_layout: tuple[Layout, Layout, Layout], law: Law, st: Structure, 
     out = _law_control(law, inp)
     rates.update(out.rates)
     held = U.get("held")
-    delta, act_rate = actuators.actuate(hw, out.delta, held, X.get("actuator"), P.get("actuator"))
-    if act_rate is not None:
-        rates["actuator"] = act_rate
+    if command_in is None and measured_in is None:
+        delta, act_rates = actuators.actuate(hw, out.delta, held, X, P.get("actuator"))
+    else:  # a broken loop is a continuous-time one: no sample-and-hold
+        continuous = dataclasses.replace(hw, zoh=False, noisy=False)
+        cmd = out.delta if command_in is None else command_in
+        delta, act_rates = actuators.actuate(continuous, cmd, None, X, P.get("actuator"))
+    rates.update(act_rates)
     rates["plant"] = PLANTS[st.plant](plant, delta, c)
     xdot = ca.vertcat(*(rates[b.name] for b in states))
     x1, theta = plant[0:3], plant[6]
     law_margin = out.margin if out.margin is not None else ca.inf
-    margins = ca.vertcat(P["region"][0] - ca.fabs(theta), ca.fabs(det_G1(x1, theta, kn)) - P["region"][1],
-                         law_margin)
+    reg = P["region"]
+    # a run's stop bounds (inf by default): the largest deflection, and the largest tracking error
+    # |phi - phi_r|, |alpha - alpha_r|, |beta| (the campaign's measures) where the law tracks
+    if law.reference:
+        errors = (ca.fabs(plant[0] - signals["phi_ref"]), ca.fabs(plant[1] - signals["alpha_ref"]),
+                  ca.fabs(plant[2]))
+        tracking = ca.fmax(ca.fmax(errors[0], errors[1]), errors[2])
+    else:
+        tracking = ca.SX(0.0)
+    margins = ca.vertcat(reg[0] - ca.fabs(theta), ca.fabs(det_G1(x1, theta, kn)) - reg[1],
+                         reg[2] - ca.mmax(ca.fabs(delta)), reg[3] - tracking, law_margin)
     signals.update({n: plant[i] for i, n in enumerate(s.name for s in PLANT_SIGNALS)})
     signals.update({n: delta[i] for i, n in enumerate(SURFACES)})
     if hw.active:
@@ -218,7 +241,7 @@ def build(st: Structure) -> ClosedLoop:
     memory = make_layout(hw.memory)
     signals = signal_specs(law, hw)
     out_layout = make_layout([*(BlockSpec(s.name, s.entries, s.units) for s in signals),
-                              BlockSpec("margins", MARGINS, "rad, -, -")])
+                              BlockSpec("margins", MARGINS, "rad, -, rad, rad, -")])
     layouts = (states, params, memory)
     t, tau = ca.SX.sym("t"), ca.SX.sym("tau")
     x, p, u = ca.SX.sym("x", states.n), ca.SX.sym("p", params.n), ca.SX.sym("u", memory.n)
@@ -258,6 +281,49 @@ def _state_jacobian(ode: ca.Function) -> ca.Function:
                        [*ode.name_in(), *(f"out_{n}" for n in ode.name_out())], names)
 
 
+BREAKS = ("input", "output")
+"""Where :func:`broken` opens the loop: at the actuator inputs (the law's command, 3 channels)
+or at the measured outputs (the plant state the law sees, 7 channels)."""
+
+
+@functools.cache
+def broken(st: Structure, at: str = "input") -> ca.Function:
+    """The closed loop of ``st`` opened at the actuator inputs (``at="input"``) or at the
+    measured outputs (``"output"``), linearised by AD:
+    ``linear(t, x, p, u, v) -> (A, B, C, D)`` with ``x' = f(t, x, v)``, ``y = g(t, x, v)``,
+    ``A = df/dx``, ``B = df/dv``, ``C = dg/dx``, ``D = dg/dv``.
+
+    At the input, ``v`` replaces the command entering the actuator path (delay, limits,
+    actuator dynamics; the sample-and-hold is not modelled: a continuous-time loop) and ``y``
+    is the law's command; at the output, ``v`` replaces the measured plant state the law sees
+    and ``y`` is the plant state. Closing ``v = y`` gives back the closed loop. Built once per
+    structure and evaluated in CasADi's virtual machine: it is not part of the compiled
+    functions, so the simulation path does not pay for it.
+    """
+    if at not in BREAKS:
+        raise ValueError(f"at must be one of {BREAKS}, got {at!r}")
+    law = get_law(st.law)
+    hw = st.hardware
+    states = make_layout(state_blocks(law, hw))
+    params = make_layout(param_blocks(law, hw))
+    memory = make_layout(hw.memory)
+    t = ca.SX.sym("t")
+    x, p, u = ca.SX.sym("x", states.n), ca.SX.sym("p", params.n), ca.SX.sym("u", memory.n)
+    if at == "input":
+        v = ca.SX.sym("v", 3)
+        here = _parts((states, params, memory), law, st, t, x, p, u, command_in=v)
+        y = here.delta_cmd
+    else:
+        v = ca.SX.sym("v", PLANT.size)
+        here = _parts((states, params, memory), law, st, t, x, p, u, measured_in=v)
+        y = _views(states, x)["plant"]
+    f = here.xdot
+    return ca.Function(f"linear_{at}", [t, x, p, u, v],
+                       [ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, v)),
+                        ca.densify(ca.jacobian(y, x)), ca.densify(ca.jacobian(y, v))],
+                       ["t", "x", "p", "u", "v"], ["A", "B", "C", "D"])
+
+
 def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
     """The flat parameter vector of ``values`` (block name -> number or sequence) in the
     order of :attr:`ClosedLoop.params`; every block must be given, with its size."""
@@ -271,5 +337,6 @@ def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
     return out
 
 
-__all__ = ["CORE_PARAMS", "ClosedLoop", "Functions", "MARGINS", "Structure", "build", "parameter_vector",
+__all__ = ["BREAKS", "CORE_PARAMS", "ClosedLoop", "broken",
+           "Functions", "MARGINS", "Structure", "build", "parameter_vector",
            "param_blocks", "signal_specs", "state_blocks"]

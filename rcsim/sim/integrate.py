@@ -93,6 +93,10 @@ class Settings:
     atol: float = 1e-10
     max_step_s: float | None = None
     max_steps: int = 50_000
+    chunk_s: float | None = None
+    """Integrate in chunks of at most this long (s): a region exit is found after the chunk it
+    happens in, so a run with stop bounds ends soon after it crosses one (None: chunks of
+    :data:`CHUNK_INTERVALS` output intervals, :data:`SAMPLED_CHUNK` sample intervals)."""
 
 
 @dataclass
@@ -338,6 +342,14 @@ def _add_stats(stats: dict, call: Call) -> None:
             stats[ours] = stats.get(ours, 0) + int(s[theirs])
 
 
+def _chunk(settings, grid: np.ndarray, default: int) -> int:
+    """Intervals of ``grid`` per integrator call: ``default``, or fewer with ``chunk_s``."""
+    chunk_s = getattr(settings, "chunk_s", None)
+    if chunk_s is None or len(grid) < 2:
+        return default
+    return max(1, min(default, int(chunk_s / ((grid[-1] - grid[0]) / (len(grid) - 1)))))
+
+
 def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     m, n = len(t_out), loop.n
     Y = np.full((m, n), np.nan)
@@ -348,7 +360,7 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     key = _key(settings)
     i0 = 0
     while i0 < m - 1:
-        i1 = min(m - 1, i0 + CHUNK_INTERVALS)
+        i1 = min(m - 1, i0 + _chunk(settings, t_out, CHUNK_INTERVALS))
         k = i1 - i0
         seg = segment_integrator(loop, settings.method, key, k)
         p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
@@ -415,7 +427,7 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
         stop = 0
     j0 = 0
     while stop is None and failure is None and j0 < n_int:
-        j1 = min(n_int, j0 + SAMPLED_CHUNK)
+        j1 = min(n_int, j0 + _chunk(settings, grid, SAMPLED_CHUNK))
         k = j1 - j0
         args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]),
                 4: f64(np.diff(grid[j0:j1 + 1])), 5: is_sample[j0 + 1:j1 + 1].astype(float),

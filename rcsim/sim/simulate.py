@@ -21,6 +21,10 @@ from .integrate import Outcome, Trajectory, integrate
 _EXITS = {
     "theta": (Status.LEFT_REGION, "|theta| reached region.theta_max_deg = {thmax:g} deg at t = {t:.4g} s"),
     "det_G1": (Status.LEFT_REGION, "|det G1| fell to region.det_G1_min = {dmin:g} at t = {t:.4g} s"),
+    "deflection": (Status.LEFT_REGION,
+                   "a deflection reached region.deflection_max_deg = {dmax:g} deg at t = {t:.4g} s"),
+    "tracking": (Status.LEFT_REGION,
+                 "a tracking error reached region.tracking_max_deg = {emax:g} deg at t = {t:.4g} s"),
 }
 """How a run that left its region is reported, by the margin it crossed; a law's own margin
 reports the law's :attr:`~rcsim.laws.Law.margin_message`."""
@@ -34,7 +38,9 @@ def compiled_loop(case: Case) -> ClosedLoop:
 def describe(traj: Trajectory, case: Case) -> tuple[Status, str]:
     """Status and one-line detail of a run (:class:`~rcsim.sim.integrate.Trajectory`)."""
     t = traj.t_stop
-    fmt = {"t": t, "thmax": case.config.region.theta_max_deg, "dmin": case.config.region.det_G1_min}
+    reg = case.config.region
+    fmt = {"t": t, "thmax": reg.theta_max_deg, "dmin": reg.det_G1_min, "dmax": reg.deflection_max_deg,
+           "emax": reg.tracking_max_deg}
     if traj.outcome is Outcome.SUCCESSFUL:
         return Status.COMPLETED, traj.detail
     if traj.outcome is Outcome.LAW_MARGIN:

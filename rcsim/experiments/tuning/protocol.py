@@ -1,0 +1,502 @@
+"""The comparison protocol (issue 17, docs/tuning.md): every law searched alike, robustly, under
+a per-axis bandwidth cap, so that "matched" means matched on every axis.
+
+A protocol file (YAML, validated)::
+
+    name: fc1_protocol
+    seed: 17                      # the Sobol sequence's scramble: the same points every time
+    budget: 32                    # Sobol points per law (a power of two), the same for every law
+    campaign: fc1_robustness.yaml # its success criterion and the draws of the robust objective
+    draws: 2                      # the campaign's first draws (plus the nominal airframe)
+    quantile: 1.0                 # the robust objective: this quantile over the airframes (1: worst)
+    cap: {actuator_radps: 20.2, factor: 1.0}   # per-axis cap: every crossover <= actuator / factor
+    match: {factor: 2.0, pairs: {vsc_nominal: avsc, adaptive_inverse: adaptive}}
+    fixed: {duration_s: 10.0}
+    laws:
+      avsc:
+        base: ../configs/fc1_avsc.yaml
+        ranges: {controller.C2: [1, 100], controller.gamma: [0.1, 100]}   # log ranges
+        why: "..."                # the ranges' justification (the law's docs)
+
+For each law: ``budget`` points of a scrambled Sobol sequence (``scipy.stats.qmc.Sobol``, one
+dimension per range, mapped to the log ranges; a list-valued key takes the value in every
+entry), each flown on the nominal airframe and on the campaign's first ``draws`` draws, through
+the sweep engine (one sweep file per law): ``budget x (1 + draws)`` runs for every law. Then,
+per point (every quantity from those runs: the two selections below cost no further run):
+
+- **per-axis bandwidth**: the loop-at-a-time crossover of each actuator channel (roll:
+  delta_a, yaw: delta_r, pitch: delta_e) of the loop opened at the actuator inputs at t = 0
+  (:mod:`rcsim.experiments.margins`); the point is over the cap if any axis's crossover exceeds
+  ``actuator_radps / factor``;
+- **robust objective**: the ``quantile`` over the airframes of J = max(peak |phi - phi_ref|,
+  peak |alpha - alpha_ref|, peak |beta|) (the campaign's measure);
+- **feasible**: under the cap, and on every airframe the run completed, every deflection within
+  the campaign's limit, and ``tv_delta_deg`` within the tuning's 80 deg (docs/tuning.md).
+
+The chosen point minimises the robust objective among the feasible; points within 1 % of it are
+equally good and the one with the lowest largest crossover is chosen (the gentlest). The same
+choice without the cap is reported beside it (``uncapped``). A matched pair (``match.pairs``:
+law -> reference) is the law's best feasible point whose per-axis crossovers are each within
+``match.factor`` of the reference's chosen point's (capped, and uncapped). The runs stop early
+once a deflection exceeds twice the campaign's limit (:func:`rcsim.experiments.frontier.stopped`,
+its tracking bound removed so that J is measured): such a point is infeasible either way.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import Field, field_validator
+
+from ...base.clock import utc_now_iso
+from ...base.errors import CampaignError, ConfigError
+from ...base.schema import Model
+from ...base.validation import validate
+from ...base.yamlio import read_yaml
+from ...io.config import Config, load_config
+from ...io.result import Status
+from ...io.store import check_writable, code_provenance, write_bytes
+from ..campaign import TRACKING, CampaignSpec, Success, draw, succeeded
+from ..frontier import stopped
+from ..sweeps.engine import run_sweep
+from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
+from .plan import expand
+from .spec import TuningError
+
+AXES = ("roll", "yaw", "pitch")
+"""The axes, by actuator channel: delta_a, delta_r, delta_e."""
+TV_MAX = 80.0
+"""The tuning's activity bound (docs/tuning.md): twice the 41 deg of travel the maneuver needs."""
+NEAR = 0.01
+
+
+class Cap(Model):
+    actuator_radps: float = Field(gt=0)
+    factor: float = Field(1.0, gt=0)
+
+    @property
+    def radps(self) -> float:
+        return self.actuator_radps / self.factor
+
+
+class MatchSpec(Model):
+    factor: float = Field(2.0, gt=1.0)
+    pairs: dict[str, str] = Field(default_factory=dict)
+
+
+class LawRanges(Model):
+    base: str
+    ranges: dict[str, list[float]] = Field(min_length=1)
+    why: str = ""
+
+    @field_validator("ranges")
+    @classmethod
+    def _log_ranges(cls, v: dict[str, list[float]]) -> dict[str, list[float]]:
+        for key, pair in v.items():
+            if len(pair) != 2:
+                raise ValueError(f"{key}: a range is [low, high], got {pair}")
+            lo, hi = pair
+            if not 0 < lo < hi:
+                raise ValueError(f"{key}: a log range needs 0 < low < high, got [{lo:g}, {hi:g}]")
+        return v
+
+
+class ProtocolSpec(Model):
+    """A protocol file, validated."""
+
+    name: str | None = None
+    description: str = ""
+    seed: int = Field(0, ge=0)
+    budget: int = Field(32, ge=2)
+    campaign: str
+    draws: int = Field(2, ge=0)
+    quantile: float = Field(1.0, gt=0.0, le=1.0)
+    cap: Cap
+    match: MatchSpec = MatchSpec()
+    fixed: dict[str, Any] = Field(default_factory=dict)
+    realistic: str | None = Field(None, description="a hardware profile (relative to this file) under which "
+                                  "the chosen points are flown again on the same airframes")
+    laws: dict[str, LawRanges] = Field(min_length=1)
+
+    @field_validator("budget")
+    @classmethod
+    def _power_of_two(cls, v: int) -> int:
+        if v & (v - 1):
+            raise ValueError(f"a Sobol sample is balanced for a power of two points, got {v}")
+        return v
+
+
+def sobol_points(ranges: dict[str, list[float]], n: int, seed: int) -> list[dict[str, float]]:
+    """``n`` scrambled Sobol points in the log ranges (one dimension per key, in order)."""
+    from scipy.stats import qmc
+
+    keys = list(ranges)
+    u = qmc.Sobol(len(keys), scramble=True, seed=seed).random_base2(int(math.log2(n)))
+    lo = np.log([ranges[k][0] for k in keys])
+    hi = np.log([ranges[k][1] for k in keys])
+    return [{k: float(v) for k, v in zip(keys, np.exp(lo + row * (hi - lo)), strict=True)} for row in u]
+
+
+def crossovers(cfg: Config) -> tuple[float, float, float]:
+    """Each axis's loop-at-a-time crossover (rad/s) at t = 0 (NaN where the loop has none)."""
+    from ...sim.case import build_case
+    from ...sim.linear import linearise
+    from ..margins import loops_of
+
+    case = build_case(cfg, "<protocol>")
+    lo = loops_of(linearise(case, 0.0, case.y0), per_decade=20)
+    return tuple(float(c.crossover_radps) for c in lo.classical)  # type: ignore[return-value]
+
+
+@dataclass
+class LawOutcome:
+    """One law under the protocol: its points, their per-axis crossovers and robust objective,
+    the feasible mask, the chosen index (None: nothing feasible), the runs it took."""
+
+    label: str
+    base: Config
+    points: list[dict[str, float]]
+    bandwidth: np.ndarray  # (n, 3)
+    objective: np.ndarray  # (n,)
+    feasible: np.ndarray
+    success: np.ndarray  # (n,): fraction of the airframes on which the campaign criterion holds
+    chosen: int | None
+    runs: int
+    sweep: Path
+    uncapped_ok: np.ndarray | None = None
+    uncapped: int | None = None
+    matched: tuple[int, int] | None = None
+    """The best matched pair (this law's point, the reference's), under the cap."""
+    matched_to: str | None = None
+    matched_uncapped: tuple[int, int] | None = None
+    extra: dict = field(default_factory=dict)
+    """Per chosen point: its margins and realistic-hardware success (:func:`evaluate_chosen`)."""
+
+
+def _choose(objective: np.ndarray, ok: np.ndarray, bandwidth: np.ndarray) -> int | None:
+    idx = np.flatnonzero(ok)
+    if not idx.size:
+        return None
+    best = float(np.min(objective[idx]))
+    near = [i for i in idx if objective[i] <= best + NEAR * abs(best)]
+    return int(min(near, key=lambda i: (float(np.nanmax(bandwidth[i])), float(objective[i]), i)))
+
+
+def matched_pair(bw: np.ndarray, J: np.ndarray, ok: np.ndarray, bw_ref: np.ndarray, J_ref: np.ndarray,
+                 ok_ref: np.ndarray, factor: float) -> tuple[int, int] | None:
+    """The best matched pair ``(i, j)``: point ``i`` of a law and ``j`` of its reference, both
+    feasible, every axis's crossover ratio within ``[1/factor, factor]``, minimising the worse
+    of the two robust objectives (then the law's). None if no pair matches."""
+    best, pair = None, None
+    for i in np.flatnonzero(ok):
+        for j in np.flatnonzero(ok_ref):
+            ratio = bw[i] / bw_ref[j]
+            if not np.all(np.isfinite(ratio)) or np.any(ratio > factor) or np.any(ratio < 1.0 / factor):
+                continue
+            key = (max(J[i], J_ref[j]), J[i], i, j)
+            if best is None or key < best:
+                best, pair = key, (int(i), int(j))
+    return pair
+
+
+def _configs(base: Config, point: dict[str, float], airframes: list[dict[str, float]], name: str,
+             success: Success, source: str) -> list[Config]:
+    cfg = base.with_updates({k: expand(base, k, v) for k, v in point.items()}, source)
+    cfg = stopped(cfg, success).with_updates({"region.tracking_max_deg": None})  # J itself is ranked
+    return [cfg.with_updates({"coefficient_overrides": {**cfg.coefficient_overrides, **over},
+                              "name": f"{name}_air{j}"}, source) for j, over in enumerate(airframes)]
+
+
+def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any] | None = None,
+                 executor=None,
+                 force: bool = False, resume: bool = False) -> dict[str, LawOutcome]:
+    """Run the protocol file ``path`` into ``out_dir`` (module docstring): ``sweep_<law>.h5``,
+    ``report.md``, ``report.json``, ``<base>_protocol.yaml`` per law. ``overrides`` (dotted keys:
+    ``--set``, ``--profile``) apply to every run."""
+    from .configs import config_text, write_config
+
+    p = Path(path)
+    spec = validate(ProtocolSpec, read_yaml(p, TuningError, what="a protocol file"), str(p), TuningError)
+    cpath = (p.parent / spec.campaign).resolve()
+    if not cpath.is_file():
+        raise TuningError(p, "campaign", f"campaign file not found: {cpath}")
+    campaign = validate(CampaignSpec, read_yaml(cpath, CampaignError, what="a campaign file"), str(cpath),
+                        CampaignError)
+    success = campaign.success
+    for law, ref in spec.match.pairs.items():
+        for name in (law, ref):
+            if name not in spec.laws:
+                raise TuningError(p, "match.pairs", f"unknown law {name!r} (known: {', '.join(spec.laws)})")
+    out_dir = Path(out_dir)
+    if not (force or resume):
+        for f in ("report.md", "report.json"):
+            check_writable(out_dir / f, force)
+    plans = {}
+    for label, law in spec.laws.items():
+        base_path = (p.parent / law.base).resolve()
+        if not base_path.is_file():
+            raise TuningError(p, f"laws.{label}.base", f"base config not found: {base_path}")
+        try:
+            base = load_config(base_path)
+        except ConfigError as exc:
+            raise TuningError(p, f"laws.{label}.base", str(exc)) from None
+        base = apply_fixed(base, spec.fixed, str(p), "fixed.", TuningError)
+        if overrides:
+            base = apply_fixed(base, overrides, "--set", "", TuningError)
+        for key in law.ranges:
+            try:
+                base.with_updates({key: expand(base, key, law.ranges[key][0])}, str(p))
+            except ConfigError as exc:
+                raise TuningError(p, f"laws.{label}.ranges.{key}", exc.reason) from None
+        from ...model.aircraft import resolve_aircraft
+
+        aircraft = resolve_aircraft(base)
+        airframes = [{}] + [draw(campaign, i, aircraft).overrides(aircraft) for i in range(spec.draws)]
+        points = sobol_points(law.ranges, spec.budget, spec.seed)
+        configs = []
+        for i, pt in enumerate(points):
+            try:
+                name = f"{spec.name or p.stem}_{label}_pt{i}"
+                configs += _configs(base, pt, airframes, name, success, str(p))
+            except ConfigError as exc:
+                raise TuningError(p, f"laws.{label} (point {i})", f"{exc.key}: {exc.reason}") from None
+        axes = (Axis("point", tuple(range(len(points))), "list"),
+                Axis("airframe", tuple(range(len(airframes))), "list"))
+        plan = Plan.build(name=f"{spec.name or p.stem}_{label}", description=f"protocol: {label}",
+                          source=str(p),
+                          base_path=base_path, base=base, spec=spec, mode="grid", axes=axes,
+                          points=points_of(axes, "grid"), configs=configs)
+        plans[label] = (plan, base, points, len(airframes), base_path)
+
+    outcomes: dict[str, LawOutcome] = {}
+    for label, (plan, base, points, n_air, _) in plans.items():
+        sweep = out_dir / f"sweep_{label}.h5"
+        records = run_sweep(plan, sweep, executor=executor, resume=resume, force=force).records
+        n = len(points)
+        J = np.full((n, n_air), np.nan)
+        ok = np.ones(n, dtype=bool)
+        good = np.zeros((n, n_air))
+        for r in records:
+            i, j = divmod(r.index, n_air)
+            m = r.metrics
+            defl = max(m["delta_a_peak_abs_deg"], m["delta_r_peak_abs_deg"], m["delta_e_peak_abs_deg"])
+            completed = r.status is Status.COMPLETED
+            J[i, j] = max(m[k] for k in TRACKING) if completed else math.inf
+            good[i, j] = (completed and max(m[k] for k in TRACKING) <= success.tracking_tol_deg
+                          and defl <= success.delta_limit_deg)
+            if not (completed and defl <= success.delta_limit_deg and m["tv_delta_deg"] <= TV_MAX):
+                ok[i] = False
+        robust = np.quantile(np.nan_to_num(J, nan=math.inf, posinf=1e300), spec.quantile, axis=1)
+        bw = np.array([crossovers(base.with_updates({k: expand(base, k, v) for k, v in pt.items()}))
+                       for pt in points])
+        under = np.all(np.nan_to_num(bw, nan=0.0) <= spec.cap.radps, axis=1)
+        feasible = ok & under & np.isfinite(robust) & (robust < 1e300)
+        unc = ok & np.isfinite(robust) & (robust < 1e300)
+        outcomes[label] = LawOutcome(label, base, points, bw, robust, feasible, good.mean(axis=1),
+                                     _choose(robust, feasible, bw), len(records), sweep, unc,
+                                     _choose(robust, unc, bw))
+
+    for law, ref in spec.match.pairs.items():
+        o, r = outcomes[law], outcomes[ref]
+        o.matched_to = ref
+        for mask_o, mask_r, attr in ((o.feasible, r.feasible, "matched"), (o.uncapped_ok, r.uncapped_ok,
+                                                                             "matched_uncapped")):
+            setattr(o, attr, matched_pair(o.bandwidth, o.objective, mask_o, r.bandwidth, r.objective, mask_r,
+                                          spec.match.factor))
+
+    evaluate_chosen(outcomes, spec, p, campaign, overrides)
+    stamp = {"created": utc_now_iso(), **code_provenance()}
+    written = {}
+    for label, o in outcomes.items():
+        for kind, idx in (("protocol", o.chosen), ("protocol_matched", o.matched and o.matched[0]),
+                          ("protocol_uncapped", o.uncapped),
+                          ("protocol_uncapped_matched", o.matched_uncapped and o.matched_uncapped[0])):
+            if idx is None:
+                continue
+            _, _, _, _, base_path = plans[label]
+            target = out_dir / f"{base_path.stem}_{kind}.yaml"
+            gains = {k: expand(o.base, k, v) for k, v in o.points[idx].items()}
+            header = [f"Chosen by the comparison protocol ({p.name}, docs/tuning.md): point {idx} of "
+                      f"{spec.budget} "
+                      f"Sobol points, robust J = {o.objective[idx]:.4g} deg over {1 + spec.draws} airframes, "
+                      f"per-axis crossovers (roll, yaw, pitch) "
+                      f"{', '.join(f'{b:.4g}' for b in o.bandwidth[idx])} "
+                      f"rad/s.", f"Date: {stamp['created']}."]
+            text = config_text(base_path, {**spec.fixed, **(overrides or {}), **gains},
+                               f"{o.base.description} ({kind}: {json.dumps(o.points[idx])})", header, out_dir)
+            expected = o.base.with_updates(gains)
+            write_config(target, text, expected, force=True)
+            written[f"{label}:{kind}"] = str(target)
+    data = {"name": spec.name or p.stem, **stamp, "protocol": spec.model_dump(mode="json"),
+            "cap_radps": spec.cap.radps, "written": written,
+            "laws": {label: _law_json(o, spec) for label, o in outcomes.items()}}
+    write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_plain) + "\n", force=True)
+    write_bytes(out_dir / "report.md", report_markdown(spec, outcomes, p), force=True)
+    return outcomes
+
+
+def _plain(v):
+    if isinstance(v, float | np.floating):
+        return None if not math.isfinite(float(v)) else float(v)
+    return str(v)
+
+
+def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: Path, campaign: CampaignSpec,
+                    overrides: dict[str, Any] | None) -> None:
+    """Per chosen point (capped, uncapped, matched): its margins at t = 0 (per-axis phase and
+    delay margins, the same-delay margin, the disk margin) and, with ``realistic``, how many of
+    the airframes it succeeds on under that profile (runs through the engine's ``run_point``)."""
+    from ...io.profile import load_profile, profile_overrides
+    from ...model.aircraft import resolve_aircraft
+    from ...sim.case import build_case
+    from ...sim.linear import linearise
+    from ..margins import loops_of
+    from ..sweeps.engine import run_point
+
+    prof = None
+    if spec.realistic is not None:
+        ppath = (path.parent / spec.realistic).resolve()
+        prof = profile_overrides(load_profile(ppath)[0])
+    for o in outcomes.values():
+        o.extra = {}
+        wanted = {o.chosen, o.uncapped, *(m[0] for m in (o.matched, o.matched_uncapped) if m is not None)}
+        for i in sorted(x for x in wanted if x is not None):
+            cfg = o.base.with_updates({k: expand(o.base, k, v) for k, v in o.points[i].items()})
+            case = build_case(cfg, "<protocol>")
+            lo = loops_of(linearise(case, 0.0, case.y0), per_decade=20)
+            classical = lo.classical
+            info: dict[str, Any] = {
+                "phase_margin_deg": dict(zip(AXES, (c.phase_margin_deg for c in classical), strict=True)),
+                "delay_margin_s": dict(zip(AXES, (c.delay_margin_s for c in classical), strict=True)),
+                "same_delay_margin_s": lo.uniform_delay_s, "disk_alpha": lo.disk.alpha,
+                "disk_gain_margin_db": lo.disk.gain_margin_db,
+                "disk_phase_margin_deg": lo.disk.phase_margin_deg}
+            if prof is not None:
+                real = apply_fixed(cfg, prof, "realistic", "", TuningError)
+                aircraft = resolve_aircraft(real)
+                airframes = [{}] + [draw(campaign, j, aircraft).overrides(aircraft)
+                                    for j in range(spec.draws)]
+                ok = 0
+                for j, over in enumerate(airframes):
+                    overrides = {**real.coefficient_overrides, **over}
+                    run = stopped(real.with_updates({"coefficient_overrides": overrides,
+                                                     "name": f"{o.label}_pt{i}_realistic{j}"}),
+                                  campaign.success)
+                    ok += succeeded(run_point(0, run), campaign.success)
+                info["realistic_success"] = f"{ok} of {len(airframes)}"
+            o.extra[i] = info
+
+
+def _point_json(o: LawOutcome, i: int | None) -> dict | None:
+    if i is None:
+        return None
+    return {"index": i, "gains": o.points[i], "robust_objective_deg": float(o.objective[i]),
+            "bandwidth_radps": dict(zip(AXES, map(float, o.bandwidth[i]), strict=True)),
+            "success_fraction": float(o.success[i]), **getattr(o, "extra", {}).get(i, {})}
+
+
+def _law_json(o: LawOutcome, spec: ProtocolSpec) -> dict:
+    return {"runs": o.runs, "points": len(o.points), "feasible": int(o.feasible.sum()),
+            "under_cap": int(np.all(np.nan_to_num(o.bandwidth, nan=0.0) <= spec.cap.radps, axis=1).sum()),
+            "chosen": _point_json(o, o.chosen), "matched_to": o.matched_to,
+            "matched": None if o.matched is None else {"law": _point_json(o, o.matched[0]), "reference_index":
+                                                        o.matched[1]},
+            "uncapped": _point_json(o, o.uncapped),
+            "matched_uncapped": None if o.matched_uncapped is None else {
+                "law": _point_json(o, o.matched_uncapped[0]), "reference_index": o.matched_uncapped[1]},
+            "ranges": {k: list(v) for k, v in spec.laws[o.label].ranges.items()},
+            "why": spec.laws[o.label].why}
+
+
+def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: Path) -> str:
+    """The protocol's report: the procedure, then per law the runs, the choice, its per-axis
+    bandwidths and success, and the matched pairs' per-axis ratios."""
+    lines = [f"# Comparison protocol {spec.name or path.stem}", "", spec.description, "",
+             f"Every law: {spec.budget} scrambled Sobol points (seed {spec.seed}) over its log ranges, "
+             f"each flown "
+             f"on the nominal airframe and the first {spec.draws} draws of {spec.campaign}: "
+             f"{spec.budget * (1 + spec.draws)} runs per law. Robust objective: the {spec.quantile:g} "
+             f"quantile of "
+             f"J over the airframes. Per-axis cap: every loop-at-a-time crossover <= "
+             f"{spec.cap.radps:.4g} rad/s "
+             f"(actuator {spec.cap.actuator_radps:g} rad/s / {spec.cap.factor:g}). Matched: every axis "
+             f"within a "
+             f"factor {spec.match.factor:g}.", "",
+             "| law | runs | feasible / points | under the cap | chosen gains | robust J (deg) | roll / "
+             "yaw / pitch "
+             "crossover (rad/s) | airframes succeeding |", "|---|---|---|---|---|---|---|---|"]
+    for label, o in outcomes.items():
+        under = int(np.all(np.nan_to_num(o.bandwidth, nan=0.0) <= spec.cap.radps, axis=1).sum())
+        if o.chosen is None:
+            lines.append(f"| {label} | {o.runs} | 0 / {len(o.points)} | {under} | none feasible | | | |")
+            continue
+        i = o.chosen
+        gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
+        bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
+        lines.append(f"| {label} | {o.runs} | {int(o.feasible.sum())} / {len(o.points)} | {under} | "
+                     f"{gains} | "
+                     f"{o.objective[i]:.4g} | {bw} | {100 * o.success[i]:.0f} % |")
+    lines += ["", "## Without the cap (the same runs)", "",
+              "| law | feasible / points | chosen gains | robust J (deg) | roll / yaw / pitch crossover "
+              "(rad/s) | "
+              "airframes succeeding |", "|---|---|---|---|---|---|"]
+    for label, o in outcomes.items():
+        i = o.uncapped
+        if i is None:
+            lines.append(f"| {label} | 0 / {len(o.points)} | none feasible | | | |")
+            continue
+        gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
+        bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
+        lines.append(f"| {label} | {int(o.uncapped_ok.sum())} / {len(o.points)} | {gains} | "
+                     f"{o.objective[i]:.4g} | "
+                     f"{bw} | {100 * o.success[i]:.0f} % |")
+    lines += ["", "## The chosen points' margins at t = 0 and under realistic hardware", "",
+              "| law | choice | PM roll / yaw / pitch (deg) | delay margin roll / yaw / pitch (ms) "
+              "| same delay (ms) | disk alpha (GM dB, PM deg) | realistic hardware: airframes succeeding |",
+              "|---|---|---|---|---|---|---|"]
+    for label, o in outcomes.items():
+        for what, idx in (("capped", o.chosen), ("uncapped", o.uncapped)):
+            info = o.extra.get(idx) if idx is not None else None
+            if info is None:
+                continue
+            pm = " / ".join(f"{info['phase_margin_deg'][a]:.3g}" for a in AXES)
+            dm = " / ".join(f"{1e3 * info['delay_margin_s'][a]:.3g}" for a in AXES)
+            lines.append(f"| {label} | {what} | {pm} | {dm} | {1e3 * info['same_delay_margin_s']:.3g} | "
+                         f"{info['disk_alpha']:.3g} ({info['disk_gain_margin_db']:.3g}, "
+                         f"{info['disk_phase_margin_deg']:.3g}) | "
+                         f"{info.get('realistic_success', 'not run')} |")
+    lines += ["", "## Matched pairs", ""]
+    for label, o in outcomes.items():
+        if o.matched_to is None:
+            continue
+        r = outcomes[o.matched_to]
+        for what, pair in (("capped", o.matched), ("uncapped", o.matched_uncapped)):
+            if pair is None:
+                lines.append(f"- {label} with {o.matched_to} ({what}): no feasible pair within the "
+                             f"factor on every "
+                             "axis")
+                continue
+            idx, ref_idx = pair
+            ratio = o.bandwidth[idx] / r.bandwidth[ref_idx]
+            lines.append(f"- {label} point {idx} with {o.matched_to} point {ref_idx} ({what}): robust J "
+                         f"{o.objective[idx]:.4g} vs {r.objective[ref_idx]:.4g} deg, airframes succeeding "
+                         f"{100 * o.success[idx]:.0f} vs {100 * r.success[ref_idx]:.0f} %; crossovers "
+                         f"(roll, yaw, "
+                         f"pitch) {' / '.join(f'{b:.4g}' for b in o.bandwidth[idx])} vs "
+                         f"{' / '.join(f'{b:.4g}' for b in r.bandwidth[ref_idx])} rad/s, ratios "
+                         f"{', '.join(f'{x:.3g}' for x in ratio)}")
+    lines += ["", "## Ranges", ""]
+    for label, law in spec.laws.items():
+        rng = ", ".join(f"{k.removeprefix('controller.')} [{lo:g}, {hi:g}]"
+                        for k, (lo, hi) in law.ranges.items())
+        lines.append(f"- **{label}**: {rng}. {law.why}")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["AXES", "Cap", "LawOutcome", "ProtocolSpec", "crossovers", "report_markdown", "run_protocol",
+           "sobol_points"]

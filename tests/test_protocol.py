@@ -1,0 +1,98 @@
+"""The comparison protocol (issue 17, item 5): the same Sobol search and number of runs for every
+law, the per-axis cap, matched pairs on every axis, and a small end-to-end run."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import CONFIGS
+from typer.testing import CliRunner
+
+from rcsim.cli import app
+from rcsim.experiments.tuning.protocol import _choose, matched_pair, sobol_points
+
+
+def test_sobol_points_fill_the_log_ranges_reproducibly():
+    ranges = {"controller.C2": [0.1, 100.0], "controller.K": [0.01, 1000.0]}
+    a, b = sobol_points(ranges, 64, 3), sobol_points(ranges, 64, 3)
+    assert a == b and len(a) == 64 and sobol_points(ranges, 64, 4) != a
+    for key, (lo, hi) in ranges.items():
+        v = np.log10([p[key] for p in a])
+        assert np.all((v >= math.log10(lo)) & (v <= math.log10(hi)))
+        # a (0, 2)-net in base 2: each half of each log range holds exactly half the points
+        mid = 0.5 * (math.log10(lo) + math.log10(hi))
+        assert np.sum(v < mid) == 32
+
+
+def test_matched_pairs_are_within_the_factor_on_every_axis():
+    bw = np.array([[100.0, 100.0, 100.0], [2000.0, 300.0, 1400.0], [1500.0, 250.0, 1000.0]])
+    J = np.array([0.1, 0.5, 0.3])
+    bw_ref = np.array([[2000.0, 280.0, 1400.0], [100.0, 90.0, 95.0]])
+    J_ref = np.array([0.13, 0.4])
+    ok, ok_ref = np.ones(3, bool), np.ones(2, bool)
+    i, j = matched_pair(bw, J, ok, bw_ref, J_ref, ok_ref, 1.5)
+    # matching pairs: (0, 1) with worse J 0.4, (1, 0) with 0.5, (2, 0) with 0.3: the last
+    assert (i, j) == (2, 0)
+    ratio = bw[i] / bw_ref[j]
+    assert np.all((ratio <= 1.5) & (ratio >= 1 / 1.5))
+    assert matched_pair(bw, J, ok, bw_ref, J_ref, ok_ref, 1.05) is None  # yaw 1.11 and 1.07 apart at best
+    assert matched_pair(bw[:1], J[:1], ok[:1], bw_ref[:1], J_ref[:1], ok_ref[:1], 2.0) is None
+
+
+def test_the_choice_is_the_gentlest_of_the_equally_good():
+    J = np.array([0.500, 0.502, 0.40, 0.401])
+    ok = np.array([True, True, False, True])
+    bw = np.array([[10.0, 10, 10], [5.0, 5, 5], [1.0, 1, 1], [50.0, 50, 50]])
+    assert _choose(J, ok, bw) == 3  # 0.401 is the best feasible, nothing within 1 % of it
+    J[3] = 0.9
+    assert _choose(J, ok, bw) == 1  # 0.500 and 0.502 are equal within 1 %: the slower one
+    assert _choose(J, np.zeros(4, bool), bw) is None
+
+
+def _protocol_file(tmp_path, budget=2):
+    spec = {
+        "name": "mini", "seed": 1, "budget": budget,
+        "campaign": str(CONFIGS.parent / "campaigns" / "fc1_robustness.yaml"),
+        "draws": 1, "cap": {"actuator_radps": 1e5, "factor": 1.0}, "fixed": {"duration_s": 1.0},
+        "realistic": str(CONFIGS.parent / "profiles" / "realistic.yaml"),
+        "match": {"factor": 100.0, "pairs": {"vsc_nominal": "avsc"}},
+        "laws": {"avsc": {"base": str(CONFIGS / "fc1_avsc.yaml"), "ranges": {"controller.K": [0.1, 10.0]}},
+                 "vsc_nominal": {"base": str(CONFIGS / "fc1_vsc_nominal.yaml"),
+                                 "ranges": {"controller.K[0]": [100.0, 1e4], "controller.C2": [5.0, 50.0]}}},
+    }
+    path = tmp_path / "mini.yaml"
+    path.write_text(json.dumps(spec))
+    return path
+
+
+def test_a_small_protocol_gives_every_law_the_same_runs(tmp_path):
+    path = _protocol_file(tmp_path)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["tune", str(path), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    data = json.loads((out / "report.json").read_text())
+    runs = {label: v["runs"] for label, v in data["laws"].items()}
+    assert runs == {"avsc": 4, "vsc_nominal": 4}  # 2 points x (nominal + 1 draw), for both
+    for v in data["laws"].values():
+        c = v["uncapped"]
+        assert c is not None and set(c["bandwidth_radps"]) == {"roll", "yaw", "pitch"}
+        assert c["realistic_success"].endswith("of 2") and c["disk_alpha"] > 0
+        # the report's margins are those of rcsim margins at t = 0 for the written config
+        assert c["same_delay_margin_s"] > 0
+    assert (out / "fc1_avsc_protocol.yaml").is_file()
+
+
+@pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),
+                                           ({"laws": {"avsc": {"base": "x.yaml",
+                                                               "ranges": {"controller.K": [2, 1]}}}},
+                                            "0 < low < high")])
+def test_protocol_file_errors(tmp_path, change, reason):
+    path = _protocol_file(tmp_path)
+    spec = {**json.loads(path.read_text()), **change}
+    path.write_text(json.dumps(spec))
+    r = CliRunner().invoke(app, ["tune", str(path), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and reason in r.output
+    assert not (tmp_path / "o").exists()
