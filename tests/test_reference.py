@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -9,11 +10,16 @@ from scipy.integrate import solve_ivp
 from rcsim.model.reference import command_analytic, command_rhs
 
 
+def _vec(v) -> np.ndarray:
+    """A CasADi value (the pure model functions return DM on numbers) as a flat numpy array."""
+    return np.asarray(ca.DM(v).full()).ravel()
+
+
 @pytest.mark.parametrize("y0,y_star", [(0.0, 2 * np.pi), (np.radians(1.5), np.radians(10.0)), (1.0, -3.0)])
 def test_generator_matches_its_closed_form_and_settles_on_the_target(y0, y_star):
     lam = 1.5
     t = np.linspace(0.0, 20.0, 401)
-    sol = solve_ivp(lambda t, y: np.ravel(command_rhs(y, y_star, lam)), (0, 20), [y0, 0.0, 0.0], t_eval=t,
+    sol = solve_ivp(lambda t, y: _vec(command_rhs(y, y_star, lam)), (0, 20), [y0, 0.0, 0.0], t_eval=t,
                     rtol=1e-12, atol=1e-14)
     exact = command_analytic(t, y0, y_star, lam)
     np.testing.assert_allclose(sol.y.T, exact, rtol=0, atol=1e-9 * max(1.0, abs(y_star - y0)))
@@ -34,7 +40,7 @@ def test_derivative_states_are_derivatives():
 def test_dc_gain_is_one_for_any_pole():
     for lam in (0.3, 1.5, 7.0):
         # steady state of y''' = l^3 (y* - y) - 3 l^2 y' - 3 l y'' is y = y*.
-        np.testing.assert_allclose(np.ravel(command_rhs((4.2, 0.0, 0.0), 4.2, lam)), 0.0)
+        np.testing.assert_allclose(_vec(command_rhs((4.2, 0.0, 0.0), 4.2, lam)), 0.0)
         assert float(command_rhs((0.0, 0.0, 0.0), 1.0, lam)[2]) == pytest.approx(lam**3)
 
 

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 
+import casadi as ca
 import h5py
 import numpy as np
 import pytest
@@ -61,6 +62,11 @@ from rcsim.cli import app
 from rcsim.model.plant import B_matrix, full_model
 
 runner = CliRunner()
+
+
+def _vec(v) -> np.ndarray:
+    """A CasADi value (the pure model functions return DM on numbers) as a flat numpy array."""
+    return np.asarray(ca.DM(v).full()).ravel()
 PUB = ("p", "q", "r", "alpha", "beta", "delta_e", "delta_a")
 """The published problem's x1..x7 (x8 = delta_r = 0 throughout)."""
 
@@ -383,16 +389,16 @@ def test_full_A_matches_central_differences_and_B_the_control_terms(rng):
             for k in range(7):
                 e = np.zeros(7)
                 e[k] = 1e-6
-                fd[:, k] = (np.ravel(full_model(x + e, delta, c))
-                            - np.ravel(full_model(x - e, delta, c))) / 2e-6
+                fd[:, k] = (_vec(full_model(x + e, delta, c))
+                            - _vec(full_model(x - e, delta, c))) / 2e-6
             np.testing.assert_allclose(A, fd, rtol=1e-6, atol=1e-6 * (1 + np.abs(A).max()))
             # the model is affine in the controls: B is the coefficient of delta, exactly
             for k in range(3):
                 e = np.zeros(3)
                 e[k] = 1.0
                 np.testing.assert_allclose(B[:, k],
-                                           np.ravel(full_model(x, delta + e, c))
-                                           - np.ravel(full_model(x, delta, c)),
+                                           _vec(full_model(x, delta + e, c))
+                                           - _vec(full_model(x, delta, c)),
                                            atol=1e-9)
             dal = x[1] - c.alpha0
             assert B[3].tolist() == pytest.approx([c.l_da + c.l_alphada * dal, c.l_dr, 0.0])
@@ -409,10 +415,10 @@ def test_rate_model_is_the_full_model_without_gravity(rng):
     for _ in range(20):
         y, d = rng.uniform(-0.5, 0.5, 5), rng.uniform(-0.3, 0.3, 3)
         x = np.r_[0.0, y, 0.2]
-        np.testing.assert_array_equal(rate_model(y, d, c), np.ravel(full_model(x, d, c))[1:6])
+        np.testing.assert_array_equal(rate_model(y, d, c), _vec(full_model(x, d, c))[1:6])
         grav_free = c._replace(gV=0.0)
         x_any = np.r_[rng.uniform(-3, 3), y, rng.uniform(-1, 1)]
-        np.testing.assert_allclose(rate_model(y, d, c), np.ravel(full_model(x_any, d, grav_free))[1:6],
+        np.testing.assert_allclose(rate_model(y, d, c), _vec(full_model(x_any, d, grav_free))[1:6],
                                    atol=1e-12)
         A, B = rate_jacobians(y, d, c)
         Af, Bf = full_jacobians(x, d, c)
