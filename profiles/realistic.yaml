@@ -23,7 +23,10 @@ actuators:
   damping: [0.7, 0.7, 0.7]
   # Source: the same F-16 model (Stevens & Lewis, 2003, after NASA TP-1538): rate limits aileron
   # 80 deg/s, rudder 120 deg/s, elevator 60 deg/s; position limits aileron 21.5 deg, rudder 30 deg,
-  # elevator 25 deg. Order: (delta_a, delta_r, delta_e).
+  # elevator 25 deg. Order: (delta_a, delta_r, delta_e). Checked on 2026-12-23 against a public
+  # re-implementation of NASA TP-1538's actuator model (first-order lags of 0.0495 s on aileron,
+  # rudder and stabilator; rates 80 / 120 / 60 deg/s; positions 21.5 / 30 / 25 deg): the same
+  # numbers. The primary sources themselves were not at hand.
   rate_limit_degps: [80.0, 120.0, 60.0]
   position_limit_deg: [21.5, 30.0, 25.0]
   # Assumption: white measurement noise at each sample, 0.01 deg on the angles (phi, alpha, beta,

@@ -118,6 +118,20 @@ def test_a_region_exit_is_located_to_1e_9_s(method, sampled):
     assert np.all(np.abs(np.degrees(r["theta"][:-1])) < 85.0)
 
 
+@pytest.mark.parametrize("sampled", [False, True])
+def test_a_failed_integration_says_why_in_one_line_without_casadis_dump(sampled, capsys):
+    """When CVODES gives up, CasADi writes every input of every function on the failing call
+    stack to stderr (for a sampled run about 40,000 characters) before raising; the run's
+    status detail says what failed and nothing else reaches stderr."""
+    extra = {"solver.max_steps": 10, "duration_s": 0.5}
+    if sampled:
+        extra["actuators.sample_rate_hz"] = 200.0
+    r = rcsim.run(load_config(CONFIGS / "fc1_avsc.yaml").with_updates(extra))
+    assert r.status is rcsim.Status.FAILED and "max_steps" in r.status_detail
+    err = capsys.readouterr().err
+    assert "Input 0" not in err and err == ""
+
+
 def test_chunks_give_the_same_run(monkeypatch):
     """A run cut into chunks (CVODES restarted at each) equals the one-call run to the solver's
     accuracy, and ``between_chunks`` runs between them."""

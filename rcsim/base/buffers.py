@@ -12,6 +12,14 @@ handlers; an exception a handler raises there ends the call, but reaches Python 
 reach the caller as what their handlers raise: while it is active, a signal that arrives
 during a call is recorded and the call abandoned, and the signal's own handler runs as soon
 as the call has returned.
+
+Messages: when a call fails, CasADi writes every input of every function on the failing call
+stack to ``sys.stderr`` (``Function::operator()``'s error path: about 40,000 characters for a
+sampled run whose integrator gives up), before raising the ``RuntimeError`` that says what
+failed. A :class:`Call` in the main thread holds what CasADi writes to ``sys.stderr`` while
+it runs: after a failure it is dropped (the exception carries the reason), after a success it
+is passed on unchanged (a solver's warnings are the user's business). Calls in other threads
+(dask's threaded workers) are not redirected: ``sys.stderr`` is shared by all threads.
 """
 
 from __future__ import annotations
@@ -27,7 +35,9 @@ import casadi as ca
 import numpy as np
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
-_STATE = {"pending": None, "previous": None, "inside": False, "stderr": None}
+_STATE = {"pending": None, "previous": None, "inside": False}
+_HELD = io.StringIO()
+"""What CasADi writes to ``sys.stderr`` during a main-thread :meth:`Call.run` (module docstring)."""
 
 
 def _deliver(signum: int) -> None:
@@ -43,8 +53,6 @@ def _deliver(signum: int) -> None:
 def _on_signal(signum, frame) -> None:
     if _STATE["inside"]:
         _STATE["pending"] = signum
-        if _STATE["stderr"] is None:  # CasADi reports the abandoned call on stderr: not the user's business
-            _STATE["stderr"], sys.stderr = sys.stderr, io.StringIO()
         raise KeyboardInterrupt  # makes CasADi abandon the call; the real handler runs after it
     _deliver(signum)
 
@@ -97,22 +105,24 @@ class Call:
             self.trigger()  # signal handlers run in the main thread only: nothing to route here
             return
         _STATE["inside"] = True
+        shown, sys.stderr = sys.stderr, _HELD
         try:
             self.trigger()
         except RuntimeError:
-            self._leave()
+            _HELD.seek(0)
+            _HELD.truncate()  # CasADi's dump of the failed call's inputs: the exception says what failed
+            raise
+        finally:
+            _STATE["inside"] = False
+            sys.stderr = shown
+            held = _HELD.getvalue()
+            if held:
+                _HELD.seek(0)
+                _HELD.truncate()
+                shown.write(held)
             pending, _STATE["pending"] = _STATE["pending"], None
             if pending is not None:
                 _deliver(pending)
-            raise
-        finally:
-            self._leave()
-
-    @staticmethod
-    def _leave() -> None:
-        _STATE["inside"] = False
-        if _STATE["stderr"] is not None:
-            sys.stderr, _STATE["stderr"] = _STATE["stderr"], None
 
     def stats(self) -> dict:
         """The function's statistics of the last call (an integrator's counts), or ``{}``."""
