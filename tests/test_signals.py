@@ -52,17 +52,18 @@ def _wait_for_cpu(pid: int, seconds: float, proc: subprocess.Popen | None = None
                                            (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
     """The run would take about a minute of CPU; after the signal it may use at most 0.5 s more
-    (CPU time, measured from the reaped child's usage, so a loaded machine does not fail it)."""
-    import resource
-
+    (CPU time, so a loaded machine does not fail it). The child's whole-life usage comes from
+    ``os.wait4`` on its own pid: ``RUSAGE_CHILDREN`` would also count any earlier test's child
+    that happens to be reaped meanwhile (it once did: 0.79 s under the full suite, 0.11 s alone)."""
     proc, out = _start(tmp_path)
     _wait_for_cpu(proc.pid, 2.0, proc)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     at_signal = _cpu_s(proc.pid)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=120)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    used = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)  # the child's whole life
+    err = proc.stderr.read()  # until the child exits (it writes one line)
+    proc.stdout.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    used = usage.ru_utime + usage.ru_stime  # the child's whole life
     assert used - at_signal < 0.5, f"{used - at_signal:.2f} s of CPU after the signal"
     assert proc.returncode == code, err
     lines = [line for line in err.splitlines() if line.strip()]
