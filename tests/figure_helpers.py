@@ -55,7 +55,11 @@ def synthetic_sweep(path: Path, ny: int, nx: int, *, failed: Sequence[int] = (),
 
 
 def renderer_of(fig: Figure):
-    """The Agg renderer of ``fig``, after a full draw (text positions are final)."""
+    """The Agg renderer of ``fig``, after a full draw (text positions are final). A figure the
+    code under test has already drawn on Agg and not changed since (matplotlib marks any change
+    as ``stale``) is not drawn again: its positions are the drawn ones."""
+    if isinstance(fig.canvas, FigureCanvasAgg) and not fig.stale:
+        return fig.canvas.get_renderer()
     canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
     canvas.draw()
     return canvas.get_renderer()

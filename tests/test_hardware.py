@@ -137,16 +137,20 @@ def test_second_order_actuators_keep_their_rate_and_position_limits():
     assert np.max(rates[:, 0]) > 0.9 * rate[0]  # the limit is reached, not merely respected
 
 
-@pytest.mark.parametrize("name,act", [
-    ("fc1_avsc.yaml", {}),
-    ("fc1_adaptive.yaml", {"delay_s": 1e-3}),
-    ("fc1_vsc_nominal_tuned.yaml", {"bandwidth_radps": [50.0, 60.0, 70.0], "damping": [0.7, 0.8, 0.9]}),
-    ("fc1_adaptive_inverse_matched.yaml", {"lag_s": [0.05, 0.05, 0.05], "delay_s": 2e-3}),
+@pytest.mark.parametrize("name,act,times", [
+    ("fc1_avsc.yaml", {}, [0.0, 1.3]),
+    ("fc1_adaptive.yaml", {"delay_s": 1e-3}, [0.0, 1.3]),
+    # the 6,000 1/s loop of vsc_nominal leaves the region on these actuators at t = 0.279 s and
+    # the inversion fails its own margin on its hardware at t = 0.204 s: states before that
+    ("fc1_vsc_nominal_tuned.yaml", {"bandwidth_radps": [50.0, 60.0, 70.0], "damping": [0.7, 0.8, 0.9]},
+     [0.0, 0.15]),
+    ("fc1_adaptive_inverse_matched.yaml", {"lag_s": [0.05, 0.05, 0.05], "delay_s": 2e-3}, [0.0, 0.15]),
 ])
 @pytest.mark.parametrize("at", ["input", "output"])
-def test_the_opened_loop_closes_to_the_jacobian(name, act, at):
+def test_the_opened_loop_closes_to_the_jacobian(name, act, times, at):
     case = _case(name, **act)
-    ts, X, _ = operating_points(case, [0.0, 1.3])
+    ts, X, _ = operating_points(case, times)
+    assert list(ts) == times  # every instant reached: none is skipped unnoticed
     for t, x in zip(ts, X, strict=True):
         lin = linearise(case, t, x, at)
         J = jacobian(compiled_loop(case), case.p, t, x)

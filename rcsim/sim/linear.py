@@ -136,15 +136,19 @@ def _command(case: Case, t: float, x: np.ndarray) -> np.ndarray:
 
 def operating_points(case: Case, times) -> tuple[np.ndarray, np.ndarray, str]:
     """The states of the case's run at ``times`` (s): ``(times reached, states (k, n), how the
-    run ended)``. A time between output samples is reached by integrating from the sample
-    before it; times past where the run stopped are dropped."""
+    run ended)``. The run is integrated only as far as the first output sample at or after the
+    latest of ``times``; a time between output samples is reached by integrating from the
+    sample before it; times past where the run stopped are dropped."""
     from .integrate import _advance, integrate
 
     loop = compiled_loop(case)
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    last = int(np.searchsorted(case.t_out, times.max(initial=0.0) - 1e-12))  # first sample >= it
+    t_out = case.t_out[: max(2, last + 1)]
     seed = case.config.actuators.noise.seed if case.config.actuators.noise is not None else 0
-    traj = integrate(loop, case.p, case.y0, case.t_out, case.solver, case.sample_dt, case.noise_sigma, seed)
+    traj = integrate(loop, case.p, case.y0, t_out, case.solver, case.sample_dt, case.noise_sigma, seed)
     got_t, got_x = [], []
-    for t in np.atleast_1d(np.asarray(times, dtype=float)):
+    for t in times:
         if t < traj.t[0] - 1e-12 or t > traj.t[-1] + 1e-12:
             continue
         k = max(0, min(int(np.searchsorted(traj.t, t, side="right") - 1), len(traj.t) - 1))
