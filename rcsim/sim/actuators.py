@@ -113,18 +113,25 @@ def pade(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     (Baker & Graves-Morris, *Pade Approximants*, 2nd ed., 1996, section 1.2; the all-pass form:
     ``|N(-jw) / N(jw)| = 1``). A delay ``tau`` is then ``x' = (A x + B u) / tau``,
     ``y = C x + D u`` (frequency scaling ``s -> s tau``). The realisation is the controllable
-    canonical one, balanced by a diagonal similarity (:func:`scipy.linalg.matrix_balance`)."""
+    canonical one (``scipy.signal.tf2ss``'s, written out: importing scipy.signal costs every
+    process that builds a delayed loop about a second), balanced by a diagonal similarity
+    (:func:`scipy.linalg.matrix_balance`)."""
     from scipy.linalg import matrix_balance
-    from scipy.signal import tf2ss
 
     if order < 1:
         raise ValueError(f"Pade order must be >= 1, got {order}")
     n = order
-    c = [math.factorial(2 * n - k) * math.factorial(n) / (math.factorial(2 * n) * math.factorial(k)
-                                                            * math.factorial(n - k)) for k in range(n + 1)]
-    den = c[::-1]  # highest power first
-    num = [ck * (-1) ** k for k, ck in enumerate(c)][::-1]
-    A, B, C, D = tf2ss(num, den)
+    c = np.array([math.factorial(2 * n - k) * math.factorial(n)
+                  / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k)) for k in range(n + 1)])
+    den = c[::-1] / c[n]  # monic, highest power first
+    num = (c * (-1.0) ** np.arange(n + 1))[::-1] / c[n]
+    A = np.zeros((n, n))
+    A[0] = -den[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    D = np.array([[num[0]]])
+    C = (num[1:] - num[0] * den[1:])[None, :]
     _, (scale, _) = matrix_balance(A, permute=False, separate=True)
     T = np.diag(scale)
     Ti = np.diag(1.0 / scale)
