@@ -433,7 +433,10 @@ def test_plot_format_is_one_rule_for_every_kind_of_file(kind, stored, tmp_path):
     _one_line(_run("plot", source, "--format", "jpg", "--out", tmp_path / "figs"),
               "error: --format: unknown format 'jpg' (png, pdf, svg)")
     assert not (tmp_path / "figs").exists()
-    assert _run("plot", source, "--format", "svg", "--out", tmp_path / "figs").exit_code == 0
+    one_panel = ["--panels", "beta_peak_abs_deg"] if kind == "sweep" else []  # 1 heatmap, not 18: 4 s less
+    assert _run("plot", source, *one_panel, "--format", "svg", "--out", tmp_path / "figs").exit_code == 0
+    drawn = list((tmp_path / "figs").iterdir())
+    assert drawn and all(f.suffix == ".svg" for f in drawn)
 
 
 # ------------------------------------------------------------- group 9: a new user's friction
