@@ -118,6 +118,53 @@ def test_a_region_exit_is_located_to_1e_9_s(method, sampled):
     assert np.all(np.abs(np.degrees(r["theta"][:-1])) < 85.0)
 
 
+SINGULAR = ("demo_sdu_adaptive_inverse", {"solver": {"max_steps": 2000}})
+"""The inversion whose estimate of B becomes singular at t = 0.9251 s: past that point every
+trial integration fails (max_steps keeps the failing main integration short)."""
+
+
+@pytest.mark.parametrize("case", ["region exit", "singular"])
+def test_the_exit_search_budget_never_moves_an_exit(case, monkeypatch):
+    """The step budget of the exit search (integrate.REFINE_*) only makes failing trials
+    cheaper: with no budget, the default one and a budget of one step (every trial fails on
+    it first, so the search must repeat with the full budget), the stop is the same to the bit;
+    and past the singularity the default budget takes under half of the unbudgeted steps."""
+    cfg = (rcsim.validate_config(PULL_UP) if case == "region exit"
+           else load_config(CONFIGS / f"{SINGULAR[0]}.yaml").with_updates(SINGULAR[1]))
+    trials: list[tuple[int, int]] = []  # (budget, steps) of every trial
+    real = integrate._trial
+
+    def counted(*args, **kwargs):
+        x, steps = real(*args, **kwargs)
+        budget = kwargs.get("max_steps", args[7] if len(args) > 7 else integrate.REFINE_MAX_STEPS)
+        trials.append((budget, steps))
+        return x, steps
+
+    monkeypatch.setattr(integrate, "_trial", counted)
+
+    def run(first: int, factor: int, least: int):
+        monkeypatch.setattr(integrate, "REFINE_FIRST_STEPS", first)
+        monkeypatch.setattr(integrate, "REFINE_STEP_FACTOR", factor)
+        monkeypatch.setattr(integrate, "REFINE_MIN_STEPS", least)
+        trials.clear()
+        r = rcsim.run(cfg)
+        return r, list(trials)
+
+    full = integrate.REFINE_MAX_STEPS
+    unbudgeted, t_none = run(full, 10 ** 9, full)
+    default, t_default = run(1_000, 10, 200)
+    tight, t_tight = run(1, 1, 1)
+    expected = rcsim.Status.LEFT_REGION if case == "region exit" else rcsim.Status.FAILED
+    for r in (unbudgeted, default, tight):
+        assert r.status is expected
+        assert r.t_stop == unbudgeted.t_stop
+        assert all(np.array_equal(r.signals[k][-1], v[-1]) for k, v in unbudgeted.signals.items())
+    assert any(b == 1 for b, _ in t_tight) and t_tight[-1][0] == full  # the repeat ran
+    if case == "singular":
+        assert "singular" in default.status_detail
+        assert sum(s for _, s in t_default) < 0.5 * sum(s for _, s in t_none)
+
+
 @pytest.mark.parametrize("sampled", [False, True])
 def test_a_failed_integration_says_why_in_one_line_without_casadis_dump(sampled, capsys):
     """When CVODES gives up, CasADi writes every input of every function on the failing call

@@ -121,8 +121,8 @@ def pade(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     if order < 1:
         raise ValueError(f"Pade order must be >= 1, got {order}")
     n = order
-    c = np.array([math.factorial(2 * n - k) * math.factorial(n)
-                  / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k)) for k in range(n + 1)])
+    f = math.factorial
+    c = np.array([f(2 * n - k) * f(n) / (f(2 * n) * f(k) * f(n - k)) for k in range(n + 1)])
     den = c[::-1] / c[n]  # monic, highest power first
     num = (c * (-1.0) ** np.arange(n + 1))[::-1] / c[n]
     A = np.zeros((n, n))

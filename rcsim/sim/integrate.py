@@ -234,20 +234,37 @@ def _flag(exc: RuntimeError) -> tuple[Outcome, str]:
 REFINE_MAX_STEPS = 5_000
 """Most steps of one trial integration while an exit is located (a trial that needs more is
 counted as failed: it lies past where the integrator gave up)."""
+REFINE_FIRST_STEPS = 1_000
+"""The step budget of a trial before any has succeeded (a trial across a whole output interval
+of a regular run takes a few to a few hundred steps)."""
+REFINE_STEP_FACTOR = 10
+"""Once a trial has succeeded, a later trial may take at most this many times the steps the
+longest successful one took (and at least :data:`REFINE_MIN_STEPS`) before it counts as failed:
+past a singularity (a law's estimate of ``B`` becoming singular) every failing trial otherwise
+runs all :data:`REFINE_MAX_STEPS`, 0.2-0.3 s each against 1-5 ms for a successful one."""
+REFINE_MIN_STEPS = 200
+
+
+def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
+           h: float, max_steps: int = REFINE_MAX_STEPS) -> tuple[np.ndarray | None, int]:
+    """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails within
+    ``max_steps`` steps), and the steps it took."""
+    key = dict(_key(settings))
+    key["max_num_steps"] = min(key.get("max_num_steps", max_steps), max_steps)
+    seg = Call(segment_integrator(loop, settings.method, tuple(sorted(key.items())), 1))
+    out = np.full(loop.n, np.nan)
+    try:
+        seg({0: f64(y), 2: np.concatenate([p, [t_a, h]]), 3: f64(u)}, {0: out})
+    except RuntimeError:
+        return None, max_steps
+    steps = int(seg.stats().get("nsteps", 0))
+    return (out, steps) if np.all(np.isfinite(out)) else (None, steps)
 
 
 def _advance(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
              h: float) -> np.ndarray | None:
     """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails)."""
-    key = dict(_key(settings))
-    key["max_num_steps"] = min(key.get("max_num_steps", REFINE_MAX_STEPS), REFINE_MAX_STEPS)
-    seg = segment_integrator(loop, settings.method, tuple(sorted(key.items())), 1)
-    out = np.full(loop.n, np.nan)
-    try:
-        Call(seg)({0: f64(y), 2: np.concatenate([p, [t_a, h]]), 3: f64(u)}, {0: out})
-    except RuntimeError:
-        return None
-    return out if np.all(np.isfinite(out)) else None
+    return _trial(loop, settings, y, p, u, t_a, h)[0]
 
 
 def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray,
@@ -256,40 +273,58 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
     method on ``g(s) = min margin(x(t_a + s))`` (a failed integration counts as outside).
     Returns ``(t, state there, index of the margin)``; the state is at or just past the edge.
     If the integration fails before any margin is crossed, ``(where it fails, the last state
-    reached before, -1)``."""
+    reached before, -1)``. Trials get a step budget (:data:`REFINE_FIRST_STEPS`, then
+    :data:`REFINE_STEP_FACTOR`); if the search then ends on a failed trial, that trial is
+    repeated with the full budget, and if it succeeds inside the region the search is redone
+    with the full budget throughout (the budget never changes where an exit is found)."""
     margins = Call(loop.functions.margins)
     m = np.empty(len(MARGINS))
 
-    def g(s: float) -> tuple[float, np.ndarray | None]:
-        x = _advance(loop, settings, y, p, u, t_a, s)
-        if x is None:
-            return -math.inf, None
-        margins({0: np.array([t_a + s]), 1: x, 2: f64(p), 3: f64(u)}, {0: m})
-        v = float(np.min(m))
-        return (-math.inf if math.isnan(v) else v), x
+    def search(budgeted: bool) -> tuple[float, float, np.ndarray | None, np.ndarray | None]:
+        most = [0]  # steps of the longest successful trial
 
-    a, b, xa = 0.0, h, f64(y)
-    margins({0: np.array([t_a]), 1: xa, 2: f64(p), 3: f64(u)}, {0: m})
-    ga = float(np.min(m))
-    gb, xb = g(b)
-    side = 0
-    while b - a > EXIT_TIME_TOL:
-        if math.isfinite(gb) and ga - gb != 0.0:
-            s = b - gb * (b - a) / (gb - ga)  # regula falsi, kept off the bracket's ends
-            s = min(max(s, a + 1e-3 * (b - a)), b - 1e-3 * (b - a))
-        else:
-            s = 0.5 * (a + b)
-        gs, xs = g(s)
-        if gs > 0.0:
-            a, ga, xa = s, gs, xs
-            if side == -1:
-                gb *= 0.5
-            side = -1
-        else:
-            b, gb, xb = s, gs, xs
-            if side == 1:
-                ga *= 0.5
-            side = 1
+        def g(s: float, full: bool = False) -> tuple[float, np.ndarray | None]:
+            cap = REFINE_MAX_STEPS
+            if budgeted and not full:
+                cap = (min(REFINE_MAX_STEPS, max(REFINE_MIN_STEPS, REFINE_STEP_FACTOR * most[0])) if most[0]
+                       else REFINE_FIRST_STEPS)
+            x, steps = _trial(loop, settings, y, p, u, t_a, s, cap)
+            if x is None:
+                return -math.inf, None
+            most[0] = max(most[0], steps)
+            margins({0: np.array([t_a + s]), 1: x, 2: f64(p), 3: f64(u)}, {0: m})
+            v = float(np.min(m))
+            return (-math.inf if math.isnan(v) else v), x
+
+        a, b, xa = 0.0, h, f64(y)
+        margins({0: np.array([t_a]), 1: xa, 2: f64(p), 3: f64(u)}, {0: m})
+        ga = float(np.min(m))
+        gb, xb = g(b)
+        side = 0
+        while b - a > EXIT_TIME_TOL:
+            if math.isfinite(gb) and ga - gb != 0.0:
+                s = b - gb * (b - a) / (gb - ga)  # regula falsi, kept off the bracket's ends
+                s = min(max(s, a + 1e-3 * (b - a)), b - 1e-3 * (b - a))
+            else:
+                s = 0.5 * (a + b)
+            gs, xs = g(s)
+            if gs > 0.0:
+                a, ga, xa = s, gs, xs
+                if side == -1:
+                    gb *= 0.5
+                side = -1
+            else:
+                b, gb, xb = s, gs, xs
+                if side == 1:
+                    ga *= 0.5
+                side = 1
+        if budgeted and xb is None:  # did the budget end it? the last failure with the full budget
+            gb, xb = g(b, full=True)
+            if gb > 0.0:
+                return search(False)
+        return a, b, xa, xb
+
+    a, b, xa, xb = search(True)
     if xb is None:  # the integration fails here before any margin is crossed
         return t_a + a, xa, -1
     margins({0: np.array([t_a + b]), 1: xb, 2: f64(p), 3: f64(u)}, {0: m})
