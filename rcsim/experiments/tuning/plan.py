@@ -95,6 +95,21 @@ def _plan(name: str, label: str, source: str, base_path: Path, base: Config, spe
                       configs=configs)
 
 
+def load_base(source: str, label: str, base_path: Path, fixed: Mapping[str, Any],
+              overrides: Mapping[str, Any] | None) -> Config:
+    """Law ``label``'s base config at ``base_path`` with the tuning file's ``fixed`` settings and
+    then the ``--set`` ``overrides`` laid over it; errors are :class:`TuningError` naming
+    ``source`` and ``laws.<label>.base``, ``fixed.<key>`` or the ``--set`` key."""
+    if not base_path.is_file():
+        raise TuningError(source, f"laws.{label}.base", f"base config not found: {base_path}")
+    try:
+        base = load_config(base_path)
+    except ConfigError as exc:
+        raise TuningError(source, f"laws.{label}.base", str(exc)) from None
+    base = apply_fixed(base, fixed, source, "fixed.", TuningError)
+    return apply_fixed(base, overrides, "--set", "", TuningError) if overrides else base
+
+
 def plan_tuning(spec: TuningSpec, source: str, here: Path, overrides: Mapping[str, Any] | None = None
                 ) -> tuple[LawPlan, ...]:
     """Every law's plans; base configs relative to ``here``; ``overrides`` (``--set``) after
@@ -104,15 +119,7 @@ def plan_tuning(spec: TuningSpec, source: str, here: Path, overrides: Mapping[st
     order = sorted(spec.laws.items(), key=lambda kv: kv[1].match is not None)
     for label, law in order:
         base_path = Path(os.path.normpath(law.base if Path(law.base).is_absolute() else here / law.base))
-        if not base_path.is_file():
-            raise TuningError(source, f"laws.{label}.base", f"base config not found: {base_path}")
-        try:
-            base = load_config(base_path)
-        except ConfigError as exc:
-            raise TuningError(source, f"laws.{label}.base", str(exc)) from None
-        base = apply_fixed(base, spec.fixed, source, "fixed.", TuningError)
-        if overrides:
-            base = apply_fixed(base, overrides, "--set", "fixed.", TuningError)
+        base = load_base(source, label, base_path, spec.fixed, overrides)
         free = tuple(_axis(base, k, raw, source, f"laws.{label}.free.{k}") for k, raw in law.free.items())
         plan = _plan(f"{name}_{label}", label, source, base_path, base, law, free)
         matched = None

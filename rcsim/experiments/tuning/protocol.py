@@ -58,14 +58,14 @@ from ...base.errors import CampaignError, ConfigError
 from ...base.schema import Model
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
-from ...io.config import Config, load_config
+from ...io.config import Config
 from ...io.result import Status
 from ...io.store import check_writable, code_provenance, write_bytes
 from ..campaign import TRACKING, CampaignSpec, Success, draw, succeeded
 from ..frontier import stopped
 from ..sweeps.engine import run_sweep
 from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
-from .plan import expand
+from .plan import expand, load_base
 from .spec import TuningError
 
 AXES = ("roll", "yaw", "pitch")
@@ -239,15 +239,7 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
     plans = {}
     for label, law in spec.laws.items():
         base_path = (p.parent / law.base).resolve()
-        if not base_path.is_file():
-            raise TuningError(p, f"laws.{label}.base", f"base config not found: {base_path}")
-        try:
-            base = load_config(base_path)
-        except ConfigError as exc:
-            raise TuningError(p, f"laws.{label}.base", str(exc)) from None
-        base = apply_fixed(base, spec.fixed, str(p), "fixed.", TuningError)
-        if overrides:
-            base = apply_fixed(base, overrides, "--set", "", TuningError)
+        base = load_base(str(p), label, base_path, spec.fixed, overrides)
         for key in law.ranges:
             try:
                 base.with_updates({key: expand(base, key, law.ranges[key][0])}, str(p))
@@ -413,6 +405,14 @@ def _law_json(o: LawOutcome, spec: ProtocolSpec) -> dict:
             "why": spec.laws[o.label].why}
 
 
+
+def _point_cells(o, i: int) -> str:
+    """Point ``i`` of a law's outcome ``o`` as report cells: gains, robust J, per-axis
+    crossovers, airframes succeeding."""
+    gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
+    bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
+    return f"{gains} | {o.objective[i]:.4g} | {bw} | {100 * o.success[i]:.0f} %"
+
 def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: Path) -> str:
     """The protocol's report: the procedure, then per law the runs, the choice, its per-axis
     bandwidths and success, and the matched pairs' per-axis ratios."""
@@ -435,26 +435,18 @@ def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: P
         if o.chosen is None:
             lines.append(f"| {label} | {o.runs} | 0 / {len(o.points)} | {under} | none feasible | | | |")
             continue
-        i = o.chosen
-        gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
-        bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
         lines.append(f"| {label} | {o.runs} | {int(o.feasible.sum())} / {len(o.points)} | {under} | "
-                     f"{gains} | "
-                     f"{o.objective[i]:.4g} | {bw} | {100 * o.success[i]:.0f} % |")
+                     f"{_point_cells(o, o.chosen)} |")
     lines += ["", "## Without the cap (the same runs)", "",
               "| law | feasible / points | chosen gains | robust J (deg) | roll / yaw / pitch crossover "
               "(rad/s) | "
               "airframes succeeding |", "|---|---|---|---|---|---|"]
     for label, o in outcomes.items():
-        i = o.uncapped
-        if i is None:
+        if o.uncapped is None:
             lines.append(f"| {label} | 0 / {len(o.points)} | none feasible | | | |")
             continue
-        gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
-        bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
-        lines.append(f"| {label} | {int(o.uncapped_ok.sum())} / {len(o.points)} | {gains} | "
-                     f"{o.objective[i]:.4g} | "
-                     f"{bw} | {100 * o.success[i]:.0f} % |")
+        lines.append(f"| {label} | {int(o.uncapped_ok.sum())} / {len(o.points)} | "
+                     f"{_point_cells(o, o.uncapped)} |")
     lines += ["", "## The chosen points' margins at t = 0 and under realistic hardware", "",
               "| law | choice | PM roll / yaw / pitch (deg) | delay margin roll / yaw / pitch (ms) "
               "| same delay (ms) | disk alpha (GM dB, PM deg) | realistic hardware: airframes succeeding |",
