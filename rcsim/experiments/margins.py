@@ -72,6 +72,7 @@ class MarginReport:
     states: tuple[str, ...]
     points: tuple[MarginPoint, ...]
     run_detail: str = ""
+    """How the run ended, integrated as far as the latest instant asked for (or its end, with a trim)."""
     notes: tuple[str, ...] = field(default_factory=tuple)
 
 
