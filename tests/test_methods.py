@@ -118,6 +118,39 @@ def test_a_region_exit_is_located_to_1e_9_s(method, sampled):
     assert np.all(np.abs(np.degrees(r["theta"][:-1])) < 85.0)
 
 
+def test_sample_intervals_by_adams_converge_and_are_no_less_accurate_than_bdf():
+    """Between samples CVODES runs as Adams-Moulton without a Jacobian (solver.sampled: adams,
+    the default): against a BDF run at rtol 1e-12, both methods' errors fall as the tolerance
+    does, Adams's by more than 100x from rtol 1e-8 to 1e-11, and at each tolerance it is no
+    less accurate than BDF (AVSC at 4 kHz: its sampling frontier is 3.4 kHz)."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"actuators.sample_rate_hz": 4000.0,
+                                                                  "duration_s": 1.0})
+    ref = rcsim.run(base.with_updates({"solver.sampled": "bdf", "solver.rtol": 1e-12, "solver.atol": 1e-14}))
+
+    def error(mode: str, rtol: float) -> float:
+        r = rcsim.run(base.with_updates({"solver.sampled": mode, "solver.rtol": rtol,
+                                         "solver.atol": rtol / 100}))
+        assert r.status is rcsim.Status.COMPLETED and r.stats.get("bdf_chunks", 0) == 0
+        return max(float(np.max(np.abs(r[k] - ref[k]))) for k in ("phi", "alpha", "beta"))
+
+    errors = {(m, rtol): error(m, rtol) for m in ("adams", "bdf") for rtol in (1e-8, 1e-11)}
+    assert errors["adams", 1e-11] < errors["adams", 1e-8] / 100
+    assert errors["bdf", 1e-11] < errors["bdf", 1e-8]
+    for rtol in (1e-8, 1e-11):
+        assert errors["adams", rtol] <= errors["bdf", rtol], errors
+
+
+def test_a_chunk_adams_cannot_integrate_is_done_by_bdf():
+    """AVSC sampled at 500 Hz diverges within its first chunk: Adams fails there, the chunk (here
+    the whole run) is integrated by BDF, and the run is the BDF run to the bit."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"actuators.sample_rate_hz": 500.0,
+                                                                  "duration_s": 2.0})
+    adams, bdf = (rcsim.run(base.with_updates({"solver.sampled": m})) for m in ("adams", "bdf"))
+    assert adams.stats["bdf_chunks"] == 1 and "bdf_chunks" not in bdf.stats
+    assert adams.status is bdf.status is rcsim.Status.LEFT_REGION and adams.t_stop == bdf.t_stop
+    assert all(np.array_equal(adams.signals[k], v) for k, v in bdf.signals.items())
+
+
 SINGULAR = ("demo_sdu_adaptive_inverse", {"solver": {"max_steps": 2000}})
 """The inversion whose estimate of B becomes singular at t = 0.9251 s: past that point every
 trial integration fails (max_steps keeps the failing main integration short)."""

@@ -97,6 +97,22 @@ class Settings:
     """Integrate in chunks of at most this long (s): a region exit is found after the chunk it
     happens in, so a run with stop bounds ends soon after it crosses one (None: chunks of
     :data:`CHUNK_INTERVALS` output intervals, :data:`SAMPLED_CHUNK` sample intervals)."""
+    sampled: str = "adams"
+    """How CVODES integrates between the samples of a sampled-data controller: ``adams``
+    (:data:`ADAMS`; a chunk where it fails is integrated again by BDF, and so is the rest of
+    the run) or ``bdf`` (the method's own)."""
+
+
+ADAMS = {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+"""CVODES as Adams-Moulton with functional iteration: no Jacobian and no linear solve. Between
+the samples of a sampled-data controller the law's command is held (its fast z2 loops are
+open), and what is integrated (plant, actuators, delay states, the law's own states) was not
+stiff in any case measured, so each interval is about 3 times cheaper than BDF with Newton at
+the same tolerances (BDF evaluates and factors the Jacobian at nearly every step of an
+interval's restart) and no less accurate (docs/solvers.md)."""
+ADAMS_MAX_STEPS = 500
+"""Most Adams steps per sample interval before the chunk is handed to BDF (a stiff interval:
+e.g. the Pade states of a short delay beside a long sample interval)."""
 
 
 @dataclass
@@ -457,6 +473,13 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
                                  {0: Um[0]})
     stats: dict[str, Any] = {"chunks": 0, "sample_intervals": n_int}
     key = _key(settings)
+    adams = None  # the Adams key while it serves
+    if getattr(settings, "sampled", "adams") == "adams" and settings.method == "cvodes":
+        opts = dict(key)
+        adams = tuple(sorted({**opts, **ADAMS,
+                              "max_num_steps": min(opts.get("max_num_steps", ADAMS_MAX_STEPS),
+                                                   ADAMS_MAX_STEPS)}.items()))
+        stats["bdf_chunks"] = 0
     stop, failure, last = None, None, 0  # first grid point outside; SUNDIALS' error; last point reached
     if _margins(loop, grid[0:1], X[0:1], p, Um[0:1])[0] <= 0.0:
         stop = 0
@@ -467,11 +490,21 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
         args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]),
                 4: f64(np.diff(grid[j0:j1 + 1])), 5: is_sample[j0 + 1:j1 + 1].astype(float),
                 6: f64(noise[j0 + 1:j1 + 1])}
-        try:
-            Call(sampled_loop(loop, settings.method, key, k))(
-                args, {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]})
-        except RuntimeError as exc:
-            failure = _flag(exc)
+        res = {0: X[j0 + 1:j1 + 1], 1: Um[j0 + 1:j1 + 1]}
+        if adams is not None:
+            try:
+                Call(sampled_loop(loop, settings.method, adams, k))(args, res)
+                if not np.all(np.isfinite(X[j1])):
+                    raise RuntimeError("non-finite")
+            except RuntimeError:
+                adams = None  # this chunk, and the rest of the run, by BDF
+        if adams is None:
+            if "bdf_chunks" in stats:
+                stats["bdf_chunks"] += 1
+            try:
+                Call(sampled_loop(loop, settings.method, key, k))(args, res)
+            except RuntimeError as exc:
+                failure = _flag(exc)
         stats["chunks"] += 1
         good = np.all(np.isfinite(X[j0 + 1:j1 + 1]), axis=1)
         last = j0 + (int(np.argmin(good)) if not good.all() else k)
