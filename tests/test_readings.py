@@ -31,7 +31,15 @@ GAMMA50 = "sensitivity.avsc_gamma_50_50_50.beta_peak_abs_deg"
 
 @pytest.fixture(scope="module")
 def outcome() -> rd.Outcome:
-    return rd.run_search("reduced", workers=1)
+    """The reduced search, with Fig. 1's threshold curves on 3 points each instead of the
+    reduced grid's 9 and 5: every reading and statement is the shipped table's; the curves
+    still bracket both thresholds, and their finer analysis is tests/test_fig1_threshold.py's.
+    (The shipped curves are 28 open-loop runs, 10 of them with their own trim branch: 5 of
+    this fixture's 8 s.)"""
+    data = yaml.safe_load(rs.search_path().read_text())
+    for grid in data["fig1_threshold"]["curves"].values():
+        grid["reduced"]["n"] = 3
+    return rd.run_search("reduced", workers=1, search=rs.parse_search(data))
 
 
 def _reading(o: rd.Outcome, **values) -> rd.Scored:
