@@ -255,7 +255,8 @@ REFINE_FIRST_STEPS = 1_000
 of a regular run takes a few to a few hundred steps)."""
 REFINE_STEP_FACTOR = 10
 """Once a trial has succeeded, a later trial may take at most this many times the steps the
-longest successful one took (and at least :data:`REFINE_MIN_STEPS`) before it counts as failed:
+longest successful one took (at least :data:`REFINE_MIN_STEPS`, rounded up to a power of two)
+before it counts as failed:
 past a singularity (a law's estimate of ``B`` becoming singular) every failing trial otherwise
 runs all :data:`REFINE_MAX_STEPS`, 0.2-0.3 s each against 1-5 ms for a successful one."""
 REFINE_MIN_STEPS = 200
@@ -302,8 +303,10 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
         def g(s: float, full: bool = False) -> tuple[float, np.ndarray | None]:
             cap = REFINE_MAX_STEPS
             if budgeted and not full:
-                cap = (min(REFINE_MAX_STEPS, max(REFINE_MIN_STEPS, REFINE_STEP_FACTOR * most[0])) if most[0]
-                       else REFINE_FIRST_STEPS)
+                # a power of two: few distinct integrators (each budget is one in segment_integrator's cache)
+                cap = (min(REFINE_MAX_STEPS, 1 << math.ceil(math.log2(max(REFINE_MIN_STEPS,
+                                                                         REFINE_STEP_FACTOR * most[0]))))
+                       if most[0] else REFINE_FIRST_STEPS)
             x, steps = _trial(loop, settings, y, p, u, t_a, s, cap)
             if x is None:
                 return -math.inf, None
