@@ -58,7 +58,7 @@ def test_the_delay_frontier_agrees_with_the_linear_delay_margin():
     cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml")
     points = margins(build_case(cfg), (0.0, 2.5, 5.0)).points
     predicted = min(p.loops["input"].uniform_delay_s for p in points)
-    report = frontiers({"avsc": cfg}, ["delay_s"], rtol=0.03)
+    report = frontiers({"avsc": cfg}, ["delay_s"])  # the default resolution, 5 %
     b = report.frontiers[0].nominal
     assert b.within
     # the nonlinear threshold lies within 5 % of the linear prediction (Fig. 2: 0.2337 ms)

@@ -142,13 +142,29 @@ def test_sample_intervals_by_adams_converge_and_are_no_less_accurate_than_bdf():
 
 def test_a_chunk_adams_cannot_integrate_is_done_by_bdf():
     """AVSC sampled at 500 Hz diverges within its first chunk: Adams fails there, the chunk (here
-    the whole run) is integrated by BDF, and the run is the BDF run to the bit."""
-    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"actuators.sample_rate_hz": 500.0,
-                                                                  "duration_s": 2.0})
+    the whole run) is integrated by BDF, and the run is the BDF run to the bit (CVODES gives up
+    36 ms in; max_steps keeps that short)."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({
+        "actuators.sample_rate_hz": 500.0, "duration_s": 2.0, "solver.max_steps": 2000})
     adams, bdf = (rcsim.run(base.with_updates({"solver.sampled": m})) for m in ("adams", "bdf"))
-    assert adams.stats["bdf_chunks"] == 1 and "bdf_chunks" not in bdf.stats
-    assert adams.status is bdf.status is rcsim.Status.LEFT_REGION and adams.t_stop == bdf.t_stop
+    assert adams.stats["bdf_chunks"] == adams.stats["chunks"] >= 1 and "bdf_chunks" not in bdf.stats
+    assert adams.status is bdf.status is rcsim.Status.FAILED and adams.t_stop == bdf.t_stop
     assert all(np.array_equal(adams.signals[k], v) for k, v in bdf.signals.items())
+
+
+def test_a_sampled_run_that_fails_mid_chunk_stops_where_it_fails():
+    """A failed call of the sampled map returns none of its intervals; the chunk is then done
+    again one interval per call. AVSC sampled at 1 kHz diverges and CVODES gives up 18 ms in:
+    the run in chunks of 2,000 intervals and the run one interval per call (chunk_s = 1 ms)
+    stop at the same instant for the same reason (before the fix the first stopped in its first
+    interval, at t = 0.001 s, on |det G1|)."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({
+        "actuators.sample_rate_hz": 1000.0, "duration_s": 0.5, "solver.max_steps": 2000,
+        "solver.sampled": "bdf"})
+    whole, single = (rcsim.run(base.with_updates({"solver.chunk_s": c})) for c in (None, 0.001))
+    assert whole.status is single.status is rcsim.Status.FAILED
+    assert whole.t_stop == single.t_stop and whole.t_stop > 0.01
+    assert whole.status_detail == single.status_detail and "max_steps" in whole.status_detail
 
 
 SINGULAR = ("demo_sdu_adaptive_inverse", {"solver": {"max_steps": 2000}})

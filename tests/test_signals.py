@@ -128,8 +128,8 @@ def test_sweep_workers_exit_when_their_parent_is_killed(tmp_path):
         assert parent.poll() is None, "the sweep ended before its pool started"
         time.sleep(0.1)
         workers = _children(parent.pid)
-    for w in workers:
-        _wait_for_cpu(w, 1.0)
+    for w in workers:  # a forked worker's start-up takes milliseconds of CPU: past 0.5 s it is integrating
+        _wait_for_cpu(w, 0.5)
     parent.kill()
     parent.wait()
     # A worker's parent-death signal (prctl) is delivered at once; allow its SIGTERM handling

@@ -88,8 +88,8 @@ class Solver(Model):
     jit: Literal["auto", "on", "off"] = "auto"
     chunk_s: PositiveFloat | None = Field(
         None, description="integrate in chunks of at most this long (s), the region checked between them: "
-        "a run with region stop bounds then ends soon after it crosses one (default: one call per 100 s at "
-        "the default output_dt_s)")
+        "a run with region stop bounds then ends soon after it crosses one; the first chunks are 1, 2, 4, "
+        "... output intervals (default: one call per 100 s at the default output_dt_s)")
     sampled: Literal["adams", "bdf"] = Field(
         "adams", description="with a sampled-data controller and cvodes: how the intervals between samples "
         "are integrated, adams (Adams-Moulton, no Jacobian; 2-3x faster per interval; a chunk where it fails "

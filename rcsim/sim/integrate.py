@@ -396,12 +396,17 @@ def _add_stats(stats: dict, call: Call) -> None:
             stats[ours] = stats.get(ours, 0) + int(s[theirs])
 
 
-def _chunk(settings, grid: np.ndarray, default: int) -> int:
-    """Intervals of ``grid`` per integrator call: ``default``, or fewer with ``chunk_s``."""
+def _chunk(settings, grid: np.ndarray, default: int, done: int = 0) -> int:
+    """Intervals of ``grid`` per integrator call: ``default``, or fewer with ``chunk_s``; with
+    ``chunk_s`` the first calls (``done`` of them made) take 1, 2, 4, ... intervals up to that:
+    a run that leaves its stop bounds at once is found out at once, instead of after a whole
+    chunk of a diverging integration (which is slow: a delayed AVSC leaving at t = 0.013 s
+    took 1.1-2 s to integrate to t = 0.1 s, 0.03 s with this ramp)."""
     chunk_s = getattr(settings, "chunk_s", None)
     if chunk_s is None or len(grid) < 2:
         return default
-    return max(1, min(default, int(chunk_s / ((grid[-1] - grid[0]) / (len(grid) - 1)))))
+    full = max(1, min(default, int(chunk_s / ((grid[-1] - grid[0]) / (len(grid) - 1)))))
+    return min(full, 1 << min(done, 30))
 
 
 def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
@@ -414,7 +419,7 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     key = _key(settings)
     i0 = 0
     while i0 < m - 1:
-        i1 = min(m - 1, i0 + _chunk(settings, t_out, CHUNK_INTERVALS))
+        i1 = min(m - 1, i0 + _chunk(settings, t_out, CHUNK_INTERVALS, stats["chunks"]))
         k = i1 - i0
         seg = segment_integrator(loop, settings.method, key, k)
         p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
@@ -486,9 +491,9 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     stop, failure, last = None, None, 0  # first grid point outside; SUNDIALS' error; last point reached
     if _margins(loop, grid[0:1], X[0:1], p, Um[0:1])[0] <= 0.0:
         stop = 0
-    j0 = 0
+    j0, single = 0, False  # single: one interval per call from here (a call failed; see below)
     while stop is None and failure is None and j0 < n_int:
-        j1 = min(n_int, j0 + _chunk(settings, grid, SAMPLED_CHUNK))
+        j1 = min(n_int, j0 + (1 if single else _chunk(settings, grid, SAMPLED_CHUNK, stats["chunks"])))
         k = j1 - j0
         args = {0: f64(X[j0]), 1: f64(Um[j0]), 2: f64(p), 3: f64(grid[j0:j1]),
                 4: f64(np.diff(grid[j0:j1 + 1])), 5: is_sample[j0 + 1:j1 + 1].astype(float),
@@ -502,13 +507,20 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
             except RuntimeError:
                 adams = None  # this chunk, and the rest of the run, by BDF
         if adams is None:
-            if "bdf_chunks" in stats:
-                stats["bdf_chunks"] += 1
             try:
                 Call(sampled_loop(loop, settings.method, key, k))(args, res)
             except RuntimeError as exc:
+                if k > 1:
+                    # a failed call of the map returns none of its intervals: without this, the
+                    # failure was located in the chunk's first interval (AVSC sampled at 1 kHz
+                    # stopped at t = 0.001 s on |det G1| instead of at 0.016 s on theta); the
+                    # chunk is done again one interval per call, up to the one that fails
+                    X[j0 + 1:j1 + 1], single = np.nan, True
+                    continue
                 failure = _flag(exc)
         stats["chunks"] += 1
+        if adams is None and "bdf_chunks" in stats:
+            stats["bdf_chunks"] += 1
         good = np.all(np.isfinite(X[j0 + 1:j1 + 1]), axis=1)
         last = j0 + (int(np.argmin(good)) if not good.all() else k)
         bad = np.flatnonzero(_margins(loop, grid[j0 + 1:last + 1], X[j0 + 1:last + 1], p, Um[j0 + 1:last + 1])
