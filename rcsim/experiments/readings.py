@@ -22,7 +22,6 @@ states the evidence; changing a config is a reviewed act, never a side effect of
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import math
 import time
@@ -31,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..analysis.rolls import with_alpha0
+from ..base.clock import utc_now_iso
 from ..base.errors import InputError, RcsimError
 from ..io.config import Config
 from ..io.store import check_writable, code_provenance, write_bytes
@@ -298,7 +298,7 @@ def run_search(
     fig1 = threshold(search, grid, configs, tables, paper)
     meta = {
         **code_provenance(),
-        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "created": utc_now_iso(),
     }
     return Outcome(
         grid,

@@ -18,7 +18,6 @@ the report's prose; a drift fails loudly. Updating that file is a deliberate act
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from ..api import load_case
+from ..base.clock import utc_now_iso
 from ..base.errors import InputError
 from ..io.config import Config, load_config, packaged_configs_dir
 from ..io.result import Result, Status
@@ -148,7 +148,7 @@ def make_figures(results: Mapping[str, Result], out_dir: Path) -> list[Path]:
 
 def _meta(results: Mapping[str, Result]) -> dict[str, Any]:
     return {**code_provenance(),
-            "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            "created": utc_now_iso(),
             "cases": ", ".join(f"{k} ({v.status.value})" for k, v in results.items())}
 
 
@@ -231,7 +231,7 @@ def check_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> lis
 
 def write_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> Path:
     data = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **code_provenance(),
-            "updated": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            "updated": utc_now_iso(),
             "cases": key_figures(measured)}
     return write_bytes(path, json.dumps(data, indent=1) + "\n", force=True)
 
