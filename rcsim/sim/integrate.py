@@ -513,8 +513,8 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
                 if k > 1:
                     # a failed call of the map returns none of its intervals: without this, the
                     # failure was located in the chunk's first interval (AVSC sampled at 1 kHz
-                    # stopped at t = 0.001 s on |det G1| instead of at 0.016 s on theta); the
-                    # chunk is done again one interval per call, up to the one that fails
+                    # "left the region" at t = 0.001 s on |det G1|; CVODES gives up at 0.025 s);
+                    # the chunk is done again one interval per call, up to the one that fails
                     X[j0 + 1:j1 + 1], single = np.nan, True
                     continue
                 failure = _flag(exc)
