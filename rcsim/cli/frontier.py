@@ -40,11 +40,9 @@ def frontier_command(
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing output")] = False,
 ) -> None:
     """Hardware frontiers of one or more laws, side by side."""
-    from ..base.validation import validate
-    from ..base.yamlio import read_yaml
-    from ..experiments.campaign import CampaignSpec
+    from ..experiments.campaign import read_campaign_spec
     from ..experiments.executors import LocalExecutor
-    from ..experiments.frontier import QUANTITIES, frontier_figure, frontiers, write_frontiers
+    from ..experiments.frontier import check_quantities, frontier_figure, frontiers, write_frontiers
     from ..io.config import load_config
     from ..io.profile import load_profile, profiled
     from ..io.store import check_writable
@@ -52,17 +50,14 @@ def frontier_command(
     target = out if out is not None else Path("results") / "frontier.h5"
     fig_path = target.with_suffix(".png")
     try:
-        for q in over:
-            if q not in QUANTITIES:
-                raise InputError("--over", None, f"unknown quantity {q!r} ({', '.join(QUANTITIES)})")
+        check_quantities(over)
         if not 0.0 < rtol < 1.0:
             raise InputError("--rtol", None, f"must be within (0, 1), got {rtol:g}")
         if draws < 0:
             raise InputError("--draws", None, f"must be >= 0, got {draws}")
         spec = None
         if campaign is not None:
-            data = read_yaml(campaign, InputError, what="a campaign file")
-            spec = validate(CampaignSpec, data, str(campaign), InputError)
+            spec = read_campaign_spec(campaign)
         prof = load_profile(profile) if profile is not None else None
         cfgs = {}
         for path in configs:

@@ -180,6 +180,17 @@ class CampaignPlan(Plan):
         return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
+def read_campaign_spec(path: str | Path) -> CampaignSpec:
+    """The campaign file ``path`` read and validated (its scattered coefficients checked), not
+    planned: what a frontier or the comparison protocol takes its criterion and draws from."""
+    p = Path(path)
+    spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
+    unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
+    if unknown:
+        raise CampaignError(p, f"scatter.coefficients.{unknown[0]}", "unknown coefficient")
+    return spec
+
+
 def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
                   progress: PlanProgress | None = None,
                   overrides: Mapping[str, Any] | None = None) -> CampaignPlan:
@@ -189,10 +200,7 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
     hardware profile's: :func:`rcsim.io.profile.profile_overrides`) are set in every
     controller's config after the campaign's ``fixed`` keys."""
     p = path_argument(path, "path", "load_campaign")
-    spec = validate(CampaignSpec, read_yaml(p, CampaignError, what="a campaign file"), str(p), CampaignError)
-    unknown = sorted(set(spec.scatter.coefficients) - set(COEFFICIENT_NAMES))
-    if unknown:
-        raise CampaignError(p, f"scatter.coefficients.{unknown[0]}", "unknown coefficient")
+    spec = read_campaign_spec(p)
     n_runs = len(spec.controllers) * spec.draws
     if max_runs is not None and n_runs > max_runs:
         raise CampaignError(p, "draws", too_many_runs(
@@ -380,5 +388,5 @@ def _nan(v):
     return None if isinstance(v, float) and math.isnan(v) else str(v)
 
 
-__all__ = ["CampaignPlan", "CampaignSpec", "Draw", "draw", "load_campaign", "succeeded", "summarize",
-           "report_markdown", "run_campaign"]
+__all__ = ["CampaignPlan", "CampaignSpec", "Draw", "draw", "load_campaign", "read_campaign_spec", "succeeded",
+           "summarize", "report_markdown", "run_campaign"]

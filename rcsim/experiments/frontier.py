@@ -192,9 +192,11 @@ def _passes(task: FrontierTask, cfg: Config, overrides: Sequence[dict[str, float
 
 @contextlib.contextmanager
 def _quiet_stderr():
-    """CasADi writes every input of a failing integrator call to the process's stderr (the
-    file descriptor, not ``sys.stderr``); a frontier's failing runs are expected, and their
-    reason is kept in the run's status instead."""
+    """CasADi writes every input of a failing integrator call to stderr. A call in a process's
+    main thread holds that already (:class:`rcsim.base.buffers.Call`); in a worker thread (dask's
+    threaded workers) it reaches the process's stderr, so a frontier task silences file
+    descriptor 2 while it runs: its failing runs are expected, and their reason is kept in the
+    run's status instead."""
     sys.stderr.flush()
     saved = os.dup(2)
     try:
@@ -274,6 +276,14 @@ class FrontierReport:
     rtol: float
 
 
+def check_quantities(quantities: Sequence[str]) -> None:
+    """Every one of ``quantities`` a frontier quantity (:data:`QUANTITIES`), else an
+    :class:`~rcsim.base.errors.InputError` naming ``--over``."""
+    for q in quantities:
+        if q not in QUANTITIES:
+            raise InputError("--over", None, f"unknown quantity {q!r} ({', '.join(QUANTITIES)})")
+
+
 def frontiers(configs: dict[str, Config], quantities: Sequence[str], *, campaign: CampaignSpec | None = None,
               campaign_path: str | None = None, n_draws: int = 0, rtol: float = RTOL,
               brackets: dict[str, tuple[float, float]] | None = None, executor: Any = None) -> FrontierReport:
@@ -282,9 +292,7 @@ def frontiers(configs: dict[str, Config], quantities: Sequence[str], *, campaign
     from .executors import LocalExecutor
 
     start = time.perf_counter()
-    for q in quantities:
-        if q not in QUANTITIES:
-            raise InputError("--over", None, f"unknown quantity {q!r} ({', '.join(QUANTITIES)})")
+    check_quantities(quantities)
     success = campaign.success if campaign is not None else Success()
     tasks, warmups = [], []
     for label, cfg in configs.items():
@@ -395,5 +403,5 @@ def frontier_figure(report: FrontierReport, path: str | Path) -> Path:
 
 
 __all__ = ["Bisection", "Frontier", "FrontierReport", "FrontierTask", "QUANTITIES", "Quantity", "RTOL",
-           "bisect",
-           "draws_of", "frontier_figure", "frontiers", "run_task", "run_tasks", "write_frontiers"]
+           "bisect", "check_quantities", "draws_of", "frontier_figure", "frontiers", "run_task", "run_tasks",
+           "write_frontiers"]

@@ -26,7 +26,7 @@ from ..io.config import config_to_yaml
 from ..io.store import code_provenance, write_hdf5
 from ..sim import margins as mg
 from ..sim.case import Case
-from ..sim.linear import LinearLoop, linearise, operating_points, trim_point
+from ..sim.linear import LinearLoop, linearise, operating_points, state_names, trim_point
 
 TRIM_TOL = 1e-8
 """Largest ``|f(x)|`` (per second) at which a trim counts as an equilibrium."""
@@ -127,7 +127,7 @@ def margins(case: Case, times=(0.0,), trim: bool = False, outputs: bool = False)
                 notes.append(f"the trim's residual |f| = {r:.2e} exceeds {TRIM_TOL:g}: not an equilibrium")
         else:
             notes.append("no trim: the run did not reach the end of its maneuver")
-    return MarginReport(case, tuple(e for b in case.loop.states for e in b.entries), tuple(points), detail,
+    return MarginReport(case, state_names(case.loop), tuple(points), detail,
                         tuple(notes))
 
 

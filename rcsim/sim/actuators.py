@@ -205,4 +205,4 @@ def hold(hw: Hardware, delta_cmd, held, a):
 
 
 __all__ = ["ACTUATOR_RATE", "HELD", "Hardware", "NOISE", "PARAMS", "actuate", "clip", "delay_block", "hold",
-           "pade",           "pade_response"]
+           "pade", "pade_response"]

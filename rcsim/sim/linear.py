@@ -115,7 +115,7 @@ def linearise(case: Case, t: float, x: np.ndarray, at: str = "input") -> LinearL
     loop); delay (Pade), limits (inactive inside them) and actuator dynamics are."""
     fn = broken(case.structure, at)
     loop = case.loop
-    v = np.asarray(x, dtype=float)[:7] if at == "output" else None
+    v = np.asarray(x, dtype=float)[:len(PLANT_ENTRIES)] if at == "output" else None  # the plant block leads
     if v is None:  # the command at x closes the loop there: evaluate the broken loop at v = y
         v = _command(case, t, x)
     out = fn(float(t), f64(x), f64(case.p), np.zeros(loop.memory.n), v)
@@ -162,7 +162,7 @@ def operating_points(case: Case, times) -> tuple[np.ndarray, np.ndarray, str]:
     return np.array(got_t), states, f"{traj.outcome.message} {traj.detail}"
 
 
-FROZEN = (6,)
+FROZEN = (PLANT_ENTRIES.index("theta"),)
 """The plant state a trim holds: theta (the steady pull-up keeps pitching)."""
 
 

@@ -176,12 +176,10 @@ def uniform_delay_margin(L: Response, w: np.ndarray) -> tuple[float, float]:
     circle). Eigenvalue moduli are compared between neighbouring grid points by sorting; each
     crossing of ``|lambda| = 1`` is refined on the eigenvalue nearest the bracketed one."""
     Lw = L(w)
-    eig = np.linalg.eigvals(Lw)  # (k, m)
+    moduli = np.sort(np.abs(np.linalg.eigvals(Lw)), axis=1)  # (k, m)
     best, w_best = math.inf, math.nan
-    m = eig.shape[1]
-    for j in range(m):
-        mod = np.sort(np.abs(eig), axis=1)[:, j]
-        s = np.sign(mod - 1.0)
+    for j in range(moduli.shape[1]):
+        s = np.sign(moduli[:, j] - 1.0)
         for k in np.flatnonzero(s[:-1] * s[1:] < 0):
 
             def g(lw, j=j):
@@ -212,11 +210,9 @@ def perron_scaling(M: np.ndarray) -> np.ndarray:
     the right and left Perron vectors of ``|M|``, ``d_i = sqrt(y_i / x_i)`` balances them, a
     good start for the D-scaling (Safonov, IEE Proc. D 129, 1982)."""
     A = np.abs(M) + 1e-300
-    _, R = np.linalg.eig(A)
-    _, Lf = np.linalg.eig(np.swapaxes(A, -1, -2))
-    ev_r = np.linalg.eigvals(A)
+    ev_r, R = np.linalg.eig(A)
+    ev_l, Lf = np.linalg.eig(np.swapaxes(A, -1, -2))
     k = np.argmax(ev_r.real, axis=-1)
-    ev_l = np.linalg.eigvals(np.swapaxes(A, -1, -2))
     kl = np.argmax(ev_l.real, axis=-1)
     x = np.abs(np.take_along_axis(R, k[..., None, None], axis=-1)[..., 0]) + 1e-300
     y = np.abs(np.take_along_axis(Lf, kl[..., None, None], axis=-1)[..., 0]) + 1e-300
@@ -250,10 +246,10 @@ def mu_upper(M: np.ndarray, start: np.ndarray | None = None) -> float:
     return float(min(best, res.fun))
 
 
-def _balanced_sensitivity(L: Response, w: float) -> np.ndarray:
-    Lw = L(np.array([w]))[0]
-    m = Lw.shape[0]
-    return np.linalg.inv(np.eye(m) + Lw) - 0.5 * np.eye(m)
+def _balanced_sensitivity(Lw: np.ndarray) -> np.ndarray:
+    """``S - I/2``, ``S = (I + L)^-1``, at every frequency of ``Lw`` (k, m, m)."""
+    eye = np.eye(Lw.shape[-1])
+    return np.linalg.inv(eye + Lw) - 0.5 * eye
 
 
 @dataclass(frozen=True)
@@ -276,9 +272,8 @@ def disk_from_alpha(alpha: float) -> tuple[float, float]:
 def disk_margin(L: Response, w: np.ndarray) -> Disk:
     """The multiloop symmetric disk margin of ``L`` (module docstring): ``mu(S - I/2)`` on the
     grid, its peak refined by a bounded search between the peak's neighbours."""
-    Lw = L(w)
-    m = Lw.shape[1]
-    M = np.linalg.inv(np.eye(m)[None] + Lw) - 0.5 * np.eye(m)[None]
+    M = _balanced_sensitivity(L(w))
+    m = M.shape[1]
     # mu <= sigma_max(D M D^-1) for any D: the Perron-scaled norm bounds every point, and only
     # points whose bound beats the best so far are minimised
     starts = perron_scaling(M) if m > 1 else np.zeros((len(w), 1))
@@ -293,8 +288,8 @@ def disk_margin(L: Response, w: np.ndarray) -> Disk:
     w_peak = float(w[k])
     a, b = math.log(w[max(k - 1, 0)]), math.log(w[min(k + 1, len(w) - 1)])
     if b > a:
-        res = minimize_scalar(lambda lw: -mu_upper(_balanced_sensitivity(L, math.exp(lw))), bounds=(a, b),
-                              method="bounded", options={"xatol": 1e-10})
+        res = minimize_scalar(lambda lw: -mu_upper(_balanced_sensitivity(L(np.array([math.exp(lw)])))[0]),
+                              bounds=(a, b), method="bounded", options={"xatol": 1e-10})
         if -res.fun > peak:
             peak, w_peak = float(-res.fun), math.exp(res.x)
     alpha = math.inf if peak == 0.0 else 1.0 / peak

@@ -54,14 +54,14 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from ...base.clock import utc_now_iso
-from ...base.errors import CampaignError, ConfigError
+from ...base.errors import ConfigError
 from ...base.schema import Model
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config
 from ...io.result import Status
 from ...io.store import check_writable, code_provenance, write_bytes
-from ..campaign import TRACKING, CampaignSpec, Success, draw, succeeded
+from ..campaign import DEFLECTIONS, TRACKING, CampaignSpec, Success, draw, read_campaign_spec, succeeded
 from ..frontier import stopped
 from ..sweeps.engine import run_sweep
 from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
@@ -225,8 +225,7 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
     cpath = (p.parent / spec.campaign).resolve()
     if not cpath.is_file():
         raise TuningError(p, "campaign", f"campaign file not found: {cpath}")
-    campaign = validate(CampaignSpec, read_yaml(cpath, CampaignError, what="a campaign file"), str(cpath),
-                        CampaignError)
+    campaign = read_campaign_spec(cpath)
     success = campaign.success
     for law, ref in spec.match.pairs.items():
         for name in (law, ref):
@@ -276,12 +275,11 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
         for r in records:
             i, j = divmod(r.index, n_air)
             m = r.metrics
-            defl = max(m["delta_a_peak_abs_deg"], m["delta_r_peak_abs_deg"], m["delta_e_peak_abs_deg"])
             completed = r.status is Status.COMPLETED
             J[i, j] = max(m[k] for k in TRACKING) if completed else math.inf
-            good[i, j] = (completed and max(m[k] for k in TRACKING) <= success.tracking_tol_deg
-                          and defl <= success.delta_limit_deg)
-            if not (completed and defl <= success.delta_limit_deg and m["tv_delta_deg"] <= TV_MAX):
+            good[i, j] = succeeded(r, success)
+            if not (completed and max(m[k] for k in DEFLECTIONS) <= success.delta_limit_deg
+                    and m["tv_delta_deg"] <= TV_MAX):
                 ok[i] = False
         robust = np.quantile(np.nan_to_num(J, nan=math.inf, posinf=1e300), spec.quantile, axis=1)
         bw = np.array([crossovers(base.with_updates({k: expand(base, k, v) for k, v in pt.items()}))
