@@ -629,7 +629,8 @@ def test_tuning_a_packaged_config_never_writes_into_the_package(tmp_path):
     before = _package_files()
     out = tmp_path / "o"
     base = CONFIGS / "fc1_vsc_nominal.yaml"
-    r = _run("tune", base, "--over", "controller.K=2,200", "--set", "duration_s=0.5", "--out", out, "-j", "1")
+    r = _run("tune", base, "--grid", "--over", "controller.K=2,200", "--set", "duration_s=0.5", "--out", out,
+             "-j", "1")
     assert r.exit_code == 0, r.output
     assert f"wrote {out / 'fc1_vsc_nominal_tuned.yaml'}" in r.output
     assert rcsim.load_config(out / "fc1_vsc_nominal_tuned.yaml").controller.K == [200.0] * 3
@@ -637,7 +638,9 @@ def test_tuning_a_packaged_config_never_writes_into_the_package(tmp_path):
 
     for where in (["--configs-dir", CONFIGS], ["--configs-dir", packaged_configs_dir()],
                   ["--configs-dir", tmp_path / "c", "--out", CONFIGS / "tuning"]):
-        r = _run("tune", base, "--over", "controller.K=2,200", "--out", out, *where, "--force")
+        r = _run("tune", base, "--grid", "--over", "controller.K=2,200", "--out", out, *where, "--force")
+        _one_line(r, "is inside the rcsim package", "tuning never writes there")
+        r = _run("tune", base, "--over", "controller.K=2:200", "--out", out, *where, "--force")  # protocol
         _one_line(r, "is inside the rcsim package", "tuning never writes there")
     assert _package_files() == before
 
@@ -648,8 +651,8 @@ def test_a_tuned_config_elsewhere_keeps_its_parameter_file(tmp_path):
     (tmp_path / "base" / "ac.yaml").write_text((CONFIGS.parent / "rcsim" / "data" / "fc1.yaml").read_text())
     base = write_yaml(tmp_path / "base" / "vsc.yaml", (CONFIGS / "fc1_vsc_nominal.yaml").read_text().replace(
         "\nflight_condition: fc1", "\nparameter_file: ac.yaml", 1))
-    r = _run("tune", base, "--over", "controller.K=2,200", "--set", "duration_s=0.5", "--out", tmp_path / "o",
-             "-j", "1")
+    r = _run("tune", base, "--grid", "--over", "controller.K=2,200", "--set", "duration_s=0.5", "--out",
+             tmp_path / "o", "-j", "1")
     assert r.exit_code == 0, r.output
     tuned = rcsim.load_config(tmp_path / "o" / "vsc_tuned.yaml")
     assert Path(tuned.parameter_file) == (tmp_path / "base" / "ac.yaml").resolve()

@@ -5,14 +5,19 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from conftest import CONFIGS
 from typer.testing import CliRunner
 
+import rcsim
 from rcsim.cli import app
+from rcsim.experiments.tuning.check import drifts, read_expected
 from rcsim.experiments.tuning.protocol import _choose, matched_pair, sobol_points
+from rcsim.io.sweep_file import read_sweep
 
 
 def test_sobol_points_fill_the_log_ranges_reproducibly():
@@ -83,6 +88,54 @@ def test_a_small_protocol_gives_every_law_the_same_runs(tmp_path):
         # the report's margins are those of rcsim margins at t = 0 for the written config
         assert c["same_delay_margin_s"] > 0
     assert (out / "fc1_avsc_protocol.yaml").is_file()
+    sweeps = {label: read_sweep(out / f"sweep_{label}.h5").to_xarray() for label in runs}
+    for label, v in data["laws"].items():
+        c = v["chosen"]
+        # each chosen point's delay frontier, nominal and over the draw: the linear prediction of
+        # the margins holds it within the factors the delay-margin validation checks (0.8, 1.25)
+        fr = c["frontiers"]["delay_s"]
+        assert fr["nominal"] < fr["nominal_failing"] <= 1.05 * fr["nominal"], fr
+        assert 0.8 < fr["nominal"] / c["same_delay_margin_s"] < 1.25, (label, fr, c["same_delay_margin_s"])
+        assert fr["draws"] < fr["draws_failing"] <= 1.05 * fr["draws"], fr  # on the draw alone
+        # the written config reproduces the chosen point's nominal-airframe J of the sweep
+        name = f"{Path(v['base']).stem}_protocol.yaml" if "base" in v else None
+        entry = next(e for n, e in json.loads((out / "tuned.json").read_text())["configs"].items()
+                     if e["law"] == label and e["kind"] == "protocol")
+        m = entry["metrics"]
+        J = max(m["phi_err_peak_deg"], m["alpha_err_peak_deg"], m["beta_peak_abs_deg"])
+        ds = sweeps[label].isel(point=c["index"], airframe=0)
+        J_sweep = max(float(ds[k]) for k in ("phi_err_peak_deg", "alpha_err_peak_deg", "beta_peak_abs_deg"))
+        assert abs(J - J_sweep) <= 1e-5 + 1e-4 * J_sweep, (label, J, J_sweep)
+        assert name is None or (out / name).is_file()
+    with h5py.File(out / "frontiers.h5") as f:
+        assert sorted(f["frontier/delay_s"]) == ["avsc_capped", "vsc_nominal_capped"]  # capped = uncapped
+    # rcsim tune --check's comparison: every written config reproduces what tuned.json recorded
+    assert drifts(read_expected(out / "tuned.json"), out) == []
+    assert "## The chosen points' hardware frontiers" in (out / "report.md").read_text()
+
+
+def test_one_config_is_the_protocol_of_its_law(tmp_path):
+    """``rcsim tune CONFIG --over KEY=LOW:HIGH`` is the protocol of that config alone: its Sobol
+    points, and the choice the best nominal J among them (no draws, the cap not met here)."""
+    base = tmp_path / "vsc.yaml"
+    base.write_text((CONFIGS / "fc1_vsc_nominal.yaml").read_text())
+    out = tmp_path / "o"
+    args = ["--over", "controller.K=2:2000", "--budget", "4", "--seed", "5", "--set", "duration_s=0.5",
+            "--no-frontiers", "--out", str(out), "-j", "1"]
+    r = CliRunner().invoke(app, ["tune", str(base), *args])
+    assert r.exit_code == 0, r.output
+    data = json.loads((out / "report.json").read_text())
+    law = data["laws"]["vsc"]
+    assert law["runs"] == 4 and data["protocol"]["frontiers"] == []
+    points = sobol_points({"controller.K": [2.0, 2000.0]}, 4, 5)
+    ds = read_sweep(out / "sweep_vsc.h5").to_xarray()
+    J = [max(float(ds[k].isel(point=i, airframe=0)) for k in ("phi_err_peak_deg", "alpha_err_peak_deg",
+                                                               "beta_peak_abs_deg")) for i in range(4)]
+    best = int(np.argmin(J))
+    assert law["uncapped"]["gains"] == points[best] and law["uncapped"]["robust_objective_deg"] == J[best]
+    tuned = rcsim.load_config(out / "vsc_protocol_uncapped.yaml")
+    assert pytest.approx([points[best]["controller.K"]] * 3) == tuned.controller.K and tuned.duration_s == 0.5
+    assert not (out / "frontiers.h5").exists()
 
 
 @pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),

@@ -208,10 +208,22 @@ def test_a_bad_tuning_file_is_one_line_exit_2_nothing_written(tmp_path, case):
 
 @pytest.mark.parametrize(("args", "expected"), [
     ((BASE,), "--over: give the free gains"),
+    ((BASE, "--grid"), "--over: give the free gains"),
     ((BASE, "--over", "controller.K"), "--over: expected KEY=VALUES"),
-    ((BASE, "--over", "controller.Kx=1,2"), "--over: controller.Kx: unknown config key"),
-    ((BASE, "--over", "controller.K=1,2", "--over", "controller.K=3"), "--over: controller.K: given twice"),
+    ((BASE, "--grid", "--over", "controller.Kx=1,2"), "--over: controller.Kx: unknown config key"),
+    ((BASE, "--over", "controller.Kx=1:2"), "--over: controller.Kx: unknown config key"),
+    ((BASE, "--over", "controller.K=1,2"), "--over: controller.K: the protocol searches a log range"),
+    ((BASE, "--over", "controller.K=1:10:log:4"), "a grid of values is the grid procedure: add --grid"),
+    ((BASE, "--over", "controller.K=10:1"), "0 < LOW < HIGH"),
+    ((BASE, "--over", "controller.K=1:10", "--budget", "3"), "power of two"),
+    ((BASE, "--over", "controller.K=1:10", "--draws", "2"), "the draws are a campaign's"),
+    ((BASE, "--grid", "--over", "controller.K=1,2", "--budget", "4"), "--budget: only with a config and the "
+     "protocol (not with --grid)"),
+    ((BASE, "--grid", "--over", "controller.K=1,2", "--over", "controller.K=3"),
+     "--over: controller.K: given twice"),
     ((ROOT / "campaigns" / "fc1_tuning.yaml", "--over", "controller.K=1,2"), "--over: only with a config"),
+    ((ROOT / "campaigns" / "fc1_tuning.yaml", "--grid"), "--grid: only with a config"),
+    ((ROOT / "campaigns" / "fc1_protocol.yaml", "--seed", "3"), "--seed: only with a config"),
     ((ROOT / "campaigns" / "fc1_robustness.yaml",), "neither a tuning file"),
     (("nowhere.yaml",), "nowhere.yaml"),
     ((), "give a tuning file"),
@@ -225,7 +237,7 @@ def test_bad_options_are_one_line_exit_2(tmp_path, args, expected):
 
 
 def test_the_shipped_procedure_is_the_default_one():
-    """``rcsim tune CONFIG --over ...`` applies the shipped tuning file's procedure."""
+    """``rcsim tune CONFIG --grid --over ...`` applies the shipped tuning file's procedure."""
     spec = read_tuning(ROOT / "campaigns" / "fc1_tuning.yaml")
     assert spec.procedure() == Procedure()
     assert set(spec.laws) == {"avsc", "adaptive", "vsc_nominal", "adaptive_inverse"}
@@ -283,11 +295,11 @@ laws:
 
 def test_one_config_over_its_gains(tmp_path):
     base = write_yaml(tmp_path / "vsc.yaml", BASE.read_text())
-    r = _run("tune", base, "--over", "controller.K=2,200", "--set", "duration_s=1.0", "--out", tmp_path / "o",
-             "-j", "1")
+    r = _run("tune", base, "--grid", "--over", "controller.K=2,200", "--set", "duration_s=1.0", "--out",
+             tmp_path / "o", "-j", "1")
     assert r.exit_code == 0, r.output
     assert load_config(tmp_path / "o" / "vsc_tuned.yaml").controller.K == [200.0] * 3  # in the output
-    assert "--over controller.K=2,200" in (tmp_path / "o" / "vsc_tuned.yaml").read_text()
+    assert "--grid --over controller.K=2,200" in (tmp_path / "o" / "vsc_tuned.yaml").read_text()
     assert not (tmp_path / "vsc_tuned.yaml").exists()
 
 

@@ -1,10 +1,14 @@
-"""The ``rcsim tune`` command (registered on :data:`rcsim.cli.app`): one tuning procedure for
-every law (docs/tuning.md).
+"""The ``rcsim tune`` command (registered on :data:`rcsim.cli.app`): the comparison protocol
+for every law by default, the grid procedure where a tuning file or ``--grid`` asks for it
+(docs/tuning.md).
 
-Thin: read the tuning file (or a config and ``--over``), plan every sweep (every error before
-any run: one line on stderr, exit 2, nothing written), run them with a progress bar, print the
-choices. ``--check`` reruns the shipped tuned configs against ``rcsim/data/tuned.json`` (exit 1
-on a drift). No feasible point for a law is exit 1 (its sweep file is kept).
+Thin: read the protocol file, the tuning file or a config and ``--over`` (every error before any
+run: one line on stderr, exit 2, nothing written), run the sweeps with a progress bar, print the
+choices. ``rcsim tune CONFIG --over KEY=LOW:HIGH`` is the protocol of that one config;
+``--grid`` with ``--over KEY=VALUES`` (the sweep grammar) is the grid procedure. ``--check``
+reruns the shipped tuned configs against ``rcsim/data/tuned.json`` (exit 1 on a drift). No
+feasible point for a law is exit 1 for the grid procedure (its sweep file is kept); the protocol
+reports it and goes on.
 """
 
 from __future__ import annotations
@@ -22,8 +26,8 @@ from .options import parse_overrides
 
 
 def _command(target: Path, over: list[str], sets: list[str], out: Path | None,
-             configs_dir: Path | None) -> str:
-    parts = ["rcsim", "tune", str(target)]
+             configs_dir: Path | None, grid: bool = False) -> str:
+    parts = ["rcsim", "tune", str(target)] + (["--grid"] if grid else [])
     for o in over:
         parts += ["--over", o]
     for s in sets:
@@ -56,8 +60,29 @@ def tune_command(
     target: Annotated[Path | None, typer.Argument(
         help="a tuning file (with laws:), or one config together with --over", show_default=False)] = None,
     over: Annotated[list[str] | None, typer.Option(
-        "--over", help="with a config: a free gain and its values, KEY=start:stop:lin|log:n or KEY=a,b,c "
-        "(repeatable)")] = None,
+        "--over", help="with a config: a free gain and its log range KEY=LOW:HIGH (the protocol), or with "
+        "--grid its values KEY=start:stop:lin|log:n or KEY=a,b,c (repeatable)")] = None,
+    grid: Annotated[bool, typer.Option(
+        "--grid", help="with a config: the grid procedure (issue 13) instead of the protocol")] = False,
+    budget: Annotated[int | None, typer.Option(
+        "--budget", help="with a config: Sobol points, a power of two [default: 32]",
+        show_default=False)] = None,
+    seed: Annotated[int | None, typer.Option(
+        "--seed", help="with a config: the Sobol scramble [default: 0]", show_default=False)] = None,
+    campaign: Annotated[Path | None, typer.Option(
+        "--campaign", help="with a config: the campaign whose criterion and draws the protocol uses",
+        show_default=False)] = None,
+    draws: Annotated[int | None, typer.Option(
+        "--draws", help="with a config: the campaign's first draws flown besides the nominal airframe "
+        "(default 2 with --campaign, else 0)", show_default=False)] = None,
+    cap: Annotated[float | None, typer.Option(
+        "--cap", help="with a config: the actuator bandwidth (rad/s) the per-axis cap derives from "
+        "[default: 20.2, the F-16 model's]", show_default=False)] = None,
+    cap_factor: Annotated[float | None, typer.Option(
+        "--cap-factor", help="with a config: every crossover <= cap / factor [default: 2]",
+        show_default=False)] = None,
+    no_frontiers: Annotated[bool, typer.Option(
+        "--no-frontiers", help="with a config: skip the chosen points' hardware frontiers")] = False,
     set_: Annotated[list[str] | None, typer.Option(
         "--set", help="KEY=VALUE applied to every run, e.g. duration_s=5 (repeatable)")] = None,
     out: Annotated[Path | None, typer.Option(
@@ -104,9 +129,34 @@ def tune_command(
                               "(or --check)")
         data = read_yaml(target, TuningError, what="a tuning file or a config")
         overrides = {**profile_options(profile), **parse_overrides(set_)}
+        is_config = isinstance(data, dict) and "controller" in data
+        protocol_options = {"--budget": budget, "--seed": seed, "--campaign": campaign, "--draws": draws,
+                            "--cap": cap, "--cap-factor": cap_factor, "--no-frontiers": no_frontiers or None}
+        given = [k for k, v in protocol_options.items() if v is not None]
+        if given and (not is_config or grid):
+            raise TuningError(given[0], None, "only with a config and the protocol" + (
+                " (not with --grid)" if is_config else f"; {target} names its own procedure"))
+        if grid and not is_config:
+            raise TuningError("--grid", None, f"only with a config; {target} names its own procedure")
         if isinstance(data, dict) and "cap" in data and "budget" in data:
-            _protocol(target, over, overrides, out, force, resume, make_executor(executor, workers=workers,
-                                                                                 scheduler=scheduler))
+            _protocol(target, target, over, overrides, out, configs_dir, force, resume,
+                      make_executor(executor, workers=workers, scheduler=scheduler),
+                      update_expected, expected)
+            return
+        if is_config and not grid:
+            from ..experiments.tuning.protocol import config_protocol, parse_ranges
+
+            if not over:
+                raise TuningError("--over", None, "give the free gains and their ranges: --over KEY=LOW:HIGH "
+                                  "(repeatable)")
+            n_draws = draws if draws is not None else (2 if campaign is not None else 0)
+            spec = config_protocol(
+                target, parse_ranges(parse_over(over)), budget=32 if budget is None else budget,
+                seed=0 if seed is None else seed, campaign=campaign, draws=n_draws, cap_radps=cap,
+                cap_factor=2.0 if cap_factor is None else cap_factor, frontiers=[] if no_frontiers else None)
+            _protocol(spec, target, [], overrides, out, configs_dir, force, resume,
+                      make_executor(executor, workers=workers, scheduler=scheduler),
+                      update_expected, expected)
             return
         if isinstance(data, dict) and "laws" in data:
             if over:
@@ -126,7 +176,7 @@ def tune_command(
         outcome = tune(spec, plans, target_dir, configs_dir=configs_dir, executor=ex, resume=resume,
                        force=force,
                        execute=lambda p, path, e, r, f: execute(p, path, e, resume=r, force=f),
-                       command=_command(target, over, set_, out, configs_dir), source=str(target))
+                       command=_command(target, over, set_, out, configs_dir, grid), source=str(target))
     except NoFeasiblePointError as exc:
         err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
         raise typer.Exit(code=1) from None
@@ -161,9 +211,12 @@ def tune_command(
         console.print(f"updated expected values: {path}", highlight=False)
 
 
-def _protocol(target: Path, over: list[str], overrides: dict, out: Path | None, force: bool, resume: bool,
-              ex) -> None:
-    """``rcsim tune PROTOCOL``: the comparison protocol (:mod:`rcsim.experiments.tuning.protocol`)."""
+def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Path | None,
+              configs_dir: Path | None, force: bool, resume: bool, ex, update: bool,
+              expected: Path | None) -> None:
+    """``rcsim tune PROTOCOL`` or ``rcsim tune CONFIG --over KEY=LOW:HIGH``: the comparison
+    protocol (:mod:`rcsim.experiments.tuning.protocol`) of a file or of a spec built from the
+    config."""
     from ..experiments.tuning.protocol import run_protocol
     from ..experiments.tuning.spec import TuningError
 
@@ -171,19 +224,44 @@ def _protocol(target: Path, over: list[str], overrides: dict, out: Path | None, 
         fail(TuningError("--over", None, f"only with a config; {target} is a protocol file"))
     target_dir = out if out is not None else Path("results") / f"protocol_{target.stem}"
     try:
-        outcomes = run_protocol(target, target_dir, overrides, executor=ex, force=force, resume=resume)
+        outcomes = run_protocol(protocol, target_dir, overrides, executor=ex, force=force, resume=resume,
+                                configs_dir=configs_dir)
     except (RcsimError, OutputExistsError) as exc:
         fail(exc)
     for label, o in outcomes.items():
-        if o.chosen is None:
-            console.print(f"  {label}: {o.runs} runs, no feasible point", highlight=False)
-            continue
-        bw = ", ".join(f"{b:.4g}" for b in o.bandwidth[o.chosen])
-        console.print(f"  {label}: {o.runs} runs; {_gains(o.points[o.chosen])}: robust J "
-                      f"{o.objective[o.chosen]:.4g} deg, crossovers (roll, yaw, pitch) {bw} rad/s",
-                      highlight=False, markup=False)
-    console.print(f"wrote {target_dir / 'report.md'}, report.json, sweep_*.h5, *_protocol.yaml",
-                  highlight=False)
+        for what, idx in (("capped", o.chosen), ("uncapped", o.uncapped)):
+            if idx is None:
+                console.print(f"  {label} ({what}): {o.runs} runs, no feasible point", highlight=False)
+                continue
+            bw = ", ".join(f"{b:.4g}" for b in o.bandwidth[idx])
+            console.print(f"  {label} ({what}): {o.runs} runs; {_gains(o.points[idx])}: robust J "
+                          f"{o.objective[idx]:.4g} deg, crossovers (roll, yaw, pitch) {bw} rad/s"
+                          + _frontier_text(o.extra.get(idx, {}).get("frontiers")),
+                          highlight=False, markup=False)
+    console.print(f"wrote {target_dir / 'report.md'}, report.json, tuned.json, frontiers.h5, sweep_*.h5 "
+                  f"and the chosen configs in {configs_dir or target_dir}", highlight=False)
+    if update:
+        from ..experiments.tuning.check import update_expected
+
+        try:
+            path = update_expected(target_dir / "tuned.json", expected)
+        except RcsimError as exc:
+            fail(exc)
+        console.print(f"updated expected values: {path}", highlight=False)
+
+
+def _frontier_text(fr: dict | None) -> str:
+    """The nominal frontiers of a chosen point, for the console (the report has them all)."""
+    if not fr:
+        return ""
+    units = {"sample_rate_hz": ("sampling", "Hz", 1.0), "delay_s": ("delay", "ms", 1e3),
+             "actuator_bandwidth_radps": ("actuator", "rad/s", 1.0)}
+    parts = []
+    for q, e in fr.items():
+        name, unit, scale = units[q]
+        v = e["nominal"]
+        parts.append(f"{name} {'-' if v is None else f'{scale * v:.4g}'} {unit}")
+    return "; frontiers " + ", ".join(parts)
 
 
 def _gains(point: dict) -> str:

@@ -72,10 +72,17 @@ def check_tuned(expected_path: Path | None = None, configs_dir: Path | None = No
 
 
 def update_expected(tuned_json: Path, path: Path | None = None) -> Path:
-    """Copy a tuning's ``tuned.json`` into the expected-values file (a reviewed act)."""
+    """Merge a tuning's (or a protocol's) ``tuned.json`` into the expected-values file (a
+    reviewed act): its configs' entries replace those of the same name, the others are kept
+    (the shipped file holds the grid procedure's and the protocol's configs)."""
     data = read_expected(tuned_json)
     target = path or expected_tuned_path()
-    return write_bytes(target, json.dumps(data, indent=1) + "\n", force=True)
+    configs = dict(read_expected(target)["configs"]) if target.is_file() else {}
+    for name, entry in data["configs"].items():
+        configs[name] = {**entry, "command": data.get("command"), "created": data.get("created"),
+                         "git_commit": data.get("git_commit")}
+    merged = {"rtol": data.get("rtol", 1e-4), "atol": data.get("atol", 1e-5), "configs": configs}
+    return write_bytes(target, json.dumps(merged, indent=1) + "\n", force=True)
 
 
 __all__ = ["check_tuned", "drifts", "expected_tuned_path", "measure", "read_expected", "update_expected"]

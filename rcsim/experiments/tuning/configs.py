@@ -51,6 +51,21 @@ def config_text(base_path: Path, updates: Mapping[str, Any], description: str, h
     return "".join(f"# {line}".rstrip() + "\n" for line in header) + body
 
 
+def outside_package(out_dir: Path, configs_dir: Path) -> None:
+    """Refuse (a :class:`~rcsim.experiments.tuning.spec.TuningError` naming the directory) an
+    output or configs directory inside the rcsim package, whose ``data/configs`` a checkout's
+    ``configs/`` links to: tuning never rewrites the shipped configs; a tuned config is shipped
+    by copying it there, a reviewed act."""
+    from ...io.store import PACKAGE_DIR, inside_package
+    from .spec import TuningError
+
+    for where, option in ((out_dir, "--out"), (configs_dir, "--configs-dir")):
+        if inside_package(where):
+            raise TuningError(where, None, f"is inside the rcsim package ({PACKAGE_DIR}); tuning never "
+                              f"writes there: name another {option} (to ship a tuned config, copy it "
+                              "into rcsim/data/configs by hand)")
+
+
 def _comparable(cfg: Config) -> str:
     return config_to_yaml(cfg.model_copy(update={"name": None, "description": ""}))
 
@@ -69,4 +84,4 @@ def write_config(path: Path, text: str, expected: Config, force: bool = False) -
     return atomic_write(path, write, force=force)
 
 
-__all__ = ["config_text", "write_config"]
+__all__ = ["config_text", "outside_package", "write_config"]

@@ -19,18 +19,18 @@ import numpy as np
 from ...base.clock import utc_now_iso
 from ...base.errors import SweepError
 from ...io.result import Status
-from ...io.store import PACKAGE_DIR, check_writable, code_provenance, inside_package, write_bytes
+from ...io.store import check_writable, code_provenance, write_bytes
 from ...plotting.tuning import GridAxis, Panel, landscape_figure
 from ..sweeps.engine import SweepOutcome, run_point, run_sweep
 from ..sweeps.journal import Journal
 from ..sweeps.plan import Plan
 from ..sweeps.records import RunRecord
 from . import report
-from .configs import config_text, write_config
+from .configs import config_text, outside_package, write_config
 from .outcome import LawResult, Matched, TuningOutcome
 from .plan import LawPlan, expand
 from .select import STIFFNESS, Landscape, NoFeasiblePointError, Procedure, band, select
-from .spec import TuningError, TuningSpec
+from .spec import TuningSpec
 
 EXPECTED_RTOL, EXPECTED_ATOL = 1e-4, 1e-5
 """``--check`` tolerance, as ``rcsim reproduce --check``'s: |now - expected| <= atol + rtol |expected|."""
@@ -151,11 +151,7 @@ def tune(spec: TuningSpec, laws: Sequence[LawPlan], out_dir: str | Path, *,
     """
     out_dir = Path(out_dir)
     cdir = Path(configs_dir) if configs_dir is not None else out_dir
-    for where, option in ((out_dir, "--out"), (cdir, "--configs-dir")):
-        if inside_package(where):
-            raise TuningError(where, None, f"is inside the rcsim package ({PACKAGE_DIR}); tuning never "
-                              f"writes there: name another {option} (to ship a tuned config, copy it "
-                              "into rcsim/data/configs by hand)")
+    outside_package(out_dir, cdir)
     targets = {law.label: tuned_paths(law, cdir) for law in laws}
     if not (resume or force):
         sweeps = [out_dir / f"sweep_{law.label}.h5" for law in laws]

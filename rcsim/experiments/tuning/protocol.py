@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from ...base.clock import utc_now_iso
 from ...base.errors import ConfigError
@@ -62,7 +62,7 @@ from ...io.config import Config
 from ...io.result import Status
 from ...io.store import check_writable, code_provenance, write_bytes
 from ..campaign import DEFLECTIONS, TRACKING, CampaignSpec, Success, draw, read_campaign_spec, succeeded
-from ..frontier import stopped
+from ..frontier import QUANTITIES, stopped
 from ..sweeps.engine import run_sweep
 from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
 from .plan import expand, load_base
@@ -70,6 +70,9 @@ from .spec import TuningError
 
 AXES = ("roll", "yaw", "pitch")
 """The axes, by actuator channel: delta_a, delta_r, delta_e."""
+ACTUATOR_RADPS = 20.2
+"""The default actuator bandwidth of a config's protocol: the F-16 model's first-order actuator
+(Stevens & Lewis 2003; profiles/realistic.yaml, campaigns/fc1_protocol.yaml)."""
 TV_MAX = 80.0
 """The tuning's activity bound (docs/tuning.md): twice the 41 deg of travel the maneuver needs."""
 NEAR = 0.01
@@ -113,7 +116,8 @@ class ProtocolSpec(Model):
     description: str = ""
     seed: int = Field(0, ge=0)
     budget: int = Field(32, ge=2)
-    campaign: str
+    campaign: str | None = Field(None, description="its success criterion and draws (none: the nominal "
+                                 "airframe and the default criterion)")
     draws: int = Field(2, ge=0)
     quantile: float = Field(1.0, gt=0.0, le=1.0)
     cap: Cap
@@ -121,7 +125,23 @@ class ProtocolSpec(Model):
     fixed: dict[str, Any] = Field(default_factory=dict)
     realistic: str | None = Field(None, description="a hardware profile (relative to this file) under which "
                                   "the chosen points are flown again on the same airframes")
+    frontiers: list[str] = Field(default_factory=lambda: list(QUANTITIES), description="the hardware "
+                                 "frontiers found for each chosen point ([] : none)")
     laws: dict[str, LawRanges] = Field(min_length=1)
+
+    @field_validator("frontiers")
+    @classmethod
+    def _quantities(cls, v: list[str]) -> list[str]:
+        for q in v:
+            if q not in QUANTITIES:
+                raise ValueError(f"unknown frontier quantity {q!r} ({', '.join(QUANTITIES)})")
+        return v
+
+    @model_validator(mode="after")
+    def _draws_need_a_campaign(self) -> ProtocolSpec:
+        if self.campaign is None and self.draws:
+            raise ValueError("draws: the draws are a campaign's; name the campaign (or draws: 0)")
+        return self
 
     @field_validator("budget")
     @classmethod
@@ -212,42 +232,113 @@ def _configs(base: Config, point: dict[str, float], airframes: list[dict[str, fl
                               "name": f"{name}_air{j}"}, source) for j, over in enumerate(airframes)]
 
 
-def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any] | None = None,
-                 executor=None,
-                 force: bool = False, resume: bool = False) -> dict[str, LawOutcome]:
-    """Run the protocol file ``path`` into ``out_dir`` (module docstring): ``sweep_<law>.h5``,
-    ``report.md``, ``report.json``, ``<base>_protocol.yaml`` per law. ``overrides`` (dotted keys:
-    ``--set``, ``--profile``) apply to every run."""
-    from .configs import config_text, write_config
+def check_range(base: Config, key: str, pair: list[float], source: str | Path, where: str) -> None:
+    """Both ends of a range are values ``base`` takes at ``key`` (a list-valued key in every
+    entry), else a :class:`~rcsim.experiments.tuning.spec.TuningError` at ``source``/``where``."""
+    for v in pair:
+        try:
+            base.with_updates({key: expand(base, key, v)}, str(source))
+        except ConfigError as exc:
+            reason = "unknown config key" if exc.reason == "unknown key" else f"value {v:g}: {exc.reason}"
+            raise TuningError(source, where, reason) from None
 
+
+def load_protocol(path: str | Path) -> ProtocolSpec:
+    """A protocol file, validated (one :class:`~rcsim.experiments.tuning.spec.TuningError`
+    naming the file and key otherwise)."""
     p = Path(path)
-    spec = validate(ProtocolSpec, read_yaml(p, TuningError, what="a protocol file"), str(p), TuningError)
-    cpath = (p.parent / spec.campaign).resolve()
-    if not cpath.is_file():
-        raise TuningError(p, "campaign", f"campaign file not found: {cpath}")
-    campaign = read_campaign_spec(cpath)
-    success = campaign.success
+    return validate(ProtocolSpec, read_yaml(p, TuningError, what="a protocol file"), str(p), TuningError)
+
+
+def parse_ranges(over: dict[str, str]) -> dict[str, list[float]]:
+    """``--over KEY=LOW:HIGH`` texts (:func:`rcsim.experiments.tuning.plan.parse_over`) -> log
+    ranges; any other form (a grid's ``start:stop:log:n`` or a list of values) is an error naming
+    the option: the protocol searches ranges, a grid is the grid procedure's (``--grid``)."""
+    out = {}
+    for key, text in over.items():
+        parts = text.split(":")
+        try:
+            lo, hi = (float(x) for x in parts) if len(parts) == 2 else (None, None)
+        except ValueError:
+            lo = hi = None
+        if lo is None or hi is None or not 0 < lo < hi:
+            raise TuningError("--over", key, "the protocol searches a log range LOW:HIGH with 0 < LOW < "
+                              f"HIGH, got {text!r} (a grid of values is the grid procedure: add --grid)")
+        out[key] = [lo, hi]
+    return out
+
+
+def config_protocol(config: str | Path, ranges: dict[str, list[float]], *, budget: int = 32, seed: int = 0,
+                    campaign: str | Path | None = None, draws: int = 0, cap_radps: float | None = None,
+                    cap_factor: float = 2.0, frontiers: list[str] | None = None) -> ProtocolSpec:
+    """The protocol of one config (``rcsim tune CONFIG --over KEY=LOW:HIGH``): its law alone over
+    ``ranges``, ``budget`` Sobol points, on the nominal airframe and the first ``draws`` draws of
+    ``campaign``, under the cap ``cap_radps / cap_factor`` (default actuator: the F-16 model's
+    20.2 rad/s, as the shipped protocol). Paths are made absolute."""
+    from ...io.config import load_config
+
+    p = Path(config)
+    cfg = load_config(p)  # a bad config is the config's error, not the protocol's
+    for key, pair in ranges.items():
+        check_range(cfg, key, pair, "--over", key)
+    label = p.stem.replace("-", "_")
+    data: dict[str, Any] = {
+        "name": f"tune_{p.stem}", "description": f"the comparison protocol on {p.name}", "seed": seed,
+        "budget": budget, "draws": draws,
+        "cap": {"actuator_radps": ACTUATOR_RADPS if cap_radps is None else cap_radps, "factor": cap_factor},
+        "campaign": None if campaign is None else str(Path(campaign).resolve()),
+        "laws": {label: {"base": str(p.resolve()), "ranges": ranges}}}
+    if frontiers is not None:
+        data["frontiers"] = frontiers
+    return validate(ProtocolSpec, data, "rcsim tune", TuningError)
+
+
+def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
+                 overrides: dict[str, Any] | None = None, executor=None, force: bool = False,
+                 resume: bool = False, configs_dir: str | Path | None = None) -> dict[str, LawOutcome]:
+    """Run a protocol (a file, or a spec whose paths are absolute) into ``out_dir`` (module
+    docstring): ``sweep_<law>.h5``, ``frontiers.h5``, ``report.md``, ``report.json``,
+    ``tuned.json`` (what each chosen config reproduces on the nominal airframe, for ``rcsim tune
+    --check``) and ``<base>_protocol*.yaml`` per chosen point, in ``configs_dir`` (default
+    ``out_dir``; neither inside the rcsim package). ``overrides`` (dotted keys: ``--set``,
+    ``--profile``) apply to every run."""
+    from .check import measure
+    from .configs import config_text, outside_package, write_config
+
+    if isinstance(protocol, ProtocolSpec):
+        # relative paths from the working directory; errors name the (first) law's config
+        spec, p = protocol, Path(next(iter(protocol.laws.values())).base)
+    else:
+        p = Path(protocol)
+        spec = load_protocol(p)
+    campaign, cpath = None, None
+    if spec.campaign is not None:
+        cpath = (p.parent / spec.campaign).resolve()
+        if not cpath.is_file():
+            raise TuningError(p, "campaign", f"campaign file not found: {cpath}")
+        campaign = read_campaign_spec(cpath)
+    success = campaign.success if campaign is not None else Success()
     for law, ref in spec.match.pairs.items():
         for name in (law, ref):
             if name not in spec.laws:
                 raise TuningError(p, "match.pairs", f"unknown law {name!r} (known: {', '.join(spec.laws)})")
     out_dir = Path(out_dir)
+    cdir = Path(configs_dir) if configs_dir is not None else out_dir
+    outside_package(out_dir, cdir)
     if not (force or resume):
-        for f in ("report.md", "report.json"):
+        for f in ("report.md", "report.json", "tuned.json", "frontiers.h5"):
             check_writable(out_dir / f, force)
     plans = {}
     for label, law in spec.laws.items():
         base_path = (p.parent / law.base).resolve()
         base = load_base(str(p), label, base_path, spec.fixed, overrides)
-        for key in law.ranges:
-            try:
-                base.with_updates({key: expand(base, key, law.ranges[key][0])}, str(p))
-            except ConfigError as exc:
-                raise TuningError(p, f"laws.{label}.ranges.{key}", exc.reason) from None
+        for key, pair in law.ranges.items():
+            check_range(base, key, pair, p, f"laws.{label}.ranges.{key}")
         from ...model.aircraft import resolve_aircraft
 
         aircraft = resolve_aircraft(base)
-        airframes = [{}] + [draw(campaign, i, aircraft).overrides(aircraft) for i in range(spec.draws)]
+        airframes = [{}] + [draw(campaign, i, aircraft).overrides(aircraft) for i in range(spec.draws)
+                            if campaign is not None]
         points = sobol_points(law.ranges, spec.budget, spec.seed)
         configs = []
         for i, pt in enumerate(points):
@@ -300,8 +391,14 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
                                           spec.match.factor))
 
     evaluate_chosen(outcomes, spec, p, campaign, overrides)
+    report = chosen_frontiers(outcomes, spec, campaign, cpath, executor)
+    if report is not None:
+        from ..frontier import write_frontiers
+
+        write_frontiers(report, out_dir / "frontiers.h5", force=True)
     stamp = {"created": utc_now_iso(), **code_provenance()}
     written = {}
+    expected: dict[str, Any] = {}
     for label, o in outcomes.items():
         for kind, idx in (("protocol", o.chosen), ("protocol_matched", o.matched and o.matched[0]),
                           ("protocol_uncapped", o.uncapped),
@@ -309,7 +406,7 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
             if idx is None:
                 continue
             _, _, _, _, base_path = plans[label]
-            target = out_dir / f"{base_path.stem}_{kind}.yaml"
+            target = cdir / f"{base_path.stem}_{kind}.yaml"
             gains = {k: expand(o.base, k, v) for k, v in o.points[idx].items()}
             header = [f"Chosen by the comparison protocol ({p.name}, docs/tuning.md): point {idx} of "
                       f"{spec.budget} "
@@ -318,16 +415,61 @@ def run_protocol(path: str | Path, out_dir: str | Path, overrides: dict[str, Any
                       f"{', '.join(f'{b:.4g}' for b in o.bandwidth[idx])} "
                       f"rad/s.", f"Date: {stamp['created']}."]
             text = config_text(base_path, {**spec.fixed, **(overrides or {}), **gains},
-                               f"{o.base.description} ({kind}: {json.dumps(o.points[idx])})", header, out_dir)
-            expected = o.base.with_updates(gains)
-            write_config(target, text, expected, force=True)
+                               f"{o.base.description} ({kind}: {json.dumps(o.points[idx])})", header, cdir)
+            write_config(target, text, o.base.with_updates(gains), force=True)
             written[f"{label}:{kind}"] = str(target)
+            expected[target.name] = {"law": label, "kind": kind, "base": base_path.name,
+                                     "gains": o.points[idx],
+                                     "metrics": {k: _plain(v) for k, v in measure(target).items()}}
     data = {"name": spec.name or p.stem, **stamp, "protocol": spec.model_dump(mode="json"),
             "cap_radps": spec.cap.radps, "written": written,
             "laws": {label: _law_json(o, spec) for label, o in outcomes.items()}}
     write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_plain) + "\n", force=True)
     write_bytes(out_dir / "report.md", report_markdown(spec, outcomes, p), force=True)
+    tuned = {"rtol": 1e-4, "atol": 1e-5, **stamp, "command": f"rcsim tune {p}", "configs": expected}
+    write_bytes(out_dir / "tuned.json", json.dumps(tuned, indent=1, default=_plain) + "\n", force=True)
     return outcomes
+
+
+CHOICES = ("capped", "uncapped")
+"""The chosen points whose frontiers the protocol finds: under the cap and without it."""
+
+
+def _choices(o: LawOutcome) -> dict[str, int]:
+    return {what: idx for what, idx in zip(CHOICES, (o.chosen, o.uncapped), strict=True) if idx is not None}
+
+
+def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campaign: CampaignSpec | None,
+                     campaign_path: Path | None, executor=None):
+    """The hardware frontiers (:func:`rcsim.experiments.frontier.frontiers`: ``spec.frontiers``
+    on the nominal airframe and on the protocol's draws) of every law's chosen points, capped and
+    uncapped, labelled ``<law>_<choice>`` (one search where both choices are the same point);
+    stored in ``o.extra[i]["frontiers"]``. None if ``spec.frontiers`` is empty."""
+    from ..frontier import frontiers
+
+    if not spec.frontiers:
+        return None
+    configs, where = {}, {}
+    for o in outcomes.values():
+        for what, idx in _choices(o).items():
+            where.setdefault((o.label, idx), f"{o.label}_{what}")
+            configs[where[(o.label, idx)]] = o.base.with_updates(
+                {k: expand(o.base, k, v) for k, v in o.points[idx].items()})
+    if not configs:
+        return None
+    report = frontiers(configs, spec.frontiers, campaign=campaign,
+                       campaign_path=None if campaign_path is None else str(campaign_path),
+                       n_draws=spec.draws, executor=executor)
+    found = {(f.label, f.quantity): f for f in report.frontiers}
+    for (label, idx), name in where.items():
+        entries = {}
+        for q in spec.frontiers:
+            f = found[(name, q)]
+            entries[q] = {"nominal": f.nominal.value, "nominal_failing": f.nominal.failing,
+                          "draws": None if f.draws is None else f.draws.value,
+                          "draws_failing": None if f.draws is None else f.draws.failing}
+        outcomes[label].extra.setdefault(idx, {})["frontiers"] = entries
+    return report
 
 
 def _plain(v):
@@ -336,7 +478,8 @@ def _plain(v):
     return str(v)
 
 
-def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: Path, campaign: CampaignSpec,
+def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: Path,
+                    campaign: CampaignSpec | None,
                     overrides: dict[str, Any] | None) -> None:
     """Per chosen point (capped, uncapped, matched): its margins at t = 0 (per-axis phase and
     delay margins, the same-delay margin, the disk margin) and, with ``realistic``, how many of
@@ -348,6 +491,7 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
     from ..margins import loops_of
     from ..sweeps.engine import run_point
 
+    success = campaign.success if campaign is not None else Success()
     prof = None
     if spec.realistic is not None:
         ppath = (path.parent / spec.realistic).resolve()
@@ -370,14 +514,14 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
                 real = apply_fixed(cfg, prof, "realistic", "", TuningError)
                 aircraft = resolve_aircraft(real)
                 airframes = [{}] + [draw(campaign, j, aircraft).overrides(aircraft)
-                                    for j in range(spec.draws)]
+                                    for j in range(spec.draws) if campaign is not None]
                 ok = 0
                 for j, over in enumerate(airframes):
                     overrides = {**real.coefficient_overrides, **over}
                     run = stopped(real.with_updates({"coefficient_overrides": overrides,
                                                      "name": f"{o.label}_pt{i}_realistic{j}"}),
-                                  campaign.success)
-                    ok += succeeded(run_point(0, run), campaign.success)
+                                  success)
+                    ok += succeeded(run_point(0, run), success)
                 info["realistic_success"] = f"{ok} of {len(airframes)}"
             o.extra[i] = info
 
@@ -411,16 +555,54 @@ def _point_cells(o, i: int) -> str:
     bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
     return f"{gains} | {o.objective[i]:.4g} | {bw} | {100 * o.success[i]:.0f} %"
 
+def _frontier_cell(entry: dict, keys: tuple[str, str], scale: float) -> str:
+    """One frontier as a cell: the last passing value, or where it lies beyond the bracket."""
+    value, failing = entry[keys[0]], entry[keys[1]]
+    if value is None:
+        return "fails even at the easy end"
+    if failing is None:
+        return "passes even at the hard end"
+    return f"{scale * value:.4g}"
+
+
+def frontier_lines(spec: ProtocolSpec, outcomes: dict[str, LawOutcome]) -> list[str]:
+    """The report's table of the chosen points' hardware frontiers (nominal airframe / every
+    draw): the lowest sample rate (Hz), the largest delay (ms), the slowest actuator (rad/s)."""
+    units = {"sample_rate_hz": ("lowest sample rate (Hz)", 1.0), "delay_s": ("largest delay (ms)", 1e3),
+             "actuator_bandwidth_radps": ("slowest actuator (rad/s)", 1.0)}
+    which = "nominal / every draw" if spec.draws else "nominal airframe"
+    lines = ["", f"## The chosen points' hardware frontiers ({which}; `rcsim frontier`, in frontiers.h5)", "",
+             "| law | choice | " + " | ".join(units[q][0] for q in spec.frontiers) + " |",
+             "|---|---|" + "---|" * len(spec.frontiers)]
+    for label, o in outcomes.items():
+        for what, idx in _choices(o).items():
+            fr = o.extra.get(idx, {}).get("frontiers")
+            if fr is None:
+                continue
+            cells = []
+            for q in spec.frontiers:
+                cell = _frontier_cell(fr[q], ("nominal", "nominal_failing"), units[q][1])
+                if spec.draws:
+                    cell += " / " + _frontier_cell(fr[q], ("draws", "draws_failing"), units[q][1])
+                cells.append(cell)
+            lines.append(f"| {label} | {what} | " + " | ".join(cells) + " |")
+    lines.append("")
+    lines.append("Bisection brackets: " + "; ".join(
+        f"{q} {QUANTITIES[q].bracket[0]:g}-{QUANTITIES[q].bracket[1]:g} {QUANTITIES[q].unit}"
+        for q in spec.frontiers) + ".")
+    return lines
+
+
 def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: Path) -> str:
     """The protocol's report: the procedure, then per law the runs, the choice, its per-axis
     bandwidths and success, and the matched pairs' per-axis ratios."""
     lines = [f"# Comparison protocol {spec.name or path.stem}", "", spec.description, "",
              f"Every law: {spec.budget} scrambled Sobol points (seed {spec.seed}) over its log ranges, "
-             f"each flown "
-             f"on the nominal airframe and the first {spec.draws} draws of {spec.campaign}: "
-             f"{spec.budget * (1 + spec.draws)} runs per law. Robust objective: the {spec.quantile:g} "
-             f"quantile of "
-             f"J over the airframes. Per-axis cap: every loop-at-a-time crossover <= "
+             f"each flown on the nominal airframe"
+             + (f" and the first {spec.draws} draws of {spec.campaign}" if spec.draws else "") + ": "
+             f"{spec.budget * (1 + spec.draws)} runs per law. Robust objective: "
+             + ("the worst" if spec.quantile == 1.0 else f"the {spec.quantile:g} quantile") +
+             " of J over the airframes. Per-axis cap: every loop-at-a-time crossover <= "
              f"{spec.cap.radps:.4g} rad/s "
              f"(actuator {spec.cap.actuator_radps:g} rad/s / {spec.cap.factor:g}). Matched: every axis "
              f"within a "
@@ -460,7 +642,10 @@ def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: P
                          f"{info['disk_alpha']:.3g} ({info['disk_gain_margin_db']:.3g}, "
                          f"{info['disk_phase_margin_deg']:.3g}) | "
                          f"{info.get('realistic_success', 'not run')} |")
-    lines += ["", "## Matched pairs", ""]
+    if spec.frontiers:
+        lines += frontier_lines(spec, outcomes)
+    if spec.match.pairs:
+        lines += ["", "## Matched pairs", ""]
     for label, o in outcomes.items():
         if o.matched_to is None:
             continue
@@ -488,5 +673,5 @@ def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: P
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["AXES", "Cap", "LawOutcome", "ProtocolSpec", "crossovers", "report_markdown", "run_protocol",
-           "sobol_points"]
+__all__ = ["AXES", "Cap", "LawOutcome", "ProtocolSpec", "chosen_frontiers", "config_protocol", "crossovers",
+           "load_protocol", "parse_ranges", "report_markdown", "run_protocol", "sobol_points"]
