@@ -14,6 +14,7 @@ reports it and goes on.
 from __future__ import annotations
 
 import shlex
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -225,7 +226,7 @@ def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Pat
     target_dir = out if out is not None else Path("results") / f"protocol_{target.stem}"
     try:
         outcomes = run_protocol(protocol, target_dir, overrides, executor=ex, force=force, resume=resume,
-                                configs_dir=configs_dir)
+                                configs_dir=configs_dir, command=_typed())
     except (RcsimError, OutputExistsError) as exc:
         fail(exc)
     for label, o in outcomes.items():
@@ -250,10 +251,19 @@ def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Pat
         console.print(f"updated expected values: {path}", highlight=False)
 
 
+def _typed() -> str:
+    """The command line as typed, when this process is the ``rcsim`` command (not a test's
+    runner or another program calling the app)."""
+    return shlex.join(["rcsim", *sys.argv[1:]]) if Path(sys.argv[0]).name == "rcsim" else ""
+
+
 def _frontier_text(fr: dict | None) -> str:
     """The nominal frontiers of a chosen point, for the console (the report has them all)."""
     if not fr:
         return ""
+    status = {e.get("status") for e in fr.values()} - {None}
+    if status:
+        return f"; frontiers: {', '.join(sorted(status))}"
     units = {"sample_rate_hz": ("sampling", "Hz", 1.0), "delay_s": ("delay", "ms", 1e3),
              "actuator_bandwidth_radps": ("actuator", "rad/s", 1.0)}
     parts = []

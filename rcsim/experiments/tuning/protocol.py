@@ -66,6 +66,7 @@ from ..frontier import QUANTITIES, stopped
 from ..sweeps.engine import run_sweep
 from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
 from .plan import expand, load_base
+from .report import gains_text
 from .spec import TuningError
 
 AXES = ("roll", "yaw", "pitch")
@@ -295,13 +296,14 @@ def config_protocol(config: str | Path, ranges: dict[str, list[float]], *, budge
 
 def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
                  overrides: dict[str, Any] | None = None, executor=None, force: bool = False,
-                 resume: bool = False, configs_dir: str | Path | None = None) -> dict[str, LawOutcome]:
+                 resume: bool = False, configs_dir: str | Path | None = None, command: str = ""
+                 ) -> dict[str, LawOutcome]:
     """Run a protocol (a file, or a spec whose paths are absolute) into ``out_dir`` (module
     docstring): ``sweep_<law>.h5``, ``frontiers.h5``, ``report.md``, ``report.json``,
     ``tuned.json`` (what each chosen config reproduces on the nominal airframe, for ``rcsim tune
     --check``) and ``<base>_protocol*.yaml`` per chosen point, in ``configs_dir`` (default
     ``out_dir``; neither inside the rcsim package). ``overrides`` (dotted keys: ``--set``,
-    ``--profile``) apply to every run."""
+    ``--profile``) apply to every run; ``command`` is written into the chosen configs' headers."""
     from .check import measure
     from .configs import config_text, outside_package, write_config
 
@@ -408,14 +410,10 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
             _, _, _, _, base_path = plans[label]
             target = cdir / f"{base_path.stem}_{kind}.yaml"
             gains = {k: expand(o.base, k, v) for k, v in o.points[idx].items()}
-            header = [f"Chosen by the comparison protocol ({p.name}, docs/tuning.md): point {idx} of "
-                      f"{spec.budget} "
-                      f"Sobol points, robust J = {o.objective[idx]:.4g} deg over {1 + spec.draws} airframes, "
-                      f"per-axis crossovers (roll, yaw, pitch) "
-                      f"{', '.join(f'{b:.4g}' for b in o.bandwidth[idx])} "
-                      f"rad/s.", f"Date: {stamp['created']}."]
             text = config_text(base_path, {**spec.fixed, **(overrides or {}), **gains},
-                               f"{o.base.description} ({kind}: {json.dumps(o.points[idx])})", header, cdir)
+                               f"{o.label} chosen by the comparison protocol ({kind}) from {base_path.name}: "
+                               f"{gains_text(o.points[idx])}", _header(spec, o, idx, kind, p, stamp, command),
+                               cdir)
             write_config(target, text, o.base.with_updates(gains), force=True)
             written[f"{label}:{kind}"] = str(target)
             expected[target.name] = {"law": label, "kind": kind, "base": base_path.name,
@@ -426,7 +424,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
             "laws": {label: _law_json(o, spec) for label, o in outcomes.items()}}
     write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_plain) + "\n", force=True)
     write_bytes(out_dir / "report.md", report_markdown(spec, outcomes, p), force=True)
-    tuned = {"rtol": 1e-4, "atol": 1e-5, **stamp, "command": f"rcsim tune {p}", "configs": expected}
+    tuned = {"rtol": 1e-4, "atol": 1e-5, **stamp, "command": command, "configs": expected}
     write_bytes(out_dir / "tuned.json", json.dumps(tuned, indent=1, default=_plain) + "\n", force=True)
     return outcomes
 
@@ -444,7 +442,12 @@ def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campai
     """The hardware frontiers (:func:`rcsim.experiments.frontier.frontiers`: ``spec.frontiers``
     on the nominal airframe and on the protocol's draws) of every law's chosen points, capped and
     uncapped, labelled ``<law>_<choice>`` (one search where both choices are the same point);
-    stored in ``o.extra[i]["frontiers"]``. None if ``spec.frontiers`` is empty."""
+    stored in ``o.extra[i]["frontiers"]``. None if ``spec.frontiers`` is empty or no point is
+    searched.
+
+    A point that meets the success criterion on none of the airframes with ideal hardware (the
+    protocol's own runs) is not searched: under the frontiers' assumption that worse hardware
+    never helps, it fails at every value (its entries say ``"fails with ideal hardware"``)."""
     from ..frontier import frontiers
 
     if not spec.frontiers:
@@ -452,6 +455,11 @@ def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campai
     configs, where = {}, {}
     for o in outcomes.values():
         for what, idx in _choices(o).items():
+            if o.success[idx] == 0.0:
+                o.extra.setdefault(idx, {})["frontiers"] = {
+                    q: {"nominal": None, "nominal_failing": None, "draws": None, "draws_failing": None,
+                        "status": "fails with ideal hardware"} for q in spec.frontiers}
+                continue
             where.setdefault((o.label, idx), f"{o.label}_{what}")
             configs[where[(o.label, idx)]] = o.base.with_updates(
                 {k: expand(o.base, k, v) for k, v in o.points[idx].items()})
@@ -470,6 +478,21 @@ def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campai
                           "draws_failing": None if f.draws is None else f.draws.failing}
         outcomes[label].extra.setdefault(idx, {})["frontiers"] = entries
     return report
+
+
+def _header(spec: ProtocolSpec, o: LawOutcome, idx: int, kind: str, path: Path, stamp: dict,
+            command: str) -> list[str]:
+    """The comment lines above a chosen config: the protocol, the choice, the command, the date."""
+    from .report import _commit, _wrap
+
+    cap = "without the cap" if "uncapped" in kind else f"under the per-axis cap {spec.cap.radps:.4g} rad/s"
+    text = (f"Chosen by the comparison protocol ({path.name}, docs/tuning.md) {cap}"
+            + (f", matched to {o.matched_to} on every axis" if kind.endswith("matched") else "")
+            + f": point {idx} of {spec.budget} Sobol points (seed {spec.seed}); robust J = "
+            f"{o.objective[idx]:.4g} deg, the worst of {1 + spec.draws} airframes; per-axis crossovers "
+            f"(roll, yaw, pitch) {', '.join(f'{b:.4g}' for b in o.bandwidth[idx])} rad/s.")
+    return [*_wrap(text), f"Command: {command or '(the Python API)'}",
+            f"Date: {stamp['created']}; rcsim {stamp['rcsim_version']}, {_commit(stamp)}."]
 
 
 def _plain(v):
@@ -558,6 +581,8 @@ def _point_cells(o, i: int) -> str:
 def _frontier_cell(entry: dict, keys: tuple[str, str], scale: float) -> str:
     """One frontier as a cell: the last passing value, or where it lies beyond the bracket."""
     value, failing = entry[keys[0]], entry[keys[1]]
+    if "status" in entry:
+        return entry["status"]
     if value is None:
         return "fails even at the easy end"
     if failing is None:
@@ -582,7 +607,7 @@ def frontier_lines(spec: ProtocolSpec, outcomes: dict[str, LawOutcome]) -> list[
             cells = []
             for q in spec.frontiers:
                 cell = _frontier_cell(fr[q], ("nominal", "nominal_failing"), units[q][1])
-                if spec.draws:
+                if spec.draws and "status" not in fr[q]:
                     cell += " / " + _frontier_cell(fr[q], ("draws", "draws_failing"), units[q][1])
                 cells.append(cell)
             lines.append(f"| {label} | {what} | " + " | ".join(cells) + " |")
