@@ -19,7 +19,13 @@ from rcsim.experiments.reproduce import EXPECTED_ATOL, EXPECTED_RTOL
 from rcsim.experiments.sweeps.engine import run_point
 from rcsim.experiments.sweeps.records import RunRecord
 from rcsim.experiments.tuning import engine
-from rcsim.experiments.tuning.check import check_tuned, drifts, expected_tuned_path, read_expected
+from rcsim.experiments.tuning.check import (
+    check_tuned,
+    drifts,
+    expected_tuned_path,
+    read_expected,
+    update_expected,
+)
 from rcsim.experiments.tuning.plan import read_tuning
 from rcsim.experiments.tuning.select import (
     Constraint,
@@ -353,10 +359,34 @@ def test_the_shipped_tuned_configs_reproduce_their_recorded_metrics():
     names = set(expected["configs"])
     assert {"fc1_vsc_nominal_tuned.yaml", "fc1_adaptive_inverse_tuned.yaml", "fc1_avsc_tuned.yaml",
             "fc1_adaptive_gamma2_1_tuned.yaml"} <= names
+    # and the comparison protocol's choices (campaigns/fc1_protocol.yaml), under the cap and without
+    assert {"fc1_avsc_protocol.yaml", "fc1_avsc_protocol_uncapped.yaml",
+            "fc1_vsc_nominal_protocol_uncapped.yaml", "fc1_adaptive_inverse_protocol_uncapped.yaml"} <= names
     for name in names:
         text = (CONFIGS / name).read_text()
-        assert text.startswith("# Tuned by rcsim tune") and "Command: rcsim tune" in text, name
+        first = "# Chosen by the comparison protocol" if "_protocol" in name else "# Tuned by rcsim tune"
+        assert text.startswith(first) and "Command: rcsim tune" in text, name
     assert check_tuned() == []
+
+
+def test_updating_the_expected_file_merges_by_config(tmp_path):
+    """``--update-expected`` replaces the entries of the configs a tuning wrote and keeps the
+    others, each with the command that made it."""
+    shipped = read_expected(expected_tuned_path())
+    target = tmp_path / "expected.json"
+    target.write_text(json.dumps(shipped))
+    name = "fc1_avsc_protocol.yaml"
+    new = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, "command": "rcsim tune x.yaml", "created": "now",
+           "configs": {name: {**shipped["configs"][name], "objective": 1.0},
+                       "extra.yaml": {"law": "avsc", "metrics": {}}}}
+    (tmp_path / "tuned.json").write_text(json.dumps(new))
+    update_expected(tmp_path / "tuned.json", target)
+    merged = read_expected(target)["configs"]
+    assert set(merged) == set(shipped["configs"]) | {"extra.yaml"}
+    assert merged[name]["objective"] == 1.0 and merged[name]["command"] == "rcsim tune x.yaml"
+    kept = "fc1_avsc_tuned.yaml"
+    assert merged[kept]["metrics"] == shipped["configs"][kept]["metrics"]
+    assert merged[kept]["command"] == shipped["configs"][kept]["command"]
 
 
 def test_check_reports_a_drift_with_exit_1(tmp_path):
@@ -385,5 +415,5 @@ def test_the_tuned_campaign_extends_the_untuned_one():
     for label, path in old.campaign.controllers.items():
         assert Path(new.campaign.controllers[renamed[label]]) == Path(path)
     for label, path in new.campaign.controllers.items():
-        tuned = path.endswith(("_tuned.yaml", "_matched.yaml"))
+        tuned = path.endswith(("_tuned.yaml", "_matched.yaml")) or "_protocol" in Path(path).stem
         assert label.endswith(("_paper", "_untuned")) or tuned, label

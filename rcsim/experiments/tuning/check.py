@@ -15,6 +15,9 @@ from ...io.store import write_bytes
 from ..sweeps.engine import run_point
 from .select import STIFFNESS
 
+EXPECTED_RTOL, EXPECTED_ATOL = 1e-4, 1e-5
+"""The tolerance a tuned config's rerun must meet (``rcsim reproduce --check``'s)."""
+
 
 def expected_tuned_path() -> Path:
     """``rcsim/data/tuned.json``: what the shipped tuned configs must reproduce."""
@@ -75,12 +78,14 @@ def update_expected(tuned_json: Path, path: Path | None = None) -> Path:
     """Merge a tuning's (or a protocol's) ``tuned.json`` into the expected-values file (a
     reviewed act): its configs' entries replace those of the same name, the others are kept
     (the shipped file holds the grid procedure's and the protocol's configs)."""
+    def stamped(file: dict[str, Any]) -> dict[str, Any]:  # each entry with its file's provenance
+        keys = ("command", "created", "git_commit")
+        return {name: {**{k: file.get(k) for k in keys}, **entry} for name, entry in file["configs"].items()}
+
     data = read_expected(tuned_json)
     target = path or expected_tuned_path()
-    configs = dict(read_expected(target)["configs"]) if target.is_file() else {}
-    for name, entry in data["configs"].items():
-        configs[name] = {**entry, "command": data.get("command"), "created": data.get("created"),
-                         "git_commit": data.get("git_commit")}
+    configs = stamped(read_expected(target)) if target.is_file() else {}
+    configs.update(stamped(data))
     merged = {"rtol": data.get("rtol", 1e-4), "atol": data.get("atol", 1e-5), "configs": configs}
     return write_bytes(target, json.dumps(merged, indent=1) + "\n", force=True)
 

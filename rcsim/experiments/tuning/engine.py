@@ -26,13 +26,13 @@ from ..sweeps.journal import Journal
 from ..sweeps.plan import Plan
 from ..sweeps.records import RunRecord
 from . import report
+from .check import EXPECTED_ATOL, EXPECTED_RTOL
 from .configs import config_text, outside_package, write_config
 from .outcome import LawResult, Matched, TuningOutcome
 from .plan import LawPlan, expand
 from .select import STIFFNESS, Landscape, NoFeasiblePointError, Procedure, band, select
 from .spec import TuningSpec
 
-EXPECTED_RTOL, EXPECTED_ATOL = 1e-4, 1e-5
 """``--check`` tolerance, as ``rcsim reproduce --check``'s: |now - expected| <= atol + rtol |expected|."""
 CHECKED = ("phi_err_peak_deg", "alpha_err_peak_deg", "beta_peak_abs_deg", "delta_a_peak_abs_deg",
            "delta_r_peak_abs_deg", "delta_e_peak_abs_deg", "phi_err_rms_deg", "alpha_err_rms_deg",

@@ -304,7 +304,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     --check``) and ``<base>_protocol*.yaml`` per chosen point, in ``configs_dir`` (default
     ``out_dir``; neither inside the rcsim package). ``overrides`` (dotted keys: ``--set``,
     ``--profile``) apply to every run; ``command`` is written into the chosen configs' headers."""
-    from .check import measure
+    from .check import EXPECTED_ATOL, EXPECTED_RTOL, measure
     from .configs import config_text, outside_package, write_config
 
     if isinstance(protocol, ProtocolSpec):
@@ -424,7 +424,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
             "laws": {label: _law_json(o, spec) for label, o in outcomes.items()}}
     write_bytes(out_dir / "report.json", json.dumps(data, indent=1, default=_plain) + "\n", force=True)
     write_bytes(out_dir / "report.md", report_markdown(spec, outcomes, p), force=True)
-    tuned = {"rtol": 1e-4, "atol": 1e-5, **stamp, "command": command, "configs": expected}
+    tuned = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **stamp, "command": command, "configs": expected}
     write_bytes(out_dir / "tuned.json", json.dumps(tuned, indent=1, default=_plain) + "\n", force=True)
     return outcomes
 
