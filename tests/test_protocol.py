@@ -63,6 +63,7 @@ def _protocol_file(tmp_path, budget=2):
         "campaign": str(CONFIGS.parent / "campaigns" / "fc1_robustness.yaml"),
         "draws": 1, "cap": {"actuator_radps": 1e5, "factor": 1.0}, "fixed": {"duration_s": 1.0},
         "realistic": str(CONFIGS.parent / "profiles" / "realistic.yaml"),
+        "frontiers": ["delay_s"], "frontier_rtol": 0.2,
         "match": {"factor": 100.0, "pairs": {"vsc_nominal": "avsc"}},
         "laws": {"avsc": {"base": str(CONFIGS / "fc1_avsc.yaml"), "ranges": {"controller.K": [0.1, 10.0]}},
                  "vsc_nominal": {"base": str(CONFIGS / "fc1_vsc_nominal.yaml"),
@@ -91,12 +92,14 @@ def test_a_small_protocol_gives_every_law_the_same_runs(tmp_path):
     sweeps = {label: read_sweep(out / f"sweep_{label}.h5").to_xarray() for label in runs}
     for label, v in data["laws"].items():
         c = v["chosen"]
-        # each chosen point's delay frontier, nominal and over the draw: the linear prediction of
-        # the margins holds it within the factors the delay-margin validation checks (0.8, 1.25)
+        # each chosen point's delay frontier, nominal and over the draw, to the protocol's resolution
+        # (1.2); the linear same-delay margin lies within it, to the factors the delay-margin
+        # validation checks (bounded at 0.8x, not at 1.25x)
         fr = c["frontiers"]["delay_s"]
-        assert fr["nominal"] < fr["nominal_failing"] <= 1.05 * fr["nominal"], fr
-        assert 0.8 < fr["nominal"] / c["same_delay_margin_s"] < 1.25, (label, fr, c["same_delay_margin_s"])
-        assert fr["draws"] < fr["draws_failing"] <= 1.05 * fr["draws"], fr  # on the draw alone
+        assert fr["nominal"] < fr["nominal_failing"] <= 1.2 * fr["nominal"], fr
+        margin = c["same_delay_margin_s"]
+        assert 0.8 * margin < fr["nominal_failing"] and fr["nominal"] < 1.25 * margin, (label, fr, margin)
+        assert fr["draws"] < fr["draws_failing"] <= 1.2 * fr["draws"], fr  # on the draw alone
         # the written config reproduces the chosen point's nominal-airframe J of the sweep
         name = f"{Path(v['base']).stem}_protocol.yaml" if "base" in v else None
         entry = next(e for n, e in json.loads((out / "tuned.json").read_text())["configs"].items()

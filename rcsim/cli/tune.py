@@ -59,17 +59,18 @@ def _check(expected: Path | None, configs_dir: Path | None) -> None:
 
 def tune_command(
     target: Annotated[Path | None, typer.Argument(
-        help="a tuning file (with laws:), or one config together with --over", show_default=False)] = None,
+        help="a protocol file (budget:, cap:), a grid tuning file (laws: ... free:), or a config with --over",
+        show_default=False)] = None,
     over: Annotated[list[str] | None, typer.Option(
         "--over", help="with a config: a free gain and its log range KEY=LOW:HIGH (the protocol), or with "
         "--grid its values KEY=start:stop:lin|log:n or KEY=a,b,c (repeatable)")] = None,
     grid: Annotated[bool, typer.Option(
         "--grid", help="with a config: the grid procedure (issue 13) instead of the protocol")] = False,
     budget: Annotated[int | None, typer.Option(
-        "--budget", help="with a config: Sobol points, a power of two [default: 32]",
+        "--budget", help="with a config: Sobol points, a power of two (default 32)",
         show_default=False)] = None,
     seed: Annotated[int | None, typer.Option(
-        "--seed", help="with a config: the Sobol scramble [default: 0]", show_default=False)] = None,
+        "--seed", help="with a config: the Sobol scramble (default 0)", show_default=False)] = None,
     campaign: Annotated[Path | None, typer.Option(
         "--campaign", help="with a config: the campaign whose criterion and draws the protocol uses",
         show_default=False)] = None,
@@ -78,9 +79,9 @@ def tune_command(
         "(default 2 with --campaign, else 0)", show_default=False)] = None,
     cap: Annotated[float | None, typer.Option(
         "--cap", help="with a config: the actuator bandwidth (rad/s) the per-axis cap derives from "
-        "[default: 20.2, the F-16 model's]", show_default=False)] = None,
+        "(default 20.2, the F-16 model's)", show_default=False)] = None,
     cap_factor: Annotated[float | None, typer.Option(
-        "--cap-factor", help="with a config: every crossover <= cap / factor [default: 2]",
+        "--cap-factor", help="with a config: every crossover <= cap / factor (default 2)",
         show_default=False)] = None,
     no_frontiers: Annotated[bool, typer.Option(
         "--no-frontiers", help="with a config: skip the chosen points' hardware frontiers")] = False,
@@ -101,14 +102,15 @@ def tune_command(
         "--check", help="rerun the tuned configs listed in the expected file; exit 1 on a drift")] = False,
     update_expected: Annotated[bool, typer.Option(
         "--update-expected",
-        help="after tuning, write its tuned.json as the expected file (a reviewed act)")] = False,
+        help="after tuning, merge its tuned.json into the expected file (a reviewed act)")] = False,
     expected: Annotated[Path | None, typer.Option(
         "--expected", help="expected-values JSON (default rcsim/data/tuned.json)")] = None,
     profile: Annotated[Path | None, typer.Option(
         "--profile", help="a hardware profile laid over every run (profiles/realistic.yaml)",
         show_default=False)] = None,
 ) -> None:
-    """Tune every law's free gains by one procedure; write tuned configs and a report."""
+    """Tune laws alike: the comparison protocol (a protocol file, or a config with --over KEY=LOW:HIGH), or
+    the grid procedure (a tuning file, or --grid); write the chosen configs and a report."""
     from ..experiments.executors import make_executor
     from ..experiments.tuning.check import update_expected as write_expected
     from ..experiments.tuning.engine import tune

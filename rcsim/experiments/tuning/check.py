@@ -78,14 +78,18 @@ def update_expected(tuned_json: Path, path: Path | None = None) -> Path:
     """Merge a tuning's (or a protocol's) ``tuned.json`` into the expected-values file (a
     reviewed act): its configs' entries replace those of the same name, the others are kept
     (the shipped file holds the grid procedure's and the protocol's configs)."""
-    def stamped(file: dict[str, Any]) -> dict[str, Any]:  # each entry with its file's provenance
-        keys = ("command", "created", "git_commit")
-        return {name: {**{k: file.get(k) for k in keys}, **entry} for name, entry in file["configs"].items()}
+    keys = ("command", "created", "git_commit")
+
+    def stamped(file: dict[str, Any], new: bool) -> dict[str, Any]:
+        """Each entry with its provenance: a new file's own, or what an older entry kept."""
+        own = {k: file[k] for k in keys if file.get(k) is not None}
+        return {name: ({**entry, **own} if new else {**own, **entry}) for name, entry in
+                file["configs"].items()}
 
     data = read_expected(tuned_json)
     target = path or expected_tuned_path()
-    configs = stamped(read_expected(target)) if target.is_file() else {}
-    configs.update(stamped(data))
+    configs = stamped(read_expected(target), new=False) if target.is_file() else {}
+    configs.update(stamped(data, new=True))
     merged = {"rtol": data.get("rtol", 1e-4), "atol": data.get("atol", 1e-5), "configs": configs}
     return write_bytes(target, json.dumps(merged, indent=1) + "\n", force=True)
 

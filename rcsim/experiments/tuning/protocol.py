@@ -128,6 +128,8 @@ class ProtocolSpec(Model):
                                   "the chosen points are flown again on the same airframes")
     frontiers: list[str] = Field(default_factory=lambda: list(QUANTITIES), description="the hardware "
                                  "frontiers found for each chosen point ([] : none)")
+    frontier_rtol: float = Field(0.05, gt=0.0, lt=1.0, description="the frontiers' resolution: a bisection "
+                                 "stops when its ends are within a factor 1 + frontier_rtol")
     laws: dict[str, LawRanges] = Field(min_length=1)
 
     @field_validator("frontiers")
@@ -467,7 +469,7 @@ def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campai
         return None
     report = frontiers(configs, spec.frontiers, campaign=campaign,
                        campaign_path=None if campaign_path is None else str(campaign_path),
-                       n_draws=spec.draws, executor=executor)
+                       n_draws=spec.draws, rtol=spec.frontier_rtol, executor=executor)
     found = {(f.label, f.quantity): f for f in report.frontiers}
     for (label, idx), name in where.items():
         entries = {}
