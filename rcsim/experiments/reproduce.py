@@ -177,6 +177,9 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
             if progress:
                 progress(name)
             results[name] = simulate(case)
+            # written at once: a write that cannot finish (a full disk) ends the reproduction here,
+            # before the next simulation and before any figure is drawn
+            write_result(results[name], out_dir / "results" / f"{name}.h5", force=True)
             measured.update(measure({name: results[name]}, aircraft))
             if name == rolls.case:  # the longest task: start it as soon as its run is there
                 beta = float(Expr.parse(rolls.paper_beta_deg).evaluate({"paper": paper}))
@@ -187,8 +190,6 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
                 waiting.remove(group)
                 tasks = figure_tasks(results, measured, out_dir, tables, paper, group)
                 figures.append(pool.submit(draw_figures, tasks))
-        for name, result in results.items():
-            write_result(result, out_dir / "results" / f"{name}.h5", force=True)
         analysis = {"steady_rolls": rolls_note.result()}
         wait_all(figures)
     report = build_report(results, measured, analysis, _meta(results), tables, paper)
