@@ -266,11 +266,11 @@ def _frontier_text(fr: dict | None) -> str:
     status = {e.get("status") for e in fr.values()} - {None}
     if status:
         return f"; frontiers: {', '.join(sorted(status))}"
-    units = {"sample_rate_hz": ("sampling", "Hz", 1.0), "delay_s": ("delay", "ms", 1e3),
-             "actuator_bandwidth_radps": ("actuator", "rad/s", 1.0)}
+    from ..experiments.tuning.protocol import FRONTIER_UNITS
+
     parts = []
     for q, e in fr.items():
-        name, unit, scale = units[q]
+        name, unit, scale = FRONTIER_UNITS[q]
         v = e["nominal"]
         parts.append(f"{name} {'-' if v is None else f'{scale * v:.4g}'} {unit}")
     return "; frontiers " + ", ".join(parts)

@@ -310,7 +310,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     from .configs import config_text, outside_package, write_config
 
     if isinstance(protocol, ProtocolSpec):
-        # relative paths from the working directory; errors name the (first) law's config
+        # a spec's paths are absolute (config_protocol); errors name the (first) law's config
         spec, p = protocol, Path(next(iter(protocol.laws.values())).base)
     else:
         p = Path(protocol)
@@ -572,13 +572,19 @@ def _law_json(o: LawOutcome, spec: ProtocolSpec) -> dict:
             "why": spec.laws[o.label].why}
 
 
-
 def _point_cells(o, i: int) -> str:
     """Point ``i`` of a law's outcome ``o`` as report cells: gains, robust J, per-axis
     crossovers, airframes succeeding."""
     gains = ", ".join(f"{k.removeprefix('controller.')} {v:.4g}" for k, v in o.points[i].items())
     bw = " / ".join(f"{b:.4g}" for b in o.bandwidth[i])
     return f"{gains} | {o.objective[i]:.4g} | {bw} | {100 * o.success[i]:.0f} %"
+
+
+FRONTIER_UNITS = {"sample_rate_hz": ("lowest sample rate", "Hz", 1.0),
+                  "delay_s": ("largest delay", "ms", 1e3),
+                  "actuator_bandwidth_radps": ("slowest actuator", "rad/s", 1.0)}
+"""How the report and the console show each frontier quantity: its name, unit and scale."""
+
 
 def _frontier_cell(entry: dict, keys: tuple[str, str], scale: float) -> str:
     """One frontier as a cell: the last passing value, or where it lies beyond the bracket."""
@@ -595,8 +601,7 @@ def _frontier_cell(entry: dict, keys: tuple[str, str], scale: float) -> str:
 def frontier_lines(spec: ProtocolSpec, outcomes: dict[str, LawOutcome]) -> list[str]:
     """The report's table of the chosen points' hardware frontiers (nominal airframe / every
     draw): the lowest sample rate (Hz), the largest delay (ms), the slowest actuator (rad/s)."""
-    units = {"sample_rate_hz": ("lowest sample rate (Hz)", 1.0), "delay_s": ("largest delay (ms)", 1e3),
-             "actuator_bandwidth_radps": ("slowest actuator (rad/s)", 1.0)}
+    units = {q: (f"{name} ({unit})", scale) for q, (name, unit, scale) in FRONTIER_UNITS.items()}
     which = "nominal / every draw" if spec.draws else "nominal airframe"
     lines = ["", f"## The chosen points' hardware frontiers ({which}; `rcsim frontier`, in frontiers.h5)", "",
              "| law | choice | " + " | ".join(units[q][0] for q in spec.frontiers) + " |",
@@ -700,5 +705,6 @@ def report_markdown(spec: ProtocolSpec, outcomes: dict[str, LawOutcome], path: P
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["AXES", "Cap", "LawOutcome", "ProtocolSpec", "chosen_frontiers", "config_protocol", "crossovers",
-           "load_protocol", "parse_ranges", "report_markdown", "run_protocol", "sobol_points"]
+__all__ = ["AXES", "FRONTIER_UNITS", "Cap", "LawOutcome", "ProtocolSpec", "chosen_frontiers",
+           "config_protocol",
+           "crossovers", "load_protocol", "parse_ranges", "report_markdown", "run_protocol", "sobol_points"]
