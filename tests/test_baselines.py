@@ -90,6 +90,9 @@ def test_baseline_config_errors(bad, key):
 
 
 def test_demo_pair():
+    """The README's reversed-rudder demo: the SDU adaptive law tracks, the adaptive inversion
+    fails at |det B_hat| with the rudder at its limit. Slow (3-5 s): two full 10 s runs, the
+    demo as shipped."""
     sdu_law = _run("demo_sdu_adaptive")
     inv = _run("demo_sdu_adaptive_inverse")
     assert sdu_law.status is rcsim.Status.COMPLETED and _track_err(sdu_law) < 1.0

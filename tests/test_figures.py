@@ -302,7 +302,8 @@ def test_fig1_jump_figure_legend_is_off_the_data():
 
 def test_fig1_threshold_figure_legend_is_off_the_data():
     """Fig. 1 near its jump threshold (the readings search's figure): legend under the panels,
-    no text outside the figure."""
+    no text outside the figure. Slow (about 5 s): the two curves are 12 open-loop runs with
+    their steady-roll branches, the smallest that still draws both thresholds."""
     import rcsim
     from rcsim.experiments.readings import base_configs
     from rcsim.experiments.reproduction.fig1_threshold import curve

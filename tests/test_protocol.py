@@ -75,6 +75,10 @@ def _protocol_file(tmp_path, budget=2):
 
 
 def test_a_small_protocol_gives_every_law_the_same_runs(tmp_path):
+    """The protocol end to end, through the CLI: the sweeps, margins, realistic-hardware runs,
+    delay frontiers, chosen configs and tuned.json of two laws. Slow (about 10 s on the 2-core
+    machine) because each piece is real: most of it is the delay bisections' 28 runs with the
+    Pade states, kept because they are the only end-to-end check of frontiers on draws."""
     path = _protocol_file(tmp_path)
     out = tmp_path / "out"
     r = CliRunner().invoke(app, ["tune", str(path), "--out", str(out)])

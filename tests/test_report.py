@@ -220,7 +220,8 @@ def test_figures_are_numbered_as_the_papers(reproduction):
 
 
 def test_drawing_inline_gives_the_same_report_and_figures(reproduction, tmp_path):
-    """The figures drawn in worker processes are the ones this process would draw."""
+    """The figures drawn in worker processes are the ones this process would draw. Slow (about
+    6 s): a second whole reproduction, drawn inline, is what is being compared."""
     out, report, *_ = reproduction
     inline, _, _ = rp.reproduce(tmp_path, workers=1)
     assert [r.verdict for r in inline.rows] == [r.verdict for r in report.rows]

@@ -410,6 +410,8 @@ def sweep_files(tmp_path_factory):
 
 
 def test_plot_sweep_draws_lines_heatmaps_and_pairs(sweep_files, tmp_path):
+    """One, two and three swept keys give lines, a heatmap and a heatmap per pair. Slow (about
+    7 s): five multi-panel figures rendered by matplotlib, one per kind the command draws."""
     assert [p.name for p in plot_sweep(sweep_files["one"], tmp_path)] == ["one_lines.png"]
     two = plot_sweep(sweep_files["two"], tmp_path, fmt="svg", metrics=["effort_deg2s", "t_reach_phi_s"])
     assert [p.name for p in two] == ["two_heatmap.svg"]
