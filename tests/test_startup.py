@@ -11,7 +11,10 @@ import sys
 import pytest
 
 HEAVY = ("casadi", "matplotlib", "scipy", "scipy.optimize", "h5py", "rcsim.laws", "rcsim.sim.closedloop",
-         "rcsim.sim.codegen")
+         "rcsim.sim.codegen", "yaml", "rich.progress")
+"""Not needed to start or to print help: the numerical core, plotting, scipy, HDF5, and YAML and
+the progress bars (about 55 ms of the help's import, read only where a file is read or a sweep
+shows its progress)."""
 
 PROBE = ("import json, sys\n{code}\n"
          "print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))\n")

@@ -27,13 +27,10 @@ from typing import Any
 import yaml
 
 from .errors import InputError
+from .limits import MAX_DEPTH, TOO_DEEP, depth
 
 MAX_BYTES = 10 * 1024 * 1024
 """Largest input file read (10 MiB; rcsim's inputs are a few kB)."""
-MAX_DEPTH = 50
-"""Deepest nesting of mappings and lists in an input (rcsim's inputs need four or five levels)."""
-
-TOO_DEEP = f"nested more than {MAX_DEPTH} levels deep (rcsim's inputs need a few)"
 
 _FLOAT_WITHOUT_DOT = re.compile(r"""^(?:[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+
                                     |[-+]?\.[0-9_]+[eE][-+]?[0-9]+)$""", re.X)
@@ -141,21 +138,6 @@ def read_yaml(path: str | Path, error: type[InputError] = InputError, what: str 
     if what is not None and not isinstance(data, dict):
         raise error(Path(path), None, f"{what} must be a YAML mapping")
     return data
-
-
-def depth(value: Any, limit: int = MAX_DEPTH) -> int:
-    """How deeply mappings and lists nest in ``value`` (a scalar: 0), counted up to ``limit + 1``
-    (without recursion: a value parsed elsewhere, e.g. JSON, may be arbitrarily deep)."""
-    deepest, stack = 0, [(value, 0)]
-    while stack:
-        node, level = stack.pop()
-        if isinstance(node, dict | list | tuple):
-            level += 1
-            deepest = max(deepest, level)
-            if deepest > limit:
-                return deepest
-            stack.extend((v, level) for v in (node.values() if isinstance(node, dict) else node))
-    return deepest
 
 
 __all__ = ["MAX_BYTES", "MAX_DEPTH", "TOO_DEEP", "Loader", "decode", "depth", "parse_yaml", "read_text",

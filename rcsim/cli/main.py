@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..base.limits import MAX_RUNS
@@ -71,6 +70,8 @@ def _evaluations(result: Result) -> str:
 def print_summary(result: Result, out: Path | None = None) -> None:
     """The run summary: how it ended, final phi and alpha, peaks (degrees, deg/s)."""
     s = result.summary()
+    from rich.table import Table
+
     table = Table(title=f"{result.name}: {result.status.value} ({result.status_detail})",
                   show_header=True, header_style="bold")
     table.add_column("quantity")
@@ -386,6 +387,8 @@ def campaign(
                                execute=lambda p, path, e, r, f: execute(p, path, e, resume=r, force=f))
     except (RcsimError, OutputExistsError) as exc:
         fail(exc)
+    from rich.table import Table
+
     table = Table(title=f"campaign {plan.name}: {plan.campaign.draws} parameter sets")
     for col in ("controller", "success rate", "completed", "left region", "failed"):
         table.add_column(col, justify="right" if col != "controller" else "left")

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from typing import Any, Literal
 
 from ..base.errors import InputError
-from ..base.yamlio import MAX_DEPTH, TOO_DEEP, depth
+from ..base.limits import MAX_DEPTH, TOO_DEEP, depth
 
 
 def parse_histories(text: str | None, option: str = "--save-histories") -> list[int] | Literal["all"] | None:

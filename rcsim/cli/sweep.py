@@ -14,14 +14,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..base.limits import MAX_RUNS
@@ -38,6 +30,8 @@ from .console import (
 from .options import parse_histories, parse_overrides
 
 if TYPE_CHECKING:
+    from rich.progress import Progress
+
     from ..experiments.sweeps.engine import SweepOutcome, SweepProgress
     from ..experiments.sweeps.plan import Plan
 
@@ -54,6 +48,15 @@ class _ProgressBar:
     """A rich bar (runs done, failures, ETA), shown only on a terminal."""
 
     def __init__(self, title: str) -> None:
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
         self._bar = Progress(
             TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
             TextColumn("{task.fields[failures]}"), TimeElapsedColumn(), TextColumn("ETA"),
@@ -202,6 +205,8 @@ class PlanningProgress:
                 self._said = True
             return
         if self._bar is None:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
             self._bar = Progress(TextColumn("planning"), BarColumn(), MofNCompleteColumn(),
                                  TimeElapsedColumn(), console=err_console, transient=True)
             self._bar.start()

@@ -21,7 +21,6 @@ from typing import Annotated
 import typer
 
 from ..base.errors import InputError, OutputExistsError, RcsimError
-from ..base.yamlio import read_yaml
 from .console import console, err_console, fail
 from .options import parse_overrides
 
@@ -111,6 +110,7 @@ def tune_command(
 ) -> None:
     """Tune laws alike: the comparison protocol (a protocol file, or a config with --over KEY=LOW:HIGH), or
     the grid procedure (a tuning file, or --grid); write the chosen configs and a report."""
+    from ..base.yamlio import read_yaml
     from ..experiments.executors import make_executor
     from ..experiments.tuning.check import update_expected as write_expected
     from ..experiments.tuning.engine import tune
