@@ -16,7 +16,8 @@ from ..sweeps.engine import run_point
 from .select import STIFFNESS
 
 EXPECTED_RTOL, EXPECTED_ATOL = 1e-4, 1e-5
-"""The tolerance a tuned config's rerun must meet (``rcsim reproduce --check``'s)."""
+"""The tolerance a tuned config's rerun must meet, as ``rcsim reproduce --check``'s:
+|now - expected| <= atol + rtol |expected|."""
 
 
 def expected_tuned_path() -> Path:
@@ -46,7 +47,7 @@ def measure(config: Path) -> dict[str, float]:
 
 def drifts(expected: dict[str, Any], configs_dir: Path) -> list[str]:
     """One line per figure of ``expected`` that a rerun of its config misses (empty: none)."""
-    rtol, atol = float(expected.get("rtol", 1e-4)), float(expected.get("atol", 1e-5))
+    rtol, atol = float(expected.get("rtol", EXPECTED_RTOL)), float(expected.get("atol", EXPECTED_ATOL))
     out = []
     for name, entry in expected["configs"].items():
         path = configs_dir / name
@@ -90,7 +91,8 @@ def update_expected(tuned_json: Path, path: Path | None = None) -> Path:
     target = path or expected_tuned_path()
     configs = stamped(read_expected(target), new=False) if target.is_file() else {}
     configs.update(stamped(data, new=True))
-    merged = {"rtol": data.get("rtol", 1e-4), "atol": data.get("atol", 1e-5), "configs": configs}
+    merged = {"rtol": data.get("rtol", EXPECTED_RTOL), "atol": data.get("atol", EXPECTED_ATOL),
+              "configs": configs}
     return write_bytes(target, json.dumps(merged, indent=1) + "\n", force=True)
 
 

@@ -33,7 +33,6 @@ from .plan import LawPlan, expand
 from .select import STIFFNESS, Landscape, NoFeasiblePointError, Procedure, band, select
 from .spec import TuningSpec
 
-"""``--check`` tolerance, as ``rcsim reproduce --check``'s: |now - expected| <= atol + rtol |expected|."""
 CHECKED = ("phi_err_peak_deg", "alpha_err_peak_deg", "beta_peak_abs_deg", "delta_a_peak_abs_deg",
            "delta_r_peak_abs_deg", "delta_e_peak_abs_deg", "phi_err_rms_deg", "alpha_err_rms_deg",
            "effort_deg2s", "tv_delta_deg", STIFFNESS)
