@@ -91,7 +91,9 @@ def _no_bool_metavar(option) -> None:
 
 
 class Command(TyperCommand):
-    """A command whose flags (``--force``, ``--help``) are shown without a ``<bool>`` value."""
+    """A command whose flags (``--force``, ``--help``) are shown without a ``<bool>`` value, and
+    whose line in ``rcsim --help`` is its first paragraph in full (click would cut it at 45
+    characters)."""
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -102,6 +104,11 @@ class Command(TyperCommand):
         option = super().get_help_option(ctx)
         _no_bool_metavar(option)
         return option
+
+    def get_short_help_str(self, limit: int = 45) -> str:
+        from typer._click.utils import make_default_short_help
+
+        return self.short_help or make_default_short_help(self.help or "", max_length=10_000)
 
 
 class Group(TyperGroup):
@@ -128,10 +135,16 @@ class Group(TyperGroup):
 
 class App(typer.Typer):
     """``typer.Typer`` whose commands are :class:`Command` (unless they ask for another class)
-    and end their epilog (if any) with :data:`EXIT_CODES`."""
+    and end their epilog (if any) with :data:`EXIT_CODES`.
+
+    Help is click's plain text, not typer's rich panels: typer's rich help imports
+    ``rich.markdown`` (and markdown-it) whether or not any help is markdown, about 0.1 s of the
+    0.32 s ``rcsim --help`` took (0.22 s without it; issue 20 asks for 0.3 s). Tables and
+    progress bars still use rich."""
 
     def __init__(self, **kwargs) -> None:
         kwargs.setdefault("cls", Group)
+        kwargs.setdefault("rich_markup_mode", None)
         kwargs.setdefault("epilog", EXIT_CODES)
         super().__init__(**kwargs)
 

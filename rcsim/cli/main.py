@@ -39,8 +39,8 @@ app = App(
 @app.callback()
 def _options(
     law_module: Annotated[list[Path] | None, typer.Option(
-        "--law-module", help="a Python file that registers control laws (docs/writing-a-law.md); repeatable",
-        show_default=False)] = None,
+        "--law-module", metavar="PATH", show_default=False,
+        help="a Python file that registers control laws (docs/writing-a-law.md); repeatable")] = None,
 ) -> None:
     """Adaptive (SDU) flight control of roll-coupled maneuvers: run, validate, plot, reproduce."""
     show_notices()
@@ -51,13 +51,6 @@ def _options(
             load_law(path)
         except InputError as exc:
             fail(exc)
-
-
-app.command("sweep")(sweep_command)
-app.command("rolls")(rolls_command)
-app.command("tune")(tune_command)
-app.command("margins")(margins_command)
-app.command("frontier")(frontier_command)
 
 
 def _evaluations(result: Result) -> str:
@@ -401,6 +394,14 @@ def campaign(
                   highlight=False)
     if strict and any(v["status"]["failed"] for v in summary.values()):
         raise typer.Exit(code=EXIT_FAILED)
+
+
+# the other commands, listed by ``rcsim --help`` after the ones above in this order
+app.command("sweep")(sweep_command)
+app.command("tune")(tune_command)
+app.command("margins")(margins_command)
+app.command("frontier")(frontier_command)
+app.command("rolls")(rolls_command)
 
 
 def main() -> None:
