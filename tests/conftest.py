@@ -50,6 +50,19 @@ def _close_figures():
     plt.close("all")
 
 
+@pytest.fixture(autouse=True)
+def _signal_handlers_restored(request):
+    """No test leaves the process's SIGINT or SIGTERM handler changed: a child process inherits
+    an ignored signal, and test_signals.py's runs once stopped as 'failed' instead of
+    'interrupted' because an earlier test had left SIGINT ignored in their parent."""
+    import signal
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    after = {s: signal.getsignal(s) for s in before}
+    assert after == before, f"{request.node.nodeid} left the signal handlers changed: {before} -> {after}"
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261214)

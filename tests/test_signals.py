@@ -15,18 +15,28 @@ import pytest
 from conftest import CONFIGS
 from typer.testing import CliRunner
 
+import rcsim
 from rcsim.cli import app
 from rcsim.io.store import atomic_write
 
-# A long run: CVODES held to 1 us steps on the 10 s AVSC run: about a minute of work.
+# A long run: CVODES held to 1 us steps on the 10 s AVSC run: about 6 s of CPU here, whole process
+# (measured 2026-12-23: 5.7 s in the integrator); the tests signal it at 2 s.
 LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 1.0e-6}\n"
+
+
+# The child starts as a shell's foreground command does, with Python's own SIGINT handler and
+# neither signal blocked, whatever this process has: a child inherits an ignored or blocked
+# signal, and under the full suite the worker that ran this file once had SIGINT ignored at the
+# moment it started the child (then the run ignores Ctrl-C: test_an_ignored_sigint_stays_ignored).
+AS_FROM_A_SHELL = ("import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                   "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM}); "
+                   "from rcsim.cli import main; main()")
 
 
 def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     cfg, out = tmp_path / "long.yaml", tmp_path / "long.h5"
     cfg.write_text(LONG)
-    cmd = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()", "run", str(cfg), "--out",
-           str(out)]
+    cmd = [sys.executable, "-P", "-c", AS_FROM_A_SHELL, "run", str(cfg), "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     return proc, out
 
@@ -51,7 +61,7 @@ def _wait_for_cpu(pid: int, seconds: float, proc: subprocess.Popen | None = None
 @pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"),
                                            (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
-    """The run would take about a minute of CPU; after the signal it may use at most 0.5 s more
+    """The run would take about 6 s of CPU; after the signal at 2 s it may use at most 0.5 s more
     (CPU time, so a loaded machine does not fail it). The child's whole-life usage comes from
     ``os.wait4`` on its own pid: ``RUSAGE_CHILDREN`` would also count any earlier test's child
     that happens to be reaped meanwhile (it once did: 0.79 s under the full suite, 0.11 s alone)."""
@@ -70,6 +80,46 @@ def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, cod
     assert len(lines) == 1 and lines[0].startswith(f"{word}:") and "Traceback" not in err
     assert not out.exists()
     assert not list(tmp_path.glob(".long.h5.*.tmp"))
+
+
+@pytest.fixture
+def sigint_ignored():
+    """SIGINT ignored for the test, as a pool worker or a job a shell started in the background
+    has it (and as a child inherits it); the previous handler restored after."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_an_ignored_sigint_stays_ignored_inside_a_run(sigint_ignored, tmp_path):
+    """rcsim takes over SIGINT and SIGTERM while CasADi runs (so that they end the call);
+    an ignored SIGINT it must leave alone. Before, it took it over, abandoned the integration on
+    it and then ran the ignored handler: the run ended as 'failed' by CV_RHSFUNC_FAIL and its
+    file was written (seen: exit 3 under the full suite, whose child had inherited SIG_IGN)."""
+    import threading
+
+    from rcsim.base.buffers import signals_through_casadi
+
+    with signals_through_casadi():
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN  # taken over
+    cfg = tmp_path / "slow.yaml"  # about 0.5 s of CVODES steps of 10 us
+    cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 1.0")
+                   + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")
+    case = rcsim.load_case(cfg)
+    sent: list[float] = []
+
+    def send() -> None:
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.2, send)
+    timer.start()
+    result = rcsim.simulate(case)
+    ended = time.monotonic()
+    timer.join()
+    assert sent and sent[0] < ended, "the signal came after the run: the test proves nothing"
+    assert result.status.value == "completed", result.status_detail
 
 
 def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):

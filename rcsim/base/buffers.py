@@ -60,11 +60,15 @@ def _on_signal(signum, frame) -> None:
 @contextlib.contextmanager
 def signals_through_casadi() -> Iterator[None]:
     """Within this block, Ctrl-C and SIGTERM during a :class:`Call` end the call and then run
-    their usual handlers (main thread only; elsewhere it does nothing)."""
+    their usual handlers (main thread only; elsewhere it does nothing). A signal the process
+    ignores (``SIG_IGN``: a pool worker's SIGINT, a job a shell started in the background) stays
+    ignored: taking it over would abandon the call for a signal whose handler then does nothing,
+    and the run would end as failed by the integrator."""
     if threading.current_thread() is not threading.main_thread() or _STATE["previous"] is not None:
         yield
         return
-    _STATE["previous"] = {s: signal.signal(s, _on_signal) for s in _SIGNALS}
+    _STATE["previous"] = {s: signal.signal(s, _on_signal) for s in _SIGNALS
+                          if signal.getsignal(s) is not signal.SIG_IGN}
     try:
         yield
     finally:
