@@ -128,6 +128,37 @@ def test_heatmap_tick_labels_and_titles_neither_overlap_nor_leave_the_figure(hea
     assert titles == list(sweeps.METRICS.values())
 
 
+def test_a_laid_out_sheet_is_saved_as_laid_out_without_a_second_layout(tmp_path, monkeypatch):
+    """declutter leaves the heatmaps laid out; save_figure writes exactly that layout's pixels
+    and runs no constrained-layout pass of its own (savefig would: 2.8 of its 6.7 s for the
+    18-panel sheet of `heatmap`; this test draws two panels). Once the figure has changed
+    (stale), it lays the figure out again."""
+    from matplotlib.image import imread
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    from rcsim.plotting.files import save_figure
+
+    sf = read_sweep(synthetic_sweep(tmp_path / "s.h5", 20, 10, failed=(3,)))
+    fig = sweeps._heatmaps(sf, (0, 1), ["effort_deg2s", "t_reach_phi_s"])
+    passes = []
+    execute = ConstrainedLayoutEngine.execute
+    monkeypatch.setattr(ConstrainedLayoutEngine, "execute",
+                        lambda self, f: passes.append(1) or execute(self, f))
+    saved = imread(save_figure(fig, tmp_path / "sheet.png"))
+    assert passes == [] and isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
+    engine = fig.get_layout_engine()
+    fig.set_layout_engine("none")
+    try:
+        fig.canvas.draw()  # the figure as laid out, drawn by Agg at its own dpi
+        drawn = np.asarray(fig.canvas.buffer_rgba()).copy()
+    finally:
+        fig.set_layout_engine(engine)
+    np.testing.assert_array_equal(np.round(saved * 255).astype(np.uint8), drawn)
+    fig.stale = True
+    save_figure(fig, tmp_path / "again.png")
+    assert passes, "a changed figure must be laid out again"
+
+
 def test_heatmap_colour_bars_have_units_no_offset_and_name_solver_noise(heatmap):
     path, fig, _ = heatmap
     bars = {ax.get_ylabel().split("\n")[0]: ax for ax in fig.axes if hasattr(ax, "_colorbar")}

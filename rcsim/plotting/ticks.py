@@ -65,10 +65,12 @@ def _touching(texts, renderer, gap_px: float) -> bool:
 
 def declutter(fig: Figure, axes_values: Sequence[tuple], fontsize: float, gap_px: float = 3.0,
               rounds: int = 4) -> None:
-    """Draw ``fig`` and thin the ticks of every axis of ``axes_values`` (``(ax, axis, values)``)
-    whose labels touch (closer than ``gap_px``), until none do."""
+    """Lay ``fig`` out and thin the ticks of every axis of ``axes_values`` (``(ax, axis, values)``)
+    whose labels touch (closer than ``gap_px``), until none do. Laid out by matplotlib's draw
+    without its painting (``draw_without_rendering``: every text's extent, no pixels), which
+    :func:`~rcsim.plotting.files.save_figure` then keeps."""
     for _ in range(rounds):
-        fig.canvas.draw()
+        fig.draw_without_rendering()
         renderer = fig.canvas.get_renderer()
         changed = False
         for ax, axis, values in axes_values:
