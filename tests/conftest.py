@@ -31,13 +31,14 @@ def _compiled_closed_loops(tmp_path_factory):
 
     import rcsim
     from rcsim.experiments.reproduce import load_cases
-    from rcsim.sim.simulate import compiled_loop
+    from rcsim.sim.simulate import compile_ahead, compiled_loop
 
     lock = tmp_path_factory.getbasetemp().parent / "rcsim-compile.lock"
     with open(lock, "w") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
-        cases = [rcsim.load_case(p) for p in sorted(CONFIGS.glob("*.yaml"))]
-        for case in [*cases, *load_cases().values()]:
+        cases = [*(rcsim.load_case(p) for p in sorted(CONFIGS.glob("*.yaml"))), *load_cases().values()]
+        compile_ahead(cases)  # a cold cache: both cores compile (the other worker waits on the lock)
+        for case in cases:
             compiled_loop(case)
         fcntl.flock(f, fcntl.LOCK_UN)
 

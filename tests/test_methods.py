@@ -341,6 +341,38 @@ def test_a_compile_is_announced_once_per_process(tmp_path, monkeypatch, caplog):
     assert len(lines) == 1 and lines[0].startswith("compiling the open_loop closed loop, once")
 
 
+def test_compiling_ahead_runs_the_compilers_together_and_the_runs_load_their_objects(tmp_path, monkeypatch):
+    """compile_ahead (reproduce's and the test suite's first step) runs two compilers at once on
+    a cold cache; the runs after it load the shared objects and compile nothing; a second call
+    finds nothing to do."""
+    import time
+
+    from rcsim.sim.simulate import compile_ahead
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("RCSIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "_CACHE", {})
+    cases = [rcsim.load_case(CONFIGS / name) for name in ("fc1_open_loop.yaml", "fc1_avsc.yaml")]
+    spans: list[tuple[float, float]] = []
+    compile_ = codegen._compile
+
+    def timed(text, target, cc):
+        start = time.monotonic()
+        compile_(text, target, cc)
+        spans.append((start, time.monotonic()))
+
+    monkeypatch.setattr(codegen, "_compile", timed)
+    compile_ahead(cases, jobs=2)
+    assert len(spans) == 2 and max(a for a, _ in spans) < min(b for _, b in spans)  # they overlapped
+    assert len(list(codegen.cache_dir().glob("*.so"))) == 2
+    spans.clear()
+    for case in cases:
+        compiled_loop(case)
+    compile_ahead(cases)
+    assert spans == []
+
+
 def test_the_method_table_is_the_one_place_a_method_is_named():
     """solver.method's choices, the SUNDIALS-only check and the docs' table all come from
     rcsim.solvers.METHODS: a method in the table is accepted by a config and listed in the docs;

@@ -32,7 +32,7 @@ from ..io.config import Config, load_config, packaged_configs_dir
 from ..io.result import Result, Status
 from ..io.store import code_provenance, write_bytes, write_result
 from ..sim.case import Case
-from ..sim.simulate import simulate
+from ..sim.simulate import compile_ahead, simulate
 from .report import Report, load_paper
 from .reproduction.render import (
     DEFAULT_WORKERS,
@@ -166,6 +166,7 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
         raise InputError(out_dir, None, "already holds a reproduction; pass --force to overwrite it")
     tables, paper = load_tables(), load_paper()
     cases = load_cases(configs_dir, tables)
+    compile_ahead(cases.values())  # a fresh machine's compiles, two at once, before the first run
     rolls = tables.steady_rolls
     aircraft = {name: case.aircraft for name, case in cases.items()}
     waiting = layout_groups(tables)

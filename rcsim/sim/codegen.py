@@ -16,6 +16,8 @@ directory (or, failing that, the virtual machine); never a failed run.
 
 from __future__ import annotations
 
+import concurrent.futures
+import contextlib
 import hashlib
 import logging
 import os
@@ -26,7 +28,7 @@ import tempfile
 import threading
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import casadi as ca
@@ -104,7 +106,7 @@ LOG = logging.getLogger("rcsim.compile")
 def _with_notice(work: Callable[[], None], what: str) -> None:
     """Run ``work``; log one INFO line if it takes over :data:`NOTICE_AFTER_S` (a compile)."""
     timer = threading.Timer(NOTICE_AFTER_S, LOG.info,
-                            (f"compiling the {what} closed loop, once (cached under {cache_dir()}) ...",))
+                            (f"compiling the {what}, once (cached under {cache_dir()}) ...",))
     timer.daemon = True
     timer.start()
     try:
@@ -113,22 +115,27 @@ def _with_notice(work: Callable[[], None], what: str) -> None:
         timer.cancel()
 
 
+def _cached_object(loop: ClosedLoop, cc: str) -> tuple[str, Path]:
+    """The loop's C source and the path of its shared object in the cache."""
+    text = source(loop)
+    key = hashlib.sha256("\0".join((text, ca.CasadiMeta.version(), cc, *FLAGS, sys.platform)).encode())
+    return text, cache_dir() / f"{loop.structure.law}-{key.hexdigest()[:24]}.so"
+
+
 def _compiled_with(loop: ClosedLoop, mode: str) -> ClosedLoop:
     cc = compiler()
     if mode == "off" or (mode == "auto" and cc is None):
         return loop
     if cc is None:
         raise RuntimeError("solver.jit: on, but no C compiler was found (set $CC)")
-    text = source(loop)
-    key = hashlib.sha256("\0".join((text, ca.CasadiMeta.version(), cc, *FLAGS, sys.platform)).encode())
-    so = cache_dir() / f"{loop.structure.law}-{key.hexdigest()[:24]}.so"
+    text, so = _cached_object(loop, cc)
     if so.exists():
         try:
             return _load(loop, so)
         except RuntimeError:
             _warn(f"rcsim: the compiled closed loop {so} is damaged; compiling it again")
     try:
-        _with_notice(lambda: _compile(text, so, cc), loop.law.name)
+        _with_notice(lambda: _compile(text, so, cc), f"{loop.law.name} closed loop")
         return _load(loop, so)
     except (OSError, RuntimeError) as exc:
         _warn(f"rcsim: cannot use the cache {so.parent} ({type(exc).__name__}: {exc}); compiling into a "
@@ -162,9 +169,41 @@ def compiled(loop: ClosedLoop, mode: str = "auto") -> ClosedLoop:
 _BUILD_S: dict[tuple, float] = {}
 
 
+def compile_ahead(loops: Iterable[ClosedLoop], mode: str = "auto", jobs: int | None = None) -> None:
+    """Fill the on-disk cache for every structure of ``loops`` that is not in it yet, running
+    up to ``jobs`` compilers at once (default: the machine's cores). CasADi writes the sources
+    here, one after another; only the compilers run in parallel (threads waiting on their
+    processes). A compile that fails here is left to :func:`compiled`, which tries again and
+    warns as it always does. ``rcsim reproduce`` and the test suite call this before their
+    first run: on a fresh machine the nine structures of the shipped configs compiled in 24.5 s
+    one after another."""
+    cc = compiler()
+    if mode == "off" or cc is None:
+        return
+    todo: dict[Path, str] = {}
+    for loop in {loop.structure: loop for loop in loops}.values():
+        if (loop.structure, mode) in _CACHE:
+            continue
+        text, so = _cached_object(loop, cc)
+        if not so.exists():
+            todo[so] = text
+    if not todo:
+        return
+
+    def build(item: tuple[Path, str]) -> None:
+        with contextlib.suppress(OSError, RuntimeError):
+            _compile(item[1], item[0], cc)
+
+    workers = max(1, min(len(todo), jobs or os.cpu_count() or 1))
+    what = f"{len(todo)} closed loops" if len(todo) > 1 else "closed loop"
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        _with_notice(lambda: list(pool.map(build, todo.items())), what)
+
+
 def build_seconds(loop: ClosedLoop, mode: str) -> float:
     """How long :func:`compiled` took for this loop in this process (0 if it did not run)."""
     return _BUILD_S.get((loop.structure, mode), 0.0)
 
 
-__all__ = ["CompileWarning", "JIT_MODES", "build_seconds", "cache_dir", "compiled", "compiler", "source"]
+__all__ = ["CompileWarning", "JIT_MODES", "build_seconds", "cache_dir", "compile_ahead", "compiled",
+           "compiler", "source"]

@@ -9,7 +9,7 @@ how and when it ended (SPEC 2: a run that leaves the model's region stops there 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 from ..base.validation import type_argument
 from ..io.result import Result, Status
@@ -33,6 +33,16 @@ reports the law's :attr:`~rcsim.laws.Law.margin_message`."""
 def compiled_loop(case: Case) -> ClosedLoop:
     """The case's closed loop, compiled per ``solver.jit`` (once per process and structure)."""
     return codegen.compiled(case.loop, case.solver.jit)
+
+
+def compile_ahead(cases: Iterable[Case], jobs: int | None = None) -> None:
+    """Compile the closed loops of ``cases`` that the on-disk cache lacks, up to ``jobs``
+    compilers at once (:func:`rcsim.sim.codegen.compile_ahead`), before any of them runs."""
+    by_mode: dict[str, list[ClosedLoop]] = {}
+    for case in cases:
+        by_mode.setdefault(case.solver.jit, []).append(case.loop)
+    for mode, loops in by_mode.items():
+        codegen.compile_ahead(loops, mode, jobs)
 
 
 def describe(traj: Trajectory, case: Case) -> tuple[Status, str]:
@@ -109,4 +119,4 @@ def _attrs(case: Case, loop: ClosedLoop) -> dict:
     return attrs
 
 
-__all__ = ["compiled_loop", "describe", "simulate"]
+__all__ = ["compile_ahead", "compiled_loop", "describe", "simulate"]
