@@ -144,6 +144,28 @@ def test_the_loop_exports_to_python_control_with_the_same_margins():
     np.testing.assert_allclose(ev, np.sort_complex(np.linalg.eigvals(lin.closed)), rtol=1e-8, atol=1e-6)
 
 
+def test_a_loops_response_on_a_grid_is_solved_once(rng, monkeypatch):
+    """Freqresp keeps its last grid's response: the same grid again is no new solve and the
+    same (read-only) array; a single frequency or another grid is solved; the values are
+    C (j w I - A)^-1 B + D."""
+    n, m = 6, 2
+    A, B = rng.normal(size=(n, n)) - 3 * np.eye(n), rng.normal(size=(n, m))
+    C, D = rng.normal(size=(m, n)), rng.normal(size=(m, m))
+    F = mg.Freqresp(A, B, C, D)
+    solves = []
+    solve = np.linalg.solve
+    monkeypatch.setattr(np.linalg, "solve", lambda *a: solves.append(1) or solve(*a))
+    w = np.geomspace(1e-2, 1e3, 50)
+    G = F(w)
+    assert F(w.copy()) is G and not G.flags.writeable and len(solves) == 1
+    F(w[:1])
+    F(w[:1])
+    F(2 * w)
+    assert len(solves) == 4
+    direct = np.array([C @ np.linalg.inv(1j * x * np.eye(n) - A) @ B + D for x in w])
+    np.testing.assert_allclose(G, direct, rtol=1e-10, atol=1e-12)
+
+
 def _bounded(r) -> bool:
     m = metrics(r)
     deflection = max(m["delta_a_peak_abs_deg"], m["delta_r_peak_abs_deg"], m["delta_e_peak_abs_deg"])

@@ -44,7 +44,12 @@ Response = Callable[[np.ndarray], np.ndarray]
 
 class Freqresp:
     """``G(j w) = C (j w I - A)^-1 B + D``, evaluated through the Hessenberg form of ``A``
-    (one orthogonal reduction, then a solve per frequency). Call with ``w (k,)``: (k, p, m)."""
+    (one orthogonal reduction, then a solve per frequency). Call with ``w (k,)``: (k, p, m).
+
+    The response on the last grid (more than one frequency) is kept and returned again (read
+    only) for the same grid: the margins of one loop read it several times (its crossings, its
+    Nyquist curve, the delay and disk margins), and for the adaptive law's 61-state loop each
+    grid costs about as much as all the refinements between its points."""
 
     def __init__(self, A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, sign: float = 1.0) -> None:
         from scipy.linalg import hessenberg
@@ -55,8 +60,12 @@ class Freqresp:
             H, Q = hessenberg(np.asarray(A, dtype=float), calc_q=True)
             self.H, self.QB, self.CQ = H, Q.T @ B, sign * (C @ Q)
 
+    _last: tuple[np.ndarray, np.ndarray] | None = None
+
     def __call__(self, w) -> np.ndarray:
         w = np.atleast_1d(np.asarray(w, dtype=float))
+        if self._last is not None and np.array_equal(self._last[0], w):
+            return self._last[1]
         if not self.n:
             return np.broadcast_to(self.D, (len(w), *self.D.shape)).astype(complex)
         out = np.empty((len(w), *self.D.shape), dtype=complex)
@@ -66,6 +75,9 @@ class Freqresp:
             M = 1j * wk[:, None, None] * eye[None] - self.H[None]
             X = np.linalg.solve(M, np.broadcast_to(self.QB, (len(wk), *self.QB.shape)))
             out[k0:k0 + 256] = self.CQ[None] @ X + self.D[None]
+        if len(w) > 1:
+            out.flags.writeable = False
+            self._last = (w.copy(), out)
         return out
 
 
