@@ -42,8 +42,9 @@ def _laid_out(fig, fmt: str, dpi) -> bool:
     """Whether ``fig``'s layout, as its last draw left it, is the one ``savefig`` would compute:
     a PNG at the figure's own dpi of a figure with a layout engine, drawn (or laid out by
     ``draw_without_rendering``) and not changed since (matplotlib marks any change ``stale``)."""
+    renderer = getattr(fig.canvas, "get_renderer", None)  # an Agg canvas (or one built on it)
     return (fmt == "png" and not fig.stale and fig.get_layout_engine() is not None
-            and dpi in (None, "figure", fig.dpi) and fig.canvas.get_renderer().dpi == fig.dpi)
+            and dpi in (None, "figure", fig.dpi) and renderer is not None and renderer().dpi == fig.dpi)
 
 
 def save_figure(fig, path: Path | str, fmt: str | None = None, force: bool = True, **savefig) -> Path:

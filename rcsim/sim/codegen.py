@@ -115,9 +115,16 @@ def _with_notice(work: Callable[[], None], what: str) -> None:
         timer.cancel()
 
 
+_SOURCES: dict = {}
+"""The C source of each structure built in this process (generating it takes 30-40 ms; the
+source of a structure never changes)."""
+
+
 def _cached_object(loop: ClosedLoop, cc: str) -> tuple[str, Path]:
     """The loop's C source and the path of its shared object in the cache."""
-    text = source(loop)
+    text = _SOURCES.get(loop.structure)
+    if text is None:
+        text = _SOURCES[loop.structure] = source(loop)
     key = hashlib.sha256("\0".join((text, ca.CasadiMeta.version(), cc, *FLAGS, sys.platform)).encode())
     return text, cache_dir() / f"{loop.structure.law}-{key.hexdigest()[:24]}.so"
 
