@@ -54,8 +54,8 @@ def _close_figures():
 @pytest.fixture(autouse=True)
 def _signal_handlers_restored(request):
     """No test leaves the process's SIGINT or SIGTERM handler changed: a child process inherits
-    an ignored signal, and test_signals.py's runs once stopped as 'failed' instead of
-    'interrupted' because an earlier test had left SIGINT ignored in their parent."""
+    an ignored signal (test_signals.py's child once behaved as if it had inherited SIGINT
+    ignored under the full suite; this check has not found a test that leaves it so)."""
     import signal
 
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}

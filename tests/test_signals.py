@@ -26,8 +26,9 @@ LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_s
 
 # The child starts as a shell's foreground command does, with Python's own SIGINT handler and
 # neither signal blocked, whatever this process has: a child inherits an ignored or blocked
-# signal, and under the full suite the worker that ran this file once had SIGINT ignored at the
-# moment it started the child (then the run ignores Ctrl-C: test_an_ignored_sigint_stays_ignored).
+# signal, and under the full suite this test's child once behaved as if it had inherited SIGINT
+# ignored (what ignored it in the worker was not found; such a run now ignores Ctrl-C, as
+# test_an_ignored_sigint_stays_ignored_inside_a_run checks).
 AS_FROM_A_SHELL = ("import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
                    "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM}); "
                    "from rcsim.cli import main; main()")
@@ -103,8 +104,8 @@ def test_an_ignored_sigint_stays_ignored_inside_a_run(sigint_ignored, tmp_path):
     with signals_through_casadi():
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
         assert signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN  # taken over
-    cfg = tmp_path / "slow.yaml"  # about 0.5 s of CVODES steps of 10 us
-    cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 1.0")
+    cfg = tmp_path / "slow.yaml"  # about 1.1 s of CVODES steps of 10 us here; the signal at 0.1 s
+    cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 2.0")
                    + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")
     case = rcsim.load_case(cfg)
     sent: list[float] = []
@@ -113,7 +114,7 @@ def test_an_ignored_sigint_stays_ignored_inside_a_run(sigint_ignored, tmp_path):
         sent.append(time.monotonic())
         os.kill(os.getpid(), signal.SIGINT)
 
-    timer = threading.Timer(0.2, send)
+    timer = threading.Timer(0.1, send)
     timer.start()
     result = rcsim.simulate(case)
     ended = time.monotonic()
