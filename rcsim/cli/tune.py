@@ -112,7 +112,6 @@ def tune_command(
     the grid procedure (a tuning file, or --grid); write the chosen configs and a report."""
     from ..base.yamlio import read_yaml
     from ..experiments.executors import make_executor
-    from ..experiments.tuning.check import update_expected as write_expected
     from ..experiments.tuning.engine import tune
     from ..experiments.tuning.plan import config_tuning, load_tuning, parse_over
     from ..experiments.tuning.report import same_as_tuned
@@ -207,11 +206,18 @@ def tune_command(
     for p in outcome.configs.values():
         console.print(f"wrote {p}", highlight=False)
     if update_expected:
-        try:
-            path = write_expected(outcome.tuned_json, expected)
-        except RcsimError as exc:
-            fail(exc)
-        console.print(f"updated expected values: {path}", highlight=False)
+        _update_expected(outcome.tuned_json, expected)
+
+
+def _update_expected(tuned_json: Path, expected: Path | None) -> None:
+    """``--update-expected``: merge a tuning's ``tuned.json`` into the expected file."""
+    from ..experiments.tuning.check import update_expected
+
+    try:
+        path = update_expected(tuned_json, expected)
+    except RcsimError as exc:
+        fail(exc)
+    console.print(f"updated expected values: {path}", highlight=False)
 
 
 def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Path | None,
@@ -244,13 +250,7 @@ def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Pat
     console.print(f"wrote {target_dir / 'report.md'}, report.json, tuned.json, frontiers.h5, sweep_*.h5 "
                   f"and the chosen configs in {configs_dir or target_dir}", highlight=False)
     if update:
-        from ..experiments.tuning.check import update_expected
-
-        try:
-            path = update_expected(target_dir / "tuned.json", expected)
-        except RcsimError as exc:
-            fail(exc)
-        console.print(f"updated expected values: {path}", highlight=False)
+        _update_expected(target_dir / "tuned.json", expected)
 
 
 def _typed() -> str:

@@ -201,6 +201,21 @@ class LawOutcome:
     extra: dict = field(default_factory=dict)
     """Per chosen point: its margins and realistic-hardware success (:func:`evaluate_chosen`)."""
 
+    def gains(self, i: int) -> dict[str, Any]:
+        """Point ``i`` as config values (a scalar over a list-valued key fills every entry)."""
+        return {k: expand(self.base, k, v) for k, v in self.points[i].items()}
+
+    def config(self, i: int) -> Config:
+        """The base config at point ``i``."""
+        return self.base.with_updates(self.gains(i))
+
+
+def _airframes(campaign: CampaignSpec | None, draws: int, aircraft) -> list[dict[str, float]]:
+    """The nominal airframe (no overrides), then the first ``draws`` draws of ``campaign``."""
+    if campaign is None:
+        return [{}]
+    return [{}] + [draw(campaign, i, aircraft).overrides(aircraft) for i in range(draws)]
+
 
 def _choose(objective: np.ndarray, ok: np.ndarray, bandwidth: np.ndarray) -> int | None:
     idx = np.flatnonzero(ok)
@@ -342,8 +357,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
         from ...model.aircraft import resolve_aircraft
 
         aircraft = resolve_aircraft(base)
-        airframes = [{}] + [draw(campaign, i, aircraft).overrides(aircraft) for i in range(spec.draws)
-                            if campaign is not None]
+        airframes = _airframes(campaign, spec.draws, aircraft)
         points = sobol_points(law.ranges, spec.budget, spec.seed)
         configs = []
         for i, pt in enumerate(points):
@@ -412,12 +426,12 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
                 continue
             _, _, _, _, base_path = plans[label]
             target = cdir / f"{base_path.stem}_{kind}.yaml"
-            gains = {k: expand(o.base, k, v) for k, v in o.points[idx].items()}
+            gains = o.gains(idx)
             text = config_text(base_path, {**spec.fixed, **(overrides or {}), **gains},
                                f"{o.label} chosen by the comparison protocol ({kind}) from {base_path.name}: "
                                f"{gains_text(o.points[idx])}", _header(spec, o, idx, kind, p, stamp, command),
                                cdir)
-            write_config(target, text, o.base.with_updates(gains), force=True)
+            write_config(target, text, o.config(idx), force=True)
             written[f"{label}:{kind}"] = str(target)
             expected[target.name] = {"law": label, "kind": kind, "base": base_path.name,
                                      "gains": o.points[idx],
@@ -464,8 +478,7 @@ def chosen_frontiers(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, campai
                         "status": "fails with ideal hardware"} for q in spec.frontiers}
                 continue
             where.setdefault((o.label, idx), f"{o.label}_{what}")
-            configs[where[(o.label, idx)]] = o.base.with_updates(
-                {k: expand(o.base, k, v) for k, v in o.points[idx].items()})
+            configs[where[(o.label, idx)]] = o.config(idx)
     if not configs:
         return None
     report = frontiers(configs, spec.frontiers, campaign=campaign,
@@ -526,7 +539,7 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
         o.extra = {}
         wanted = {o.chosen, o.uncapped, *(m[0] for m in (o.matched, o.matched_uncapped) if m is not None)}
         for i in sorted(x for x in wanted if x is not None):
-            cfg = o.base.with_updates({k: expand(o.base, k, v) for k, v in o.points[i].items()})
+            cfg = o.config(i)
             case = build_case(cfg, "<protocol>")
             lo = loops_of(linearise(case, 0.0, case.y0), per_decade=20)
             classical = lo.classical
@@ -539,8 +552,7 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
             if prof is not None:
                 real = apply_fixed(cfg, prof, "realistic", "", TuningError)
                 aircraft = resolve_aircraft(real)
-                airframes = [{}] + [draw(campaign, j, aircraft).overrides(aircraft)
-                                    for j in range(spec.draws) if campaign is not None]
+                airframes = _airframes(campaign, spec.draws, aircraft)
                 ok = 0
                 for j, over in enumerate(airframes):
                     overrides = {**real.coefficient_overrides, **over}
