@@ -6,6 +6,7 @@ and exit code 2, with nothing written; :func:`_fail` is the one place that maps 
 
 from __future__ import annotations
 
+import gc
 import signal
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -408,7 +409,15 @@ def main() -> None:
     """The console script: :data:`app`, with what only a whole process can handle: a file-size
     limit (``ulimit -f``) makes a write fail with ``EFBIG`` instead of killing the process with
     SIGXFSZ, and a standard output that cannot take the output (``> /dev/full``, a closed pipe)
-    ends in one line on stderr and exit 4 instead of a traceback, wherever it happens."""
+    ends in one line on stderr and exit 4 instead of a traceback, wherever it happens.
+
+    The process ends after it: the objects still alive are frozen (:func:`gc.freeze`), so the
+    interpreter's final garbage collections skip them. Those walked every object the imports
+    made (pydantic's schemas, typer's commands, CasADi's wrappers) to free memory the operating
+    system frees anyway: 0.12-0.17 s of a warm ``rcsim run`` on the 2-core machine. Reference
+    counting still frees them; only cyclic garbage is left to the OS, whose finalisers CPython
+    does not promise to run at exit (the results are on disk by then, and ``atexit`` and
+    :func:`weakref.finalize` cleanups still run)."""
     if hasattr(signal, "SIGXFSZ"):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
@@ -418,4 +427,6 @@ def main() -> None:
             fail(exc)
         except typer.Exit as done:
             raise SystemExit(done.exit_code) from None
+    finally:
+        gc.freeze()
 
