@@ -36,8 +36,12 @@ import casadi as ca
 from .closedloop import ClosedLoop, Functions
 
 JIT_MODES = ("auto", "on", "off")
-FLAGS = ("-O2", "-shared", "-fPIC")
-"""Compiler flags (``-O2``: measured as fast as ``-O3`` here, and quicker to compile)."""
+FLAGS = ("-O1", "-shared", "-fPIC")
+"""Compiler flags. ``-O1``: the runs are as fast as at ``-O2`` (FC1 adaptive 15.6-15.9 ms a run
+against 15.7-15.8 ms, AVSC 6.5-6.9 against 6.4-6.8 ms, interleaved processes on the 2-core
+machine), and the compile takes a third less (the adaptive loop 2.9-3.1 s against 4.4-4.8 s;
+the nine shipped structures 9.0-9.4 s against 13.4-16.6 s). ``-O0`` compiles in 1.3-1.8 s
+but runs 20-35 % slower; ``-O2`` had measured as fast as ``-O3``."""
 NOTICE_AFTER_S = 1.0
 
 
