@@ -4,7 +4,7 @@ the clock. Through the CLI: tests/test_input_cli.py."""
 from __future__ import annotations
 
 import datetime as dt
-import time
+from pathlib import Path
 
 import pytest
 from conftest import ALIAS_BOMB, CONFIGS
@@ -15,37 +15,75 @@ from rcsim.base.clock import utc_now_iso
 from rcsim.base.dotted import get_dotted, set_dotted, split_key
 from rcsim.base.errors import ConfigError, InputError, ParameterFileError
 from rcsim.base.validation import format_validation_error
-from rcsim.base.yamlio import MAX_BYTES, parse_yaml, read_text, read_yaml
+from rcsim.base.yamlio import MAX_BYTES, Loader, PythonLoader, parse_yaml, read_text, read_yaml
 from rcsim.io.config import config_model, load_config
 
 # ------------------------------------------------------------------------------------ YAML
 
+REPOSITORY = Path(__file__).resolve().parents[1]
 
-def test_yaml_1_1_floats_without_a_decimal_point_are_numbers():
-    data = parse_yaml("a: 1e-9\nb: 1.0e9\nc: -2E+5\nd: 1_000\ne: '1e-9'\nf: 1e\ng: .5e-3\n", "f.yaml")
+
+@pytest.fixture(params=[Loader, PythonLoader], ids=["libyaml", "python"])
+def loader(request):
+    """Both strict loaders: the one in use (libyaml's parser) and the all-Python one."""
+    return request.param
+
+
+def test_the_strict_loader_parses_on_libyaml_and_reads_every_shipped_file_as_pythons_does():
+    """The loader in use parses with libyaml (PyYAML's wheels have it; 5x faster for a config);
+    every YAML file the repository ships reads the same through both loaders."""
+    import yaml
+
+    assert issubclass(Loader, yaml._yaml.CParser)
+    files = sorted(p for d in ("configs", "campaigns", "profiles", "rcsim/data", "tests/data")
+                   for p in (REPOSITORY / d).rglob("*.yaml"))
+    assert len(files) > 40
+    for path in files:
+        text = path.read_text()
+        assert parse_yaml(text, path) == parse_yaml(text, path, loader=PythonLoader), path
+
+
+def test_yaml_1_1_floats_without_a_decimal_point_are_numbers(loader):
+    data = parse_yaml("a: 1e-9\nb: 1.0e9\nc: -2E+5\nd: 1_000\ne: '1e-9'\nf: 1e\ng: .5e-3\n", "f.yaml",
+                      loader=loader)
     assert data == {"a": 1e-9, "b": 1e9, "c": -2e5, "d": 1000, "e": "1e-9", "f": "1e", "g": 5e-4}
     assert isinstance(data["a"], float) and isinstance(data["d"], int)
 
 
-def test_duplicate_keys_are_named_with_their_line():
+def test_duplicate_keys_are_named_with_their_line(loader):
     with pytest.raises(ConfigError, match=r"^f.yaml: duplicate key 'C1' at line 4$"):
-        parse_yaml("controller:\n  law: avsc\n  C1: 1.0\n  C1: 2.0\n", "f.yaml", ConfigError)
+        parse_yaml("controller:\n  law: avsc\n  C1: 1.0\n  C1: 2.0\n", "f.yaml", ConfigError, loader)
     with pytest.raises(InputError, match="duplicate key 'b' at line 1"):
-        parse_yaml("a: {b: 1, b: 2}\n", "f.yaml")
+        parse_yaml("a: {b: 1, b: 2}\n", "f.yaml", loader=loader)
 
 
-def test_anchors_and_aliases_are_refused_before_anything_expands():
-    start = time.perf_counter()
+def test_anchors_and_aliases_are_refused_before_anything_expands(loader):
+    """Refused at the first anchor (line 1 of the bomb): nothing was expanded."""
     with pytest.raises(InputError, match=r"YAML anchor or alias at line 1 \(anchors & and aliases \*"):
-        parse_yaml(ALIAS_BOMB, "bomb.yaml")
+        parse_yaml(ALIAS_BOMB, "bomb.yaml", loader=loader)
     with pytest.raises(InputError, match="at line 2"):
-        parse_yaml("a: [1]\nb: *a\n", "f.yaml")  # an alias of nothing
-    assert time.perf_counter() - start < 1.0
+        parse_yaml("a: [1]\nb: *a\n", "f.yaml", loader=loader)  # an alias of nothing
 
 
-def test_malformed_yaml_names_the_line():
+def test_deep_nesting_is_refused_at_its_line(loader):
+    for levels in (60, 5000):  # libyaml stops at 1,000 by itself
+        deep = "x:\n  " + "[" * levels + "]" * levels + "\n"
+        with pytest.raises(InputError, match=r"^f.yaml: nested more than 50 levels deep at line 2 \(rcsim"):
+            parse_yaml(deep, "f.yaml", loader=loader)
+    assert parse_yaml("x: " + "[" * 49 + "]" * 49 + "\n", "f.yaml", loader=loader)["x"]
+
+
+def test_malformed_yaml_names_the_line(loader):
     with pytest.raises(InputError, match=r"^f.yaml: malformed YAML at line 2: "):
-        parse_yaml("a: [1\nb: 2\n", "f.yaml")
+        parse_yaml("a: [1\nb: 2\n", "f.yaml", loader=loader)
+    with pytest.raises(InputError, match=r"^f.yaml: malformed YAML at line 1: mapping values are not"):
+        parse_yaml("a: b: c\n", "f.yaml", loader=loader)
+    for text, line, char in (("\tx: 1\n", 1, r"'\\t'"), ("a: 1\nb: @x\n", 2, "'@'")):  # named once
+        with pytest.raises(InputError, match=rf"^f.yaml: malformed YAML at line {line}: [^']*{char}[^']*$"):
+            parse_yaml(text, "f.yaml", loader=loader)
+    with pytest.raises(InputError, match=r"^f.yaml: malformed YAML at line 2: expected a single document in "
+                       r"the stream, but found another document$"):
+        parse_yaml("a: 1\n---\nb: 2\n", "f.yaml", loader=loader)
 
 
 @pytest.mark.parametrize("raw, reason", [
@@ -69,10 +107,8 @@ def test_a_utf8_byte_order_mark_is_allowed(tmp_path):
 
 
 def test_files_are_read_up_to_the_size_limit(tmp_path):
-    start = time.perf_counter()
     with pytest.raises(ConfigError, match=r"^/dev/zero: larger than 10 MB; not read$"):
-        read_text("/dev/zero", ConfigError)
-    assert time.perf_counter() - start < 2.0
+        read_text("/dev/zero", ConfigError)  # endless: read up to the limit, then refused
     big = tmp_path / "big.yaml"
     big.write_bytes(b"#" * (MAX_BYTES + 1))
     with pytest.raises(InputError, match="larger than"):

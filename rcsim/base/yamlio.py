@@ -3,7 +3,9 @@
 :func:`read_yaml` reads a file of at most :data:`MAX_BYTES` (so that ``/dev/zero`` or a huge
 file is refused, not read), decodes it as UTF-8 (a Latin-1, UTF-16 or binary file is refused
 with the byte and line at fault), and parses it with :class:`Loader`, PyYAML's safe loader made
-strict:
+strict (on libyaml's C scanner and parser where PyYAML has it, as its wheels do: a 55-line
+config in 1.4 ms instead of 7.2 ms; PyYAML's composer, constructor and resolver, in Python,
+do the checks):
 
 - a duplicate key in a mapping is an error naming the key and its line (PyYAML keeps the
   last one silently);
@@ -36,8 +38,14 @@ _FLOAT_WITHOUT_DOT = re.compile(r"""^(?:[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?
                                     |[-+]?\.[0-9_]+[eE][-+]?[0-9]+)$""", re.X)
 
 
-class Loader(yaml.SafeLoader):
-    """PyYAML's safe loader without aliases, without duplicate keys, with YAML 1.2 floats."""
+try:
+    from yaml._yaml import CParser as _CParser
+except ImportError:  # a PyYAML built without libyaml
+    _CParser = None
+
+
+class _Strict:
+    """The checks, on PyYAML's composer (node by node) and constructor (mapping by mapping)."""
 
     def compose_node(self, parent: Any, index: Any) -> Any:
         event = self.peek_event()
@@ -70,8 +78,30 @@ class Loader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_WITHOUT_DOT, list("-+0123456789."))
+class PythonLoader(_Strict, yaml.SafeLoader):
+    """PyYAML's safe loader without aliases, without duplicate keys, with YAML 1.2 floats, all
+    in Python: :class:`Loader` where PyYAML was built without libyaml."""
+
+
+if _CParser is not None:
+    class Loader(_Strict, yaml.composer.Composer, _CParser, yaml.constructor.SafeConstructor,
+                 yaml.resolver.Resolver):
+        """:class:`PythonLoader` on libyaml's scanner and parser (:class:`yaml.CSafeLoader`'s):
+        their events are composed by PyYAML's Python composer, which sees every anchor, alias
+        and level (CSafeLoader's own composer is C), and constructed in Python."""
+
+        def __init__(self, stream: str) -> None:
+            _CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+else:  # pragma: no cover - PyYAML's wheels include libyaml
+    Loader = PythonLoader  # type: ignore[misc]
+
+for _loader in {Loader, PythonLoader}:
+    _loader.yaml_implicit_resolvers = {k: list(v) for k, v in
+                                       yaml.resolver.Resolver.yaml_implicit_resolvers.items()}
+    _loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_WITHOUT_DOT, list("-+0123456789."))
 
 
 def _line_of(text: str, offset: int) -> int:
@@ -97,15 +127,21 @@ def decode(raw: bytes, source: object, error: type[InputError] = InputError) -> 
     return text
 
 
-def parse_yaml(text: str, source: object, error: type[InputError] = InputError) -> Any:
-    """Parse YAML ``text`` with :class:`Loader`; a syntax error, a duplicate key or an alias is
-    ``error(source, None, "... at line N: ...")``."""
+def parse_yaml(text: str, source: object, error: type[InputError] = InputError,
+               loader: type = Loader) -> Any:
+    """Parse YAML ``text`` with ``loader`` (:class:`Loader`, or :class:`PythonLoader`); a syntax
+    error, a duplicate key or an alias is ``error(source, None, "... at line N: ...")``."""
     try:
-        return yaml.load(text, Loader=Loader)  # noqa: S506 - Loader is a SafeLoader
+        return yaml.load(text, Loader=loader)  # noqa: S506 - both loaders are safe loaders
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = exc.problem or exc.context or str(exc).splitlines()[0]
+        problem = ", ".join(filter(None, (exc.context, exc.problem))) or str(exc).splitlines()[0]
+        if problem.endswith("found character that cannot start any token") and mark is not None:  # which?
+            line = text.splitlines()[mark.line] if mark.line < len(text.splitlines()) else ""
+            problem += f" ({line[mark.column]!r})" if mark.column < len(line) else ""
+        if problem.endswith("exceeded maximum nesting depth"):  # libyaml's own limit, 1,000 levels: met
+            problem = TOO_DEEP  # while it scans ahead of the composer's 50
         if problem.startswith(("duplicate key", "YAML anchor", "nested more than")):  # ours: valid YAML
             head, _, tail = problem.partition(" (")
             raise error(source, None, f"{head}{where}" + (f" ({tail}" if tail else "")) from None
@@ -140,5 +176,5 @@ def read_yaml(path: str | Path, error: type[InputError] = InputError, what: str 
     return data
 
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "TOO_DEEP", "Loader", "decode", "depth", "parse_yaml", "read_text",
-           "read_yaml"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "TOO_DEEP", "Loader", "PythonLoader", "decode", "depth", "parse_yaml",
+           "read_text", "read_yaml"]
