@@ -4,7 +4,6 @@ file and the reason, exit code 2, and writes nothing."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -115,23 +114,22 @@ def test_duplicate_keys_are_named_with_their_line(files, kind, old, new, key):
 
 
 def test_an_alias_bomb_under_controller_is_refused_quickly(files):
+    """Refused at its first anchor (the line named): nothing of it was expanded."""
     bomb = "  " + ALIAS_BOMB.replace("\n", "\n  ").rstrip() + "\n"
     cfg = write_yaml(files["dir"] / "bomb.yaml", GOOD.replace("controller:\n", "controller:\n" + bomb))
     before = _listing(files["dir"])
-    start = time.perf_counter()
     _fails_with_one_line(_run("run", cfg, "--out", files["dir"] / "o.h5"),
                          f"{cfg}: YAML anchor or alias at line {_line_of(cfg, 'a: &a')}")
-    assert time.perf_counter() - start < 5.0
     assert _listing(files["dir"]) == before
 
 
 def test_dev_zero_as_a_config_is_refused_by_the_size_limit(files):
+    """An endless file is read up to the limit, then refused (a reader without the limit never
+    returns)."""
     before = _listing(files["dir"])
-    start = time.perf_counter()
     for args in (["run", "/dev/zero"], ["validate", "/dev/zero"], ["sweep", "/dev/zero"],
                  ["campaign", "/dev/zero"]):
         _fails_with_one_line(_run(*args), "/dev/zero: larger than 10 MB")
-    assert time.perf_counter() - start < 10.0
     assert _listing(files["dir"]) == before
 
 

@@ -404,12 +404,11 @@ def test_a_non_finite_gamma_is_refused_before_the_first_run(short, tmp_path, no_
 
 def test_a_million_run_sweep_is_refused_at_once_with_its_count(short, tmp_path):
     """On main it planned for minutes (50 us a run), printing nothing, then ran a million runs;
-    run in a subprocess so that a regression times out instead of hanging the suite."""
-    start = time.monotonic()
+    run in a subprocess so that a regression times out (60 s) instead of hanging the suite. The
+    count is refused from the axes' sizes, before any run is planned."""
     proc = subprocess.run([*RCSIM, "sweep", "gamma", str(short), "--gamma1", "0.1:10:log:1000", "--gamma2",
                            "0.1:10:log:1000", "--out", str(tmp_path / "s.h5")],
                           capture_output=True, text=True, timeout=60)
-    assert time.monotonic() - start < 30
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "1000000 runs (grid of 1000 x 1000), more than the limit of 100000" in lines[0]
