@@ -71,7 +71,8 @@ def test_nominal_vsc_works_while_the_input_uncertainty_is_small_and_fails_beyond
 
 
 def test_sdu_laws_survive_the_input_matrix_perturbation_that_breaks_inversion():
-    """The paper's claim: the SDU laws need only the minors' signs."""
+    """The paper's claim: the SDU laws need only the minors' signs. Slow (about 3.5 s): three
+    shipped configs flown, the two SDU laws for their full 10 s."""
     for name in ("fc1_adaptive_gamma2_1", "fc1_avsc"):
         r = _run(name, **FLIP)
         assert r.status is rcsim.Status.COMPLETED and _track_err(r) < 1.0, name

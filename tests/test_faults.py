@@ -103,7 +103,9 @@ def test_a_full_disk_while_writing_a_run_is_one_line_exit_4_and_leaves_no_file(s
 
 @pytest.mark.parametrize("command", ["run", "sweep", "rolls", "plot", "reproduce"])
 def test_a_file_size_limit_is_one_line_exit_4_no_partial_file_no_crash(command, short, stored, tmp_path):
-    """On main: a traceback, then a segfault (exit -11) in h5py, or SIGXFSZ killing the process."""
+    """On main: a traceback, then a segfault (exit -11) in h5py, or SIGXFSZ killing the process.
+    Slow (up to about 3 s, reproduce and plot): the limit is a process's, so each command runs
+    in a fresh process of its own."""
     def args(out: Path) -> list:
         return {"run": ["run", short, "--out", out / "x.h5"],
                 "sweep": ["sweep", "gamma", short, "--gamma1", "1,2", "-j", "1", "--out", out / "s.h5"],

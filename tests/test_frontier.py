@@ -46,6 +46,9 @@ def test_bisection_outside_the_bracket():
                                     {"actuators.sample_rate_hz": 1000.0},
                                     {"actuators.lag_s": [0.2, 0.2, 0.2]}])
 def test_stop_bounds_leave_the_verdict_unchanged(update):
+    """A frontier point's stop bounds end a failing run early and never change its verdict.
+    Slow (up to about 3 s a case): each case is flown twice, once without the bounds (a failing
+    run then integrates to its end)."""
     cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates({**update, "duration_s": 3.0})
     s = Success()
     plain, bounded = run_point(0, cfg), run_point(0, stopped(cfg, s))
@@ -55,6 +58,8 @@ def test_stop_bounds_leave_the_verdict_unchanged(update):
 
 
 def test_the_delay_frontier_agrees_with_the_linear_delay_margin():
+    """Slow (about 3 s): the margins at three instants, then the frontier's bisection in the
+    delay at its default resolution (5 %)."""
     cfg = rcsim.load_config(CONFIGS / "fc1_avsc.yaml")
     points = margins(build_case(cfg), (0.0, 2.5, 5.0)).points
     predicted = min(p.loops["input"].uniform_delay_s for p in points)

@@ -174,6 +174,9 @@ def _bounded(r) -> bool:
 
 @pytest.mark.parametrize("name", ["fc1_avsc.yaml", "fc1_adaptive.yaml", "fc2_avsc.yaml", "fc2_adaptive.yaml"])
 def test_delay_margin_predicts_the_nonlinear_runs(name):
+    """The smallest uniform delay margin over 11 instants of the run separates a bounded run
+    (0.8x) from an unbounded one (1.25x). Slow (up to about 3 s, the adaptive loops): the
+    margins at 11 instants and two runs."""
     cfg = rcsim.load_config(CONFIGS / name)
     report = margins(build_case(cfg), tuple(np.linspace(0.0, 10.0, 11)))
     predicted = min(p.loops["input"].uniform_delay_s for p in report.points)

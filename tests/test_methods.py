@@ -122,7 +122,8 @@ def test_sample_intervals_by_adams_converge_and_are_no_less_accurate_than_bdf():
     """Between samples CVODES runs as Adams-Moulton without a Jacobian (solver.sampled: adams,
     the default): against a BDF run at rtol 1e-12, both methods' errors fall as the tolerance
     does, Adams's by more than 100x from rtol 1e-8 to 1e-11, and at each tolerance it is no
-    less accurate than BDF (AVSC at 4 kHz: its sampling frontier is 3.4 kHz)."""
+    less accurate than BDF (AVSC at 4 kHz: its sampling frontier is 3.4 kHz). Slow (about 3 s):
+    five 1 s runs sampled at 4 kHz, one of them at rtol 1e-12."""
     base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"actuators.sample_rate_hz": 4000.0,
                                                                   "duration_s": 1.0})
     ref = rcsim.run(base.with_updates({"solver.sampled": "bdf", "solver.rtol": 1e-12, "solver.atol": 1e-14}))
@@ -177,7 +178,8 @@ def test_the_exit_search_budget_never_moves_an_exit(case, monkeypatch):
     """The step budget of the exit search (integrate.REFINE_*) only makes failing trials
     cheaper: with no budget, the default one and a budget of one step (every trial fails on
     it first, so the search must repeat with the full budget), the stop is the same to the bit;
-    and past the singularity the default budget takes under half of the unbudgeted steps."""
+    and past the singularity the default budget takes under half of the unbudgeted steps.
+    Slow (about 3 s for the singular case): the same run three times, once without a budget."""
     cfg = (rcsim.validate_config(PULL_UP) if case == "region exit"
            else load_config(CONFIGS / f"{SINGULAR[0]}.yaml").with_updates(SINGULAR[1]))
     trials: list[tuple[int, int]] = []  # (budget, steps) of every trial
@@ -286,6 +288,8 @@ def test_an_unusable_cache_costs_one_warning_line_not_the_run(tmp_path):
 
 @pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
 def test_a_damaged_cache_file_is_compiled_again(tmp_path):
+    """Slow (about 3 s): two fresh processes, each compiling the AVSC loop into a cache without
+    a usable object (the second finds the damaged one)."""
     env = {"RCSIM_CACHE_DIR": str(tmp_path)}
     first, _ = _run_fresh(env)
     so = next(tmp_path.rglob("*.so"))

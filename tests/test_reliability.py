@@ -287,7 +287,9 @@ def _wait_for(predicate, seconds: float, proc: subprocess.Popen | None = None) -
 
 def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_taken_over(tmp_path):
     """On main the second sweep called the running one's journal "interrupted", and
-    ``--resume`` / ``--force`` while it ran crashed with FileNotFoundError when it finished."""
+    ``--resume`` / ``--force`` while it ran crashed with FileNotFoundError when it finished.
+    Slow (about 4 s): the first sweep must still be running while the others are tried, so its
+    8 runs take about 0.25 s each (the comment below)."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
                       + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run (25,000 steps)
     # 8 runs: the first sweep is still running for several seconds after its first journal line,
@@ -316,7 +318,9 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
 
 def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
     """SIGTERM ends a sweep like Ctrl-C: one line, exit 143, the journal kept for --resume, the
-    lock removed. On main SIGTERM killed the process (no message, the lock code absent)."""
+    lock removed. On main SIGTERM killed the process (no message, the lock code absent). Slow
+    (about 5 s on the 2-core machine): a sweep process with two workers whose runs are slowed
+    to about 0.25 s each, so that the signal comes mid-sweep, then the resumed sweep's rest."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
                       + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")

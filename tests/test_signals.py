@@ -168,7 +168,9 @@ def _children(pid: int) -> list[int]:
 
 
 def test_sweep_workers_exit_when_their_parent_is_killed(tmp_path):
-    """SIGKILL runs no cleanup in the parent: the workers must notice on their own."""
+    """SIGKILL runs no cleanup in the parent: the workers must notice on their own. Slow (about
+    4 s): the sweep process and its two workers start, and each worker integrates for 0.5 s of
+    CPU before the kill (a worker that is working, not one still starting)."""
     cfg = tmp_path / "long.yaml"
     cfg.write_text(LONG)
     cmd = [sys.executable, "-P", "-c", "from rcsim.cli import main; main()", "sweep", "gamma", str(cfg),

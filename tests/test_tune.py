@@ -252,6 +252,9 @@ def test_the_shipped_procedure_is_the_default_one():
 # ------------------------------------------------------------------ end to end (1 s runs)
 
 def test_a_tiny_tuning_end_to_end(tmp_path):
+    """The grid procedure through the CLI: sweeps, selection, report, landscapes, tuned configs.
+    Slow (about 4 s): three sweeps of 1 s runs and three landscape figures, the smallest tuning
+    file with a matched law."""
     base = write_yaml(tmp_path / "vsc.yaml", BASE.read_text())
     ref = write_yaml(tmp_path / "avsc.yaml", (CONFIGS / "fc1_avsc.yaml").read_text())
     spec = write_yaml(tmp_path / "tune.yaml", f"""\
