@@ -97,7 +97,9 @@ def tangent(Jz: np.ndarray, t_prev: np.ndarray | None = None) -> np.ndarray:
     """Unit null vector of ``Jz`` (n, n + 1), oriented along ``t_prev`` when given."""
     if t_prev is not None:
         try:
-            t = np.linalg.solve(np.vstack([Jz, t_prev]), np.r_[np.zeros(Jz.shape[0]), 1.0])
+            e = np.zeros(Jz.shape[0] + 1)
+            e[-1] = 1.0
+            t = np.linalg.solve(np.vstack([Jz, t_prev]), e)
             return t / np.linalg.norm(t)
         except np.linalg.LinAlgError:
             pass
@@ -144,7 +146,7 @@ class _Problem:
     def correct(self, z_pred, normal, opts):
         """Onto the curve within the hyperplane through ``z_pred`` orthogonal to ``normal``."""
         def G(z):
-            return np.r_[self.f(z), normal @ (z - z_pred)], np.vstack([self.j(z), normal])
+            return np.append(self.f(z), normal @ (z - z_pred)), np.vstack([self.j(z), normal])
         return _newton(G, z_pred, opts.tol, opts.max_newton)
 
     def correct_fixed_mu(self, z, opts):

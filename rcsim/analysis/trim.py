@@ -72,9 +72,10 @@ class _Plant:
         fn = plant_function("full")
         self.x, self.delta, self.c = np.empty(7), np.empty(3), np.empty(fn.size1_in(2))
         args = {0: self.x, 1: self.delta, 2: self.c}
-        self.sp = [fn.sparsity_out(i) for i in range(4)]
-        self.flat = [np.ravel_multi_index(sp.get_triplet(), sp.shape) for sp in self.sp]
-        self.nz = [np.empty(sp.nnz()) for sp in self.sp]
+        sp = [fn.sparsity_out(i) for i in range(4)]
+        self.shapes = [s.shape for s in sp]  # tuples: CasADi's shape is a call each time
+        self.flat = [np.ravel_multi_index(s.get_triplet(), s.shape) for s in sp]
+        self.nz = [np.empty(s.nnz()) for s in sp]
         self.call_all = Call(fn)
         self.call_all.bind(args, dict(enumerate(self.nz)))
         self.xdot_out = np.empty(7)
@@ -91,15 +92,22 @@ class _Plant:
         self.call_xdot.run()
         return self.xdot_out.copy()
 
+    def _dense(self, i: int) -> np.ndarray:
+        m = np.zeros(self.shapes[i])
+        m.flat[self.flat[i]] = self.nz[i]
+        return m
+
     def all(self, x, delta, c) -> list[np.ndarray]:
         self._load(x, delta, c)
         self.call_all.run()
-        out = []
-        for sp, flat, v in zip(self.sp, self.flat, self.nz, strict=True):
-            m = np.zeros(sp.shape)
-            m.flat[flat] = v
-            out.append(m)
-        return [out[0][:, 0], out[1], out[2], out[3]]
+        return [self._dense(0)[:, 0], self._dense(1), self._dense(2), self._dense(3)]
+
+    def jacobians(self, x, delta, c) -> tuple[np.ndarray, np.ndarray]:
+        """``(A (7, 7), B (7, 3))`` of :meth:`all` (the same call), without densifying the
+        rest: the continuation asks for them at every Newton step."""
+        self._load(x, delta, c)
+        self.call_all.run()
+        return self._dense(1), self._dense(2)
 
 
 _LOCAL = threading.local()
@@ -121,8 +129,7 @@ def full_jacobians(x: np.ndarray, delta: np.ndarray, c) -> tuple[np.ndarray, np.
     """Eq. (1) linearised: ``A = d xdot / dx`` (7, 7) and ``B = d xdot / d delta`` (7, 3) at
     any ``x`` (7,) and ``delta`` (3,), exactly (CasADi's AD of :func:`~rcsim.model.plant.full_model`;
     rows and columns in plant order)."""
-    _, A, B, _ = _plant().all(x, delta, c)
-    return A, B
+    return _plant().jacobians(x, delta, c)
 
 
 def coefficient_derivative(y: np.ndarray, delta: np.ndarray, c, name: str) -> np.ndarray:
@@ -303,12 +310,15 @@ def steady_states(c, delta, p_max: float = 12.0, n_grid: int = 1201,
         return rate_model(y, delta, c)[P_INDEX]
 
     grid = np.linspace(-p_max, p_max, n_grid)
-    u_grid = np.full((n_grid, 4), np.nan)
-    for i, p in enumerate(grid):
-        try:
-            u_grid[i] = u_of(p)
-        except np.linalg.LinAlgError:
-            continue  # exactly singular: g has a pole here
+    try:  # one batched LAPACK call: the same solve per matrix as u_of
+        u_grid = np.linalg.solve(M0 + grid[:, None, None] * M1, -(f0 + grid[:, None] * f1)[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # one exactly singular: point by point
+        u_grid = np.full((n_grid, 4), np.nan)
+        for i, p in enumerate(grid):
+            try:
+                u_grid[i] = u_of(p)
+            except np.linalg.LinAlgError:
+                continue  # exactly singular: g has a pole here
     y_grid = np.zeros((n_grid, 5))
     y_grid[:, P_INDEX] = grid
     y_grid[:, _LIN_COLS] = u_grid
