@@ -81,17 +81,6 @@ class Tolerance:
         }[self.kind]
 
 
-DEFLECTION = Tolerance("abs", 0.5, 1.5, "deg")
-RATE = Tolerance("rel", 0.05, 0.15)
-BOUND = Tolerance("upper", close=2.0)
-TIME_BOUND = Tolerance("upper", close=1.5)
-ABOUT = Tolerance("approx", 0.3, 2.0)
-CLAIM = Tolerance("claim")
-INPUT = Tolerance("abs", 1e-9, 1e-9, "deg")
-BETA_MIN = Tolerance("abs", 2.0, 5.0, "deg")
-APPENDIX = Tolerance("rel", 0.001, 0.05)
-
-
 @dataclass(frozen=True)
 class Row:
     """One reported quantity: the paper's value, rcsim's, the difference and the verdict."""

@@ -139,13 +139,6 @@ def layout_groups(tables: Tables | None = None) -> list[list[str]]:
     return list(groups.values())
 
 
-def make_figures(results: Mapping[str, Result], out_dir: Path) -> list[Path]:
-    """fig1.png ... fig7.png from the results, in this process."""
-    measured = measure(results)
-    return [path for group in layout_groups() for path in
-            draw_figures(figure_tasks(results, measured, out_dir, names=group))]
-
-
 def _meta(results: Mapping[str, Result]) -> dict[str, Any]:
     return {**code_provenance(),
             "created": utc_now_iso(),
@@ -239,5 +232,4 @@ def write_expected(measured: Mapping[str, Mapping[str, Any]], path: Path) -> Pat
 
 
 __all__ = ["KEY_FIGURES", "check_expected", "expected_path", "figure_tasks", "key_figures", "layout_groups",
-           "load_cases",
-           "make_figures", "reproduce", "run_cases", "write_expected", "Status"]  # and CASES, SPECS
+           "load_cases", "reproduce", "run_cases", "write_expected", "Status"]  # and CASES, SPECS

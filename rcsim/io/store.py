@@ -310,11 +310,6 @@ def _free_number(path: Path | str) -> int:
     raise OutputPathError(path, None, f"{MAX_NUMBER} numbered siblings exist; name the output")
 
 
-def free_path(path: Path | str) -> Path:
-    """``path``, or its first numbered sibling (:func:`numbered`) that does not exist."""
-    return numbered(path, _free_number(path))
-
-
 def _commit(tmp: Path, path: Path, force: bool, number: bool) -> Path:
     """Move the finished ``tmp`` to ``path`` (replacing it only with ``force``; with ``number``,
     to the first free numbered sibling): a hard link, which fails if the name is taken, so two

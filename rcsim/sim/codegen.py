@@ -26,7 +26,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -35,7 +34,6 @@ import casadi as ca
 
 from .closedloop import ClosedLoop, Functions
 
-JIT_MODES = ("auto", "on", "off")
 FLAGS = ("-O1", "-shared", "-fPIC")
 """Compiler flags. ``-O1``: the runs are as fast as at ``-O2`` (FC1 adaptive 15.6-15.9 ms a run
 against 15.7-15.8 ms, AVSC 6.5-6.9 against 6.4-6.8 ms, interleaved processes on the 2-core
@@ -171,13 +169,8 @@ def compiled(loop: ClosedLoop, mode: str = "auto") -> ClosedLoop:
     key = (loop.structure, mode)
     hit = _CACHE.get(key)
     if hit is None:
-        start = time.perf_counter()
         hit = _CACHE[key] = _compiled_with(loop, mode)
-        _BUILD_S[key] = time.perf_counter() - start
     return hit
-
-
-_BUILD_S: dict[tuple, float] = {}
 
 
 def compile_ahead(loops: Iterable[ClosedLoop], mode: str = "auto", jobs: int | None = None) -> None:
@@ -211,10 +204,5 @@ def compile_ahead(loops: Iterable[ClosedLoop], mode: str = "auto", jobs: int | N
         _with_notice(lambda: list(pool.map(build, todo.items())), what)
 
 
-def build_seconds(loop: ClosedLoop, mode: str) -> float:
-    """How long :func:`compiled` took for this loop in this process (0 if it did not run)."""
-    return _BUILD_S.get((loop.structure, mode), 0.0)
-
-
-__all__ = ["CompileWarning", "JIT_MODES", "build_seconds", "cache_dir", "compile_ahead", "compiled",
+__all__ = ["CompileWarning", "cache_dir", "compile_ahead", "compiled",
            "compiler", "source"]

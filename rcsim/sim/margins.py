@@ -81,11 +81,6 @@ class Freqresp:
         return out
 
 
-def freqresp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """``G(j w) = C (j w I - A)^-1 B + D`` at every ``w`` (k,): (k, p, m)."""
-    return Freqresp(A, B, C, D)(w)
-
-
 def loop_response(A, B, C, D) -> Response:
     """``w -> L(j w) = -(C (j w I - A)^-1 B + D)``."""
     return Freqresp(A, B, C, D, sign=-1.0)
@@ -310,5 +305,5 @@ def disk_margin(L: Response, w: np.ndarray) -> Disk:
 
 
 __all__ = ["Classical", "Disk", "Freqresp", "Response", "classical_margins", "disk_from_alpha", "disk_margin",
-           "frequency_grid", "freqresp", "loop_at_a_time", "loop_response", "mu_upper", "perron_scaling",
+           "frequency_grid", "loop_at_a_time", "loop_response", "mu_upper", "perron_scaling",
            "uniform_delay_margin"]

@@ -41,11 +41,6 @@ class FigureTask:
     labels: tuple[str, ...]
 
 
-def draw_figure(task: FigureTask) -> Path:
-    """Draw and write one figure (a worker task)."""
-    return draw_figures([task])[0]
-
-
 def draw_figures(tasks: Sequence[FigureTask]) -> list[Path]:
     """Draw and write figures of one layout (same panels, same number of results), reusing
     one figure (:func:`rcsim.plotting.runs.refill`: the same pictures, a quarter cheaper); a
@@ -127,5 +122,5 @@ def wait_all(futures: Sequence[Future]) -> list[Any]:
     return [f.result() for f in futures]
 
 
-__all__ = ["DEFAULT_WORKERS", "FigureTask", "Workers", "draw_figure", "draw_figures", "steady_rolls_note",
+__all__ = ["DEFAULT_WORKERS", "FigureTask", "Workers", "draw_figures", "steady_rolls_note",
            "wait_all"]

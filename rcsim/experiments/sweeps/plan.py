@@ -43,8 +43,6 @@ from ...io.config import Config, config_to_yaml, load_config
 from ...sim.case import build_case
 from .values import GAMMA_KEYS, TooManyValuesError, axis_label, axis_values, format_value
 
-MODES = ("grid", "zip")
-
 PROGRESS_EVERY = 1000
 """Runs between two calls of a planning ``progress`` callback."""
 
@@ -299,5 +297,5 @@ def default_sweep_output(plan: Plan, results_dir: str | Path = "results") -> Pat
     return Path(results_dir) / f"sweep_{plan.name}.h5"
 
 
-__all__ = ["MAX_RUNS", "MODES", "Axis", "Plan", "apply_fixed", "PlanProgress", "SweepSpec", "check_size",
+__all__ = ["MAX_RUNS", "Axis", "Plan", "apply_fixed", "PlanProgress", "SweepSpec", "check_size",
            "default_sweep_output", "gamma_plan", "kept_histories", "load_spec", "points_of", "too_many_runs"]

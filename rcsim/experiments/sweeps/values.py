@@ -19,10 +19,6 @@ from ...base.dotted import split_key
 GAMMA_KEYS = {1: "controller.gamma[0]", 2: "controller.gamma[1]", 3: "controller.gamma[2]"}
 """The paper's gamma_i (1-based) and the config element it is."""
 
-SPACINGS = ("lin", "log", "list")
-"""How an axis's values were given: a linear or logarithmic range, or a list (a list whose
-values have a constant ratio and no constant step is called ``log``)."""
-
 _RANGE = re.compile(r"^(?P<start>[^:]+):(?P<stop>[^:]+):(?P<spacing>[a-z]+):(?P<n>[^:]+)$")
 
 
@@ -36,7 +32,9 @@ class TooManyValuesError(ValueError):
 
 
 class AxisValues(NamedTuple):
-    """A swept key's values and how they were given: ``"log"``, ``"lin"`` or ``"list"``."""
+    """A swept key's values and how they were given (``spacing``): ``"lin"`` or ``"log"`` for a
+    range, ``"list"`` for a list (a list whose values have a constant ratio and no constant
+    step is called ``"log"``)."""
 
     values: tuple[Any, ...]
     spacing: str
@@ -134,5 +132,5 @@ def format_value(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-__all__ = ["GAMMA_KEYS", "SPACINGS", "AxisValues", "TooManyValuesError", "axis_label", "axis_values",
+__all__ = ["GAMMA_KEYS", "AxisValues", "TooManyValuesError", "axis_label", "axis_values",
            "format_value", "looks_log_spaced", "parse_values"]
