@@ -32,7 +32,6 @@ _FORMATTER = string.Formatter()
 OPERATORS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
              "==": operator.eq, "!=": operator.ne, "+": operator.add, "-": operator.sub,
              "*": operator.mul, "/": operator.truediv}
-COMPARISONS = ("<", "<=", ">", ">=", "==", "!=")
 
 
 class TemplateError(ValueError):
@@ -156,10 +155,6 @@ class Expr:
             return cls(_operand(tokens[0], text), tokens[1], _operand(tokens[2], text))
         raise TemplateError(f"{text!r}: expected 'a', or 'a OP b' with OP one of {' '.join(OPERATORS)}")
 
-    @property
-    def is_comparison(self) -> bool:
-        return self.op is None or self.op in COMPARISONS
-
     def references(self) -> list[str]:
         return [x for x in (self.left, self.right) if isinstance(x, str)]
 
@@ -191,5 +186,5 @@ def _value(operand: str | float | None, scope: Mapping[str, Any]) -> Any:
     return resolve(operand, scope) if isinstance(operand, str) else operand
 
 
-__all__ = ["COMPARISONS", "Expr", "TemplateError", "fields", "format_value", "is_reference",
+__all__ = ["Expr", "TemplateError", "fields", "format_value", "is_reference",
            "literal_text", "references", "render", "resolve", "stray_numbers"]
