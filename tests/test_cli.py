@@ -155,3 +155,21 @@ def test_a_zero_minor_of_B_is_blamed_on_the_aircraft_data(tmp_path):
     assert r.exit_code == 2, r.output
     assert f"{params}: l_da: leading principal minor Delta_1 of B is zero" in r.output
     assert "controller.gamma" not in r.output
+
+
+@pytest.mark.parametrize("args,built", [(["validate", "CFG"], 1), (["validate", "CFG", "--help"], 1),
+                                        (["--help"], 11), (["valdate", "CFG"], 11)])
+def test_the_command_line_builds_the_command_it_names_only(args, built, monkeypatch, capsys):
+    """``app(args)`` (what the console script calls) builds only the command its first word
+    names; the output and exit code are the whole group's (CliRunner builds the whole group)."""
+    import typer.main
+
+    args = [str(CONFIGS / "fc1_avsc.yaml") if a == "CFG" else a for a in args]
+    real, calls = typer.main.get_command_from_info, []
+    monkeypatch.setattr(typer.main, "get_command_from_info", lambda *a, **k: calls.append(1) or real(*a, **k))
+    with pytest.raises(SystemExit) as done:
+        app(args, prog_name="rcsim", terminal_width=80)  # CliRunner's name and width
+    out = capsys.readouterr()
+    assert len(calls) == built
+    whole = runner.invoke(app, args)
+    assert done.value.code == whole.exit_code and out.out + out.err == whole.output

@@ -15,6 +15,7 @@ interrupted (Ctrl-C), 143 terminated (SIGTERM), in both cases nothing partial wr
 
 from __future__ import annotations
 
+import copy
 import errno
 import logging
 import os
@@ -25,6 +26,7 @@ from contextlib import contextmanager, suppress
 from typing import NoReturn
 
 import typer
+import typer.main
 from rich.console import Console
 from typer.core import TyperCommand, TyperGroup
 
@@ -152,6 +154,22 @@ class App(typer.Typer):
                 epilog: str | None = None, **kwargs):
         epilog = f"{epilog}\n\n{EXIT_CODES}" if epilog else EXIT_CODES
         return super().command(name, cls=cls or Command, epilog=epilog, **kwargs)
+
+    def __call__(self, *args, **kwargs):
+        """Run the command line (``args``, default ``sys.argv[1:]``). When it starts with a
+        command's name, typer builds the group with that command alone: building all eleven
+        (their parameters read from the signatures) took 40-75 ms of every command's start,
+        building one 4 ms. Anything else (``--help``, ``--law-module``, a misspelt command)
+        gets the whole group."""
+        argv = kwargs["args"] if "args" in kwargs else args[0] if args else sys.argv[1:]
+        first = next(iter(argv or ()), None)
+        named = [c for c in self.registered_commands
+                 if (c.name or typer.main.get_command_name(c.callback.__name__)) == first]
+        if len(named) != 1 or self.registered_groups:
+            return super().__call__(*args, **kwargs)
+        lean = copy.copy(self)
+        lean.registered_commands = named
+        return typer.Typer.__call__(lean, *args, **kwargs)
 
 
 class Terminated(KeyboardInterrupt):
