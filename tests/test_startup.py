@@ -57,9 +57,9 @@ def test_every_public_name_resolves():
 
 def test_the_console_script_leaves_its_objects_to_the_operating_system():
     """``main`` freezes what is alive when the command ends (the interpreter's final
-    collections then skip it; 0.12-0.17 s of a warm run): the frozen count is the objects the
-    imports made, not zero. A run through ``main`` still writes its whole result (the signal
-    and file-size tests run the console script)."""
+    collections then skip it: 0.16-0.22 s of a warm run, 0.03 s frozen): the frozen count is
+    the objects the imports made, not zero. A run through ``main`` still writes its whole
+    result (the signal and file-size tests run the console script)."""
     code = ("import contextlib, gc, io, sys\nsys.argv = ['rcsim', '--help']\nfrom rcsim.cli import main\n"
             "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n    main()\n"
             "print(gc.get_freeze_count())\n")

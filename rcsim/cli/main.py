@@ -414,10 +414,10 @@ def main() -> None:
     The process ends after it: the objects still alive are frozen (:func:`gc.freeze`), so the
     interpreter's final garbage collections skip them. Those walked every object the imports
     made (pydantic's schemas, typer's commands, CasADi's wrappers) to free memory the operating
-    system frees anyway: 0.12-0.17 s of a warm ``rcsim run`` on the 2-core machine. Reference
-    counting still frees them; only cyclic garbage is left to the OS, whose finalisers CPython
-    does not promise to run at exit (the results are on disk by then, and ``atexit`` and
-    :func:`weakref.finalize` cleanups still run)."""
+    system frees anyway: a warm ``rcsim run`` spent 0.16-0.22 s after its command on the 2-core
+    machine, 0.03 s frozen. Reference counting still frees them; only cyclic garbage is left to
+    the OS, whose finalisers CPython does not promise to run at exit (the results are on disk
+    by then, and ``atexit`` and :func:`weakref.finalize` cleanups still run)."""
     if hasattr(signal, "SIGXFSZ"):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
