@@ -79,8 +79,10 @@ class _Plant:
         self.call_all = Call(fn)
         self.call_all.bind(args, dict(enumerate(self.nz)))
         self.xdot_out = np.empty(7)
-        self.call_xdot = Call(fn.slice("xdot", [0, 1, 2], [0]))
+        self.fn_xdot = fn.slice("xdot", [0, 1, 2], [0])
+        self.call_xdot = Call(self.fn_xdot)
         self.call_xdot.bind(args, {0: self.xdot_out})
+        self.mapped: dict[int, Call] = {}
 
     def _load(self, x, delta, c) -> None:
         self.x[:] = x
@@ -91,6 +93,20 @@ class _Plant:
         self._load(x, delta, c)
         self.call_xdot.run()
         return self.xdot_out.copy()
+
+    def xdot_columns(self, X: np.ndarray, delta, c) -> np.ndarray:
+        """:meth:`xdot` (7, m) at each column of ``X`` (7, m), the controls and coefficients the
+        same: one call of the function mapped over ``m`` columns (``m`` calls took 10 ms for
+        601 columns, the mapped one under 1 ms), the same numbers to the bit."""
+        m = X.shape[1]
+        call = self.mapped.get(m)
+        if call is None:
+            call = self.mapped[m] = Call(self.fn_xdot.map(f"xdot_{m}", "serial", m, [1, 2], []))
+        out = np.empty(7 * m)
+        self.delta[:] = delta
+        self.c[:] = c
+        call({0: np.ravel(X, order="F").astype(float), 1: self.delta, 2: self.c}, {0: out})
+        return out.reshape((7, m), order="F")  # CasADi's layout is column-major
 
     def _dense(self, i: int) -> np.ndarray:
         m = np.zeros(self.shapes[i])
@@ -319,10 +335,11 @@ def steady_states(c, delta, p_max: float = 12.0, n_grid: int = 1201,
                 u_grid[i] = u_of(p)
             except np.linalg.LinAlgError:
                 continue  # exactly singular: g has a pole here
-    y_grid = np.zeros((n_grid, 5))
-    y_grid[:, P_INDEX] = grid
-    y_grid[:, _LIN_COLS] = u_grid
-    gv = np.array([rate_model(y, delta, c)[P_INDEX] for y in y_grid])
+    X = np.zeros((7, n_grid))  # the grid's full states (embed, column by column)
+    X[RATE_SLICE][P_INDEX] = grid
+    X[RATE_SLICE][_LIN_COLS] = u_grid.T
+    X[6] = c.theta0
+    gv = _plant().xdot_columns(X, delta, c)[RATE_SLICE][P_INDEX]
     found: list[SteadyState] = []
     for i in np.flatnonzero(np.sign(gv[:-1]) * np.sign(gv[1:]) <= 0):
         a, b = grid[i], grid[i + 1]
