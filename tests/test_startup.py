@@ -11,11 +11,12 @@ import sys
 import pytest
 
 HEAVY = ("casadi", "matplotlib", "scipy", "scipy.optimize", "h5py", "rcsim.laws", "rcsim.sim.closedloop",
-         "rcsim.sim.codegen", "yaml", "rich.progress", "rich.markdown")
+         "rcsim.sim.codegen", "yaml", "rich.progress", "rich.table", "rich.markdown")
 """Not needed to start or to print help: the numerical core, plotting, scipy, HDF5, YAML and
 the progress bars (about 55 ms of the help's import, read only where a file is read or a sweep
-shows its progress), and rich's markdown (about 0.1 s, which typer's rich help would import;
-rcsim's help is plain text)."""
+shows its progress), rich's tables (14 ms; a command imports them when it prints one), and
+rich's markdown (about 0.1 s, which typer's rich help would import; rcsim's help is plain
+text)."""
 
 PROBE = ("import json, sys\n{code}\n"
          "print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))\n")

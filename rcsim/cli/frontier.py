@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from ..base.errors import InputError, RcsimError
 from .console import console, fail, interruptible
@@ -83,6 +82,8 @@ def frontier_command(
             frontier_figure(report, fig_path)
         except RcsimError as exc:
             fail(exc)
+    from rich.table import Table  # when it prints: not at start-up (rcsim --help)
+
     table = Table(title=f"frontiers ({report.wall_s:.1f} s, {sum(f.runs for f in report.frontiers)} runs)")
     for col in ("law", "quantity", "nominal", "first failing", "all draws", "first failing "):
         table.add_column(col)

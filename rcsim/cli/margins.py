@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from ..base.errors import InputError, RcsimError
 from .console import console, fail, interruptible
@@ -72,6 +71,8 @@ def margins_command(
                 margins_figure(report, fig_path)
         except RcsimError as exc:
             fail(exc)
+    from rich.table import Table  # when it prints: not at start-up (rcsim --help)
+
     table = Table(title=f"{case.name}: loop opened at the actuator inputs")
     for col in ("point", "channel", "GM (dB)", "PM (deg)", "DM (ms)", "w (rad/s)"):
         table.add_column(col, justify="left" if col in ("point", "channel") else "right")

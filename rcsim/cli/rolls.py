@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
 from ..base.errors import InputError, RcsimError
 from .console import console, err_console, fail
@@ -62,6 +61,8 @@ def parse_list_deg(text: str, option: str, limit: int = MAX_DIAGRAMS) -> list[fl
 
 def _summary(rolls, out: Path) -> None:
     title = f"steady rolls of {rolls.who} ({rolls.stats['points']} points, {rolls.stats['wall_s']:.2f} s)"
+    from rich.table import Table  # when it prints: not at start-up (rcsim --help)
+
     table = Table(title=title, header_style="bold")
     for col in ("delta_e (deg)", "branches", "fold delta_a (deg)", "p at fold (deg/s)", "Hopf delta_a (deg)"):
         table.add_column(col, justify="right")
