@@ -55,8 +55,9 @@ def coefficients_of(aircraft_or_c, function: str = "coefficients_of"):
 
 
 def embed(y: np.ndarray, c) -> np.ndarray:
-    """The full state (7,) of rate state ``y`` (5,) with ``phi = 0``, ``theta = theta0``."""
-    x = np.zeros(7)
+    """The full state (7,) of rate state ``y`` (5,) with ``phi = 0``, ``theta = theta0``; of
+    rate states as columns (5, m), the full states as columns (7, m)."""
+    x = np.zeros((7, *np.shape(y)[1:]))
     x[RATE_SLICE] = y
     x[6] = c.theta0
     return x
@@ -335,11 +336,10 @@ def steady_states(c, delta, p_max: float = 12.0, n_grid: int = 1201,
                 u_grid[i] = u_of(p)
             except np.linalg.LinAlgError:
                 continue  # exactly singular: g has a pole here
-    X = np.zeros((7, n_grid))  # the grid's full states (embed, column by column)
-    X[RATE_SLICE][P_INDEX] = grid
-    X[RATE_SLICE][_LIN_COLS] = u_grid.T
-    X[6] = c.theta0
-    gv = _plant().xdot_columns(X, delta, c)[RATE_SLICE][P_INDEX]
+    y_grid = np.zeros((5, n_grid))  # the grid's rate states as columns
+    y_grid[P_INDEX] = grid
+    y_grid[_LIN_COLS] = u_grid.T
+    gv = _plant().xdot_columns(embed(y_grid, c), delta, c)[RATE_SLICE][P_INDEX]
     found: list[SteadyState] = []
     for i in np.flatnonzero(np.sign(gv[:-1]) * np.sign(gv[1:]) <= 0):
         a, b = grid[i], grid[i + 1]

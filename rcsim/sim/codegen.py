@@ -204,5 +204,4 @@ def compile_ahead(loops: Iterable[ClosedLoop], mode: str = "auto", jobs: int | N
         _with_notice(lambda: list(pool.map(build, todo.items())), what)
 
 
-__all__ = ["CompileWarning", "cache_dir", "compile_ahead", "compiled",
-           "compiler", "source"]
+__all__ = ["CompileWarning", "cache_dir", "compile_ahead", "compiled", "compiler", "source"]
