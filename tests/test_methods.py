@@ -377,6 +377,34 @@ def test_compiling_ahead_runs_the_compilers_together_and_the_runs_load_their_obj
     assert spans == []
 
 
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_a_cached_object_is_found_by_the_graph_without_generating_the_source(tmp_path, monkeypatch):
+    """The cache key is a hash of the functions' serialized graphs: a run whose object is cached
+    never generates the C source (a third of a warm run's build for the adaptive loop); the
+    same structure built again (as in another process) finds the same file, and another
+    structure another one."""
+    monkeypatch.setenv("RCSIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "_CACHE", {})
+    monkeypatch.setattr(codegen, "_KEYS", {})
+    cfg = load_config(CONFIGS / "fc1_open_loop.yaml").with_updates({"duration_s": 0.1})
+    first = rcsim.run(cfg)
+    [so] = tmp_path.rglob("*.so")
+
+    def no_source(loop):
+        raise AssertionError("the source was generated for a cached object")
+
+    monkeypatch.setattr(codegen, "source", no_source)
+    monkeypatch.setattr(codegen, "_CACHE", {})
+    monkeypatch.setattr(codegen, "_KEYS", {})
+    again = rcsim.run(cfg)  # built anew: the same graph, the same key
+    assert again.attrs["compiled"] and np.array_equal(again["phi"], first["phi"])
+    assert list(tmp_path.rglob("*.so")) == [so]
+    cc = codegen.compiler()
+    other = rcsim.build_case(load_config(CONFIGS / "fc1_avsc.yaml")).loop
+    assert codegen._cached_object(other, cc) != so
+    assert codegen._cached_object(rcsim.build_case(cfg).loop, cc) == so
+
+
 def test_the_method_table_is_the_one_place_a_method_is_named():
     """solver.method's choices, the SUNDIALS-only check and the docs' table all come from
     rcsim.solvers.METHODS: a method in the table is accepted by a config and listed in the docs;
