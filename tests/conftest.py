@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+# Any pyplot (a test's, a library's) draws off screen, here and in every process a test starts.
+# Set by the environment, not matplotlib.use: pytest's main process then starts the test workers
+# without importing matplotlib (0.15-0.4 s here).
+os.environ["MPLBACKEND"] = "Agg"
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
@@ -45,10 +48,12 @@ def _compiled_closed_loops(tmp_path_factory):
 
 @pytest.fixture(autouse=True)
 def _close_figures():
+    """pyplot's figures closed after each test, if anything imported pyplot (rcsim does not:
+    its figures are plain ``Figure`` objects, freed with the test's references)."""
     yield
-    import matplotlib.pyplot as plt
-
-    plt.close("all")
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        pyplot.close("all")
 
 
 @pytest.fixture(autouse=True)

@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import CONFIGS
 
 HEAVY = ("casadi", "matplotlib", "scipy", "scipy.optimize", "h5py", "rcsim.laws", "rcsim.sim.closedloop",
          "rcsim.sim.codegen", "yaml", "rich.progress", "rich.table", "rich.markdown")
@@ -67,3 +68,18 @@ def test_the_console_script_leaves_its_objects_to_the_operating_system():
     out = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert int(out.stdout.strip().splitlines()[-1]) > 10_000
+
+
+def test_plotting_a_run_leaves_pyplot_and_the_backend_alone(tmp_path):
+    """``plot_results`` (``rcsim plot RUN.h5``) draws on the object API: it imports no
+    pyplot and leaves the backend the process had, a notebook's included (importing
+    rcsim.plotting.runs once called ``matplotlib.use("Agg")``, hidden global state)."""
+    code = ("import json, sys, matplotlib\nmatplotlib.use('svg')\nimport rcsim\n"
+            "from rcsim.plotting.runs import plot_results\n"
+            f"r = rcsim.run({str(CONFIGS / 'fc1_avsc.yaml')!r})\n"
+            f"files = plot_results([r], {str(tmp_path)!r})\n"
+            "print(json.dumps([len(files), 'matplotlib.pyplot' in sys.modules, matplotlib.get_backend()]))\n")
+    out = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    n, pyplot, backend = json.loads(out.stdout.strip().splitlines()[-1])
+    assert n >= 1 and not pyplot and backend == "svg"

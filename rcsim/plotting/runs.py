@@ -40,7 +40,9 @@ dash-dot vertical line at ``t_stop`` on every panel and an x at the last sample 
 traces, and its status (:func:`status_text`) is written under the title (a single result) or in
 its entry of the results legend (an overlay); a run without samples says so inside each panel
 instead of leaving it blank. Completed runs are drawn as before.
-Figures are sized for a journal page (7.0 in wide, 8-pt text) and use the Agg backend. The
+Figures are sized for a journal page (7.0 in wide, 8-pt text) and saved through matplotlib's
+Agg renderer; pyplot is never imported, so the process's backend (a notebook's) is left as it
+is. The
 layout is fixed, in inches (:data:`LAYOUT_IN`): panel legends sit beside their axes, never
 over a trace, and no layout engine runs (``tight_layout`` cost a third of the drawing time).
 """
@@ -48,23 +50,20 @@ over a trace, and no layout engine runs (``tight_layout`` cost a third of the dr
 from __future__ import annotations
 
 import re
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import rc_context
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-from ..base.errors import InputError  # noqa: E402
-from ..io.result import Result  # noqa: E402
-from ..laws import get_law  # noqa: E402
-from ..sim.metrics import estimate_trace  # noqa: E402
-from .files import check_format, overlay_stem, save_figure  # noqa: E402
+from ..base.errors import InputError
+from ..io.result import Result
+from ..laws import get_law
+from ..sim.metrics import estimate_trace
+from .files import check_format, overlay_stem, save_figure
 
 FIG_WIDTH_IN = 7.0
 """Double-column journal width; each of the two panel columns is about one column wide."""
@@ -403,7 +402,7 @@ def figure(results: Sequence[Result], panels: Sequence[str], title: str | None =
     legend = L["legend"] + (L["twin"] if any(k in TWINNED for k in panels) else 0.0)
     axes_w = (width - L["left"] - L["right"] - ncols * legend - (ncols - 1) * L["left"]) / ncols
     axes_h = (height - top - L["bottom"] - (nrows - 1) * L["row_gap"]) / nrows
-    with plt.rc_context(STYLE):
+    with rc_context(STYLE):
         fig = Figure(figsize=(width, height), dpi=DPI)
         axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, gridspec_kw={
             "left": L["left"] / width, "right": 1 - (L["right"] + legend) / width,
@@ -446,7 +445,7 @@ def refill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title:
         ax.set_autoscaley_on(True)
     for legend in list(fig.legends):
         legend.remove()
-    with plt.rc_context(STYLE):
+    with rc_context(STYLE):
         _fill(fig, results, panels, title, labels)
     return fig
 
@@ -497,14 +496,17 @@ def _fill(fig: Figure, results: Sequence[Result], panels: Sequence[str], title: 
 def save(fig: Figure, path: Path | str, force: bool = True) -> Path:
     """Write ``fig`` atomically (the format follows the suffix; PNG at compression level
     :data:`PNG_COMPRESS_LEVEL`) and close it if pyplot manages it (the figures made here are
-    not registered with pyplot, so they can be refilled after saving)."""
+    not registered with pyplot, so they can be refilled after saving; rcsim never imports
+    pyplot, whose import would also fix the process's backend)."""
     path = Path(path)
     fmt = path.suffix.lstrip(".")
     try:
         extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
         return save_figure(fig, path, fmt, force=force, dpi=DPI, **extra)
     finally:
-        plt.close(fig)
+        pyplot = sys.modules.get("matplotlib.pyplot")  # only a figure of the caller's can be pyplot's
+        if pyplot is not None:
+            pyplot.close(fig)
 
 
 def plot_results(
