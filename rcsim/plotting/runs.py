@@ -42,9 +42,9 @@ its entry of the results legend (an overlay); a run without samples says so insi
 instead of leaving it blank. Completed runs are drawn as before.
 Figures are sized for a journal page (7.0 in wide, 8-pt text) and saved through matplotlib's
 Agg renderer; pyplot is never imported, so the process's backend (a notebook's) is left as it
-is. The
-layout is fixed, in inches (:data:`LAYOUT_IN`): panel legends sit beside their axes, never
-over a trace, and no layout engine runs (``tight_layout`` cost a third of the drawing time).
+is. The layout is fixed, in inches (:data:`LAYOUT_IN`): panel legends sit beside their axes,
+never over a trace, and no layout engine runs (``tight_layout`` cost a third of the drawing
+time).
 """
 
 from __future__ import annotations
