@@ -421,6 +421,21 @@ def test_plot_sweep_draws_lines_heatmaps_and_pairs(sweep_files, tmp_path):
     assert all(p.stat().st_size > 0 for p in three)
 
 
+def test_a_log_spaced_key_gets_a_log_axis_with_minor_ticks_at_2_and_5(sweep_files):
+    """gamma2 over 1:100:log:3: a log x-axis whose minor ticks are 2 and 5 of each decade
+    (LOG_MINOR: matplotlib's default 2 to 9 cost a quarter of the figure's drawing)."""
+    from rcsim.plotting import sweeps as sweep_plots
+
+    sf = read_sweep(sweep_files["one"])
+    (key,) = sf.axes
+    fig = sweep_plots._lines(sf, key, ["beta_peak_abs_deg"])
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "log"
+    minor = ax.xaxis.get_minorticklocs()
+    inside = minor[(minor >= 1.0) & (minor <= 100.0)]
+    np.testing.assert_allclose(inside, [2.0, 5.0, 20.0, 50.0])
+
+
 def test_plot_sweep_rejects_foreign_files(sweep_files, tmp_path):
     run_file = write_result(simulate(build_case(load_config(ADAPTIVE).with_updates({"duration_s": 0.1}))),
                             tmp_path / "run.h5")

@@ -3,9 +3,9 @@
 What is drawn depends on how many keys actually vary (axes with more than one value):
 
 - none or one (and every zip sweep, along its first key): one figure of small multiples, each
-  metric against the parameter (log x-axis when the values are log-spaced, a categorical one,
-  its values as tick labels, when they are strings such as ``flight_condition: [fc1, fc2]``),
-  runs that did not complete marked with a red x;
+  metric against the parameter (a log x-axis, minor ticks at 2 and 5 of each decade, when the
+  values are log-spaced; a categorical one, its values as tick labels, when they are strings
+  such as ``flight_condition: [fc1, fc2]``), runs that did not complete marked with a red x;
 - two (grid): one figure of heatmaps, one per metric, the first key down, the second across;
 - three or more (grid): one heatmap figure per pair of keys, the other keys held at their
   middle value (stated in the title).
@@ -36,7 +36,7 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator
 
 from ..base.errors import InputError
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
@@ -66,6 +66,10 @@ NOISE_REL = 1e-5
 """A metric whose spread over the panel is at most this fraction of its magnitude is constant
 up to solver noise (the default tolerances are rtol 1e-9): its colour bar says so."""
 BAD_MARK = {"marker": "x", "color": "C3", "linestyle": "none"}
+LOG_MINOR = (2.0, 5.0)
+"""Minor ticks of a log x-axis, per decade. With matplotlib's default (2 to 9) the ticks were
+most of a lines figure's drawing: ``plot_sweep`` of a one-key sweep over two decades (18
+panels) took 5.3-8.1 s with it, 4.0-4.9 s with these (4 interleaved runs each, a slow hour)."""
 
 
 def metric_label(name: str) -> str:
@@ -124,6 +128,7 @@ def _lines(sf: SweepFile, key: str | None, names: list[str]) -> Figure:
                     transform=ax.get_xaxis_transform(), clip_on=False, **BAD_MARK)
         if log:
             ax.set_xscale("log")
+            ax.xaxis.set_minor_locator(LogLocator(subs=LOG_MINOR))
         if categories:
             ax.set_xticks(range(len(categories)), categories, fontsize=TICK_FONT_PT)
             ax.set_xlim(-0.5, len(categories) - 0.5)
