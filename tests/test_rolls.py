@@ -430,16 +430,17 @@ def test_the_seek_grid_is_the_plant_evaluated_column_by_column(rng):
     """steady_states evaluates its grid in one call of the plant mapped over the columns: the
     same numbers, to the bit, as one call per state (a NaN state, a singular point of the
     grid, stays NaN)."""
-    from rcsim.analysis.trim import _plant
+    from rcsim.analysis.trim import RATE_SLICE, _plant
+    from rcsim.model.layout import PHI, THETA
 
     ac = rcsim.flight_condition("fc1")
     X = random_plant_states(rng, 301, ac.coefficients.alpha0).T.copy()
     X[:, 7] = np.nan
     delta = np.array([0.2, -0.01, -0.05])
-    each = np.stack([rate_model(X[1:6, k], delta, ac.coefficients) for k in range(X.shape[1])], axis=1)
-    X[6] = ac.coefficients.theta0  # rate_model's states: theta = theta0, phi irrelevant
-    X[0] = 0.0
-    mapped = _plant().xdot_columns(X, delta, ac.coefficients)[1:6]
+    each = np.stack([rate_model(X[RATE_SLICE, k], delta, ac.coefficients) for k in range(X.shape[1])], axis=1)
+    X[THETA] = ac.coefficients.theta0  # rate_model's states: theta = theta0, phi irrelevant
+    X[PHI] = 0.0
+    mapped = _plant().xdot_columns(X, delta, ac.coefficients)[RATE_SLICE]
     assert np.array_equal(mapped, each, equal_nan=True) and np.isnan(mapped[:, 7]).all()
 
 
