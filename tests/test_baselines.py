@@ -71,8 +71,8 @@ def test_nominal_vsc_works_while_the_input_uncertainty_is_small_and_fails_beyond
 
 
 def test_sdu_laws_survive_the_input_matrix_perturbation_that_breaks_inversion():
-    """The paper's claim: the SDU laws need only the minors' signs. Slow (about 3.5 s): three
-    shipped configs flown, the two SDU laws for their full 10 s."""
+    """The paper's claim: the SDU laws need only the minors' signs: three shipped configs
+    flown, the two SDU laws for their full 10 s."""
     for name in ("fc1_adaptive_gamma2_1", "fc1_avsc"):
         r = _run(name, **FLIP)
         assert r.status is rcsim.Status.COMPLETED and _track_err(r) < 1.0, name
@@ -92,8 +92,7 @@ def test_baseline_config_errors(bad, key):
 
 def test_demo_pair():
     """The README's reversed-rudder demo: the SDU adaptive law tracks, the adaptive inversion
-    fails at |det B_hat| with the rudder at its limit. Slow (3-5 s): two full 10 s runs, the
-    demo as shipped."""
+    fails at |det B_hat| with the rudder at its limit: the demo as shipped."""
     sdu_law = _run("demo_sdu_adaptive")
     inv = _run("demo_sdu_adaptive_inverse")
     assert sdu_law.status is rcsim.Status.COMPLETED and _track_err(sdu_law) < 1.0

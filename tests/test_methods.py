@@ -216,6 +216,40 @@ def test_the_exit_search_budget_never_moves_an_exit(case, monkeypatch):
         assert sum(s for _, s in t_default) < 0.5 * sum(s for _, s in t_none)
 
 
+def test_the_main_calls_step_budget_never_moves_a_stop(monkeypatch):
+    """A main integrator call gets integrate.MAIN_STEP_BUDGET steps per output interval first.
+    Where the budget ends it and a margin is crossed (the inversion's estimate of B turning
+    singular), the run stops there: the same stop to the bit as with the full budget, which
+    takes all its steps into the singularity first. Where none is crossed (a budget of 3 steps
+    ends every call), the chunk is integrated again with the full budget: the run is the
+    unbudgeted run to the bit, whole or in chunks. Slow (about 2 s): the singular run once with
+    the full budget, 20,000 steps into the singularity (the shipped 50,000 took 2.5-4 s)."""
+    singular = load_config(CONFIGS / "demo_sdu_adaptive_inverse.yaml").with_updates(
+        {"solver.max_steps": 20_000})
+    budget = integrate.MAIN_STEP_BUDGET
+    assert budget < 20_000
+    runs = {}
+    for b in (budget, 10 ** 9):  # 10**9: no budget below max_steps, the plain call
+        monkeypatch.setattr(integrate, "MAIN_STEP_BUDGET", b)
+        runs[b] = rcsim.run(singular)
+    cut, whole = runs[budget], runs[10 ** 9]
+    assert cut.status is whole.status is rcsim.Status.FAILED and "singular" in cut.status_detail
+    assert cut.t_stop == whole.t_stop and cut.status_detail == whole.status_detail
+    assert all(np.array_equal(cut.signals[k], v) for k, v in whole.signals.items())
+    assert "budget_ended" not in whole.stats and cut.stats["budget_ended"] == 1
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"duration_s": 1.0})
+    for chunk in (None, 0.2):
+        cfg = base.with_updates({"solver.chunk_s": chunk})
+        monkeypatch.setattr(integrate, "MAIN_STEP_BUDGET", 10 ** 9)
+        plain = rcsim.run(cfg)
+        monkeypatch.setattr(integrate, "MAIN_STEP_BUDGET", 3)
+        redone = rcsim.run(cfg)
+        assert plain.status is redone.status is rcsim.Status.COMPLETED
+        calls = 1 if chunk is None else 4  # chunks of 1, 2, 4, 8, ... intervals up to 0.2 s
+        assert redone.stats["budget_ended"] == redone.stats["chunks"] == plain.stats["chunks"] >= calls
+        assert all(np.array_equal(redone.signals[k], v) for k, v in plain.signals.items())
+
+
 @pytest.mark.parametrize("sampled", [False, True])
 def test_a_failed_integration_says_why_in_one_line_without_casadis_dump(sampled, capsys):
     """When CVODES gives up, CasADi writes every input of every function on the failing call

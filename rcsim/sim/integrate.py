@@ -17,7 +17,9 @@ statistics. What it does besides calling the integrator:
   (CasADi's own integrator events, experimental in the pinned version, are not used: CVODES
   ignored them in a test with a known crossing.)
 - **Failures.** An integrator error keeps the output rows reached before it (CasADi writes
-  them into the caller's buffer) and reports SUNDIALS' flag with advice.
+  them into the caller's buffer) and reports SUNDIALS' flag with advice. A call first gets
+  :data:`MAIN_STEP_BUDGET` steps per output interval: where that ends it, a margin crossed in
+  that interval stops the run, and otherwise the chunk is integrated again in full.
 - **Sampled-data control** (zero-order hold): the merged grid of sample instants and output
   times is run as one CasADi ``mapaccum`` of "integrate one interval with the held command,
   then sample": no Python per sample.
@@ -196,6 +198,14 @@ def _key(settings: Settings) -> tuple:
     return tuple(sorted(METHODS[settings.method].options(settings).items()))
 
 
+def _budgeted(key: tuple, budget: int) -> tuple | None:
+    """``key`` with its ``max_num_steps`` lowered to ``budget`` (None if it has none that high)."""
+    options = dict(key)
+    if options.get("max_num_steps", 0) <= budget:
+        return None
+    return tuple(sorted({**options, "max_num_steps": budget}.items()))
+
+
 # --- evaluation -------------------------------------------------------------------------------
 
 
@@ -260,6 +270,15 @@ before it counts as failed:
 past a singularity (a law's estimate of ``B`` becoming singular) every failing trial otherwise
 runs all :data:`REFINE_MAX_STEPS`, 0.2-0.3 s each against 1-5 ms for a successful one."""
 REFINE_MIN_STEPS = 200
+MAIN_STEP_BUDGET = 2_000
+"""Most steps per output interval of a main integrator call before the budget ends it (the
+shipped configs take at most a few hundred; ``solver.max_steps``, 50,000 by default, is the
+limit a run is judged by). A call the budget ends is looked into: if a margin is crossed in
+the interval where it ended, the run stops there, found by the same search from the same row
+as the full budget's failure in that interval would run (an inversion law's estimate of B
+turning singular: the full budget's 50,000 steps into the singularity took 2.5-4 s).
+Otherwise the chunk is integrated again with the full budget, which repeats the budgeted
+call's steps exactly and goes on."""
 
 
 def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
@@ -379,7 +398,12 @@ def _stop_between(loop, settings, grid, X, U, j, p, stats,
 
 def _exit_result(loop, settings, t_out, Y, U, O, j, p, stats, failure=None) -> Trajectory:
     """Rows ``< j`` good, row ``j`` outside or not reached: end the trajectory at the stop."""
-    t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, t_out, Y, U, j, p, stats, failure)
+    return _ended(t_out, Y, U, O, j, _stop_between(loop, settings, t_out, Y, U, j, p, stats, failure))
+
+
+def _ended(t_out, Y, U, O, j, stop) -> Trajectory:
+    """The trajectory of rows ``< j`` and the stop (what :func:`_stop_between` returns)."""
+    t_stop, y_stop, u_stop, o_stop, traj = stop
     traj.t = np.append(t_out[:j], t_stop)
     traj.Y, traj.U, traj.O = (np.vstack([Y[:j], y_stop]), np.vstack([U[:j], u_stop]),
                               np.vstack([O[:j], o_stop]))
@@ -417,11 +441,12 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     O = np.empty((m, loop.outputs.n))
     stats: dict[str, Any] = {"chunks": 0}
     key = _key(settings)
-    i0 = 0
+    budgeted = _budgeted(key, MAIN_STEP_BUDGET)  # None: the budget would not lower the limit
+    i0, full = 0, budgeted is None
     while i0 < m - 1:
         i1 = min(m - 1, i0 + _chunk(settings, t_out, CHUNK_INTERVALS, stats["chunks"]))
         k = i1 - i0
-        seg = segment_integrator(loop, settings.method, key, k)
+        seg = segment_integrator(loop, settings.method, key if full else budgeted, k)
         p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
         failure, call = None, cached_call(seg)
         try:
@@ -440,9 +465,19 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
                               f"the initial state is outside the region (t = {t_out[0]:.4g} s)", stats)
         if bad.size:
             return _exit_result(loop, settings, t_out, Y, U, O, first + int(bad[0]), p, stats)
+        if failure is not None and failure[0] is Outcome.MAX_STEPS and not full:
+            # the budget ended the call: a margin crossed in the interval ends the run there, as
+            # it would after the full budget's failure there (the same search from the same row)
+            stats["budget_ended"] = stats.get("budget_ended", 0) + 1
+            stop = _stop_between(loop, settings, t_out, Y, U, last + 1, p, stats, failure)
+            if stop[4].exit is not None and _margin_rows(loop, stop[3][None, :])[0] <= 0.0:
+                return _ended(t_out, Y, U, O, last + 1, stop)
+            stats["chunks"] -= 1  # none crossed: the chunk again with the full budget
+            full = True
+            continue
         if failure is not None or last < i1:  # the integrator stopped after row `last`: where, and why?
             return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats, failure)
-        i0 = i1
+        i0, full = i1, budgeted is None
         if between_chunks is not None and i0 < m - 1:
             between_chunks()
     return Trajectory(Outcome.SUCCESSFUL, t_out, Y, U, O, float(t_out[-1]), None,
