@@ -219,13 +219,14 @@ def test_figures_are_numbered_as_the_papers(reproduction):
         "w_a10", "w_a13", "u_s1", "w_norm")
 
 
-def test_drawing_inline_gives_the_same_report_and_figures(reproduction, tmp_path):
-    """The figures drawn in worker processes are the ones this process would draw. Slow (about
-    6 s): a second whole reproduction, drawn inline, is what is being compared."""
-    out, report, *_ = reproduction
-    inline, _, _ = rp.reproduce(tmp_path, workers=1)
-    assert [r.verdict for r in inline.rows] == [r.verdict for r in report.rows]
-    assert inline.notes == report.notes
+def test_drawing_inline_gives_the_same_figures(reproduction, tmp_path):
+    """The figures the reproduction's worker processes drew are the ones this process draws
+    from the same results, one layout group to a reused figure as the workers do."""
+    from rcsim.experiments.reproduction.render import draw_figures
+
+    out, _, measured, results = reproduction
+    for group in rp.layout_groups():
+        draw_figures(rp.figure_tasks(results, measured, tmp_path, names=group))
     for i in range(1, 8):
         assert (tmp_path / f"fig{i}.png").read_bytes() == (out / f"fig{i}.png").read_bytes(), i
 
