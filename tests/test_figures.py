@@ -331,25 +331,6 @@ def test_fig1_jump_figure_legend_is_off_the_data():
     assert outside_figure(all_texts(fig), fig, renderer) == []
 
 
-def test_fig1_threshold_figure_legend_is_off_the_data():
-    """Fig. 1 near its jump threshold (the readings search's figure): legend under the panels,
-    no text outside the figure. Slow (about 5 s): the two curves are 12 open-loop runs with
-    their steady-roll branches, the smallest that still draws both thresholds."""
-    import rcsim
-    from rcsim.experiments.readings import base_configs
-    from rcsim.experiments.reproduction.fig1_threshold import curve
-    from rcsim.plotting.rolls import threshold_figure
-
-    cfg = base_configs()["fig1"]
-    aircraft = rcsim.load_case(cfg).aircraft
-    curves = [curve(cfg, "delta_a_deg", [19.0, 21.0, 23.0], [10.0, 60.0], aircraft),
-              curve(cfg, "l_da_scale", [0.9, 1.0, 1.1], [10.0, 60.0], aircraft)]
-    fig = threshold_figure(curves)
-    renderer = renderer_of(fig)
-    assert fig.legends and legends_over_data(fig, renderer) == []
-    assert outside_figure(all_texts(fig), fig, renderer) == []
-
-
 def test_campaign_figures_are_the_pixels_savefig_draws(tmp_path):
     """The campaign's PNGs go through rcsim's faster writer (rcsim.plotting.png): the same
     pixels and resolution as matplotlib's own savefig."""

@@ -282,6 +282,20 @@ def test_the_report_names_every_statement_and_keeps_the_current_readings(outcome
         rd.check_output(tmp_path)
 
 
+def test_the_threshold_figure_legend_is_off_the_data(outcome):
+    """Fig. 1 near its jump threshold, as the search draws it from the fixture's curves (two
+    curves of 3 points, the smallest that still draws both thresholds): legend under the
+    panels, no text outside the figure."""
+    from figure_helpers import all_texts, legends_over_data, outside_figure, renderer_of
+
+    from rcsim.plotting.rolls import threshold_figure
+
+    fig = threshold_figure(list(outcome.fig1.curves.values()), outcome.fig1.paper_beta_deg)
+    renderer = renderer_of(fig)
+    assert fig.legends and legends_over_data(fig, renderer) == []
+    assert outside_figure(all_texts(fig), fig, renderer) == []
+
+
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path):
     runner = CliRunner()
     blocker = tmp_path / "file"
