@@ -136,12 +136,6 @@ def git_state(package_dir: Path | str | None = None) -> GitState | None:
     return GitState(head.strip(), bool(status.strip()))
 
 
-def git_commit() -> str | None:
-    """The commit of the source checkout rcsim runs from (None for an installed copy)."""
-    state = git_state()
-    return state.commit if state else None
-
-
 def code_provenance() -> dict[str, str | bool]:
     """What every file rcsim writes records of the code that wrote it: ``rcsim_version``
     (the installed package's) and, only when running from a source checkout

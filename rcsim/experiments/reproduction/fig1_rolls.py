@@ -1,13 +1,13 @@
 """The paper's Fig. 1 read through its steady rolls: the diagram at Fig. 1's elevator, the jump
 analysis of the run (:mod:`rcsim.analysis.jump`), and the aileron at which the same open-loop
 run starts to jump (bisection on reruns of its config). This module runs simulations (through
-:func:`rcsim.api.run`); it writes nothing except in :func:`reproduce_addendum`.
+:func:`rcsim.api.run`) and writes nothing (the reproduction draws its figure:
+:func:`rcsim.experiments.reproduction.render.steady_rolls_note`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import yaml
@@ -123,13 +123,3 @@ def note(f: Fig1Rolls, paper_beta_deg: float = -20.0) -> str:
                                             if r.status == "left_region" else "")
             + "; the readings search maps this over delta_a and l_da (docs/rolls.md).")
     return text
-
-
-def reproduce_addendum(fig1: Result, out_dir: Path) -> str:
-    """For ``rcsim reproduce``: write ``fig1_rolls.png`` (the run over its steady rolls) into
-    ``out_dir`` and return the report's note."""
-    from ...plotting.rolls import jump_figure, save_rolls_figure
-
-    f = fig1_rolls(fig1)
-    save_rolls_figure(jump_figure(f.diagram, fig1, f.analysis), Path(out_dir) / "fig1_rolls.png")
-    return "Fig. 1 as steady rolls (docs/rolls.md, fig1_rolls.png): " + note(f)
