@@ -19,9 +19,11 @@ import rcsim
 from rcsim.cli import app
 from rcsim.io.store import atomic_write
 
-# A long run: CVODES held to 1 us steps on the 10 s AVSC run: about 6 s of CPU here, whole process
-# (measured 2026-12-23: 5.7 s in the integrator); the tests signal it at 2 s.
-LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 1.0e-6}\n"
+# A long run: CVODES held to 0.25 us steps (20,000 a 5 ms output interval, within max_steps) on the
+# 10 s AVSC run, far longer than the 2 s of CPU at which the tests signal it, on a fast machine too
+# (with 1 us steps the run took 5.7 s of CPU on one machine but 2.9 s, whole process, on a faster
+# one: the signal came 0.9 s before its end).
+LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 2.5e-7}\n"
 
 
 # The child starts as a shell's foreground command does, with Python's own SIGINT handler and
@@ -62,8 +64,8 @@ def _wait_for_cpu(pid: int, seconds: float, proc: subprocess.Popen | None = None
 @pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"),
                                            (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
-    """The run would take about 6 s of CPU; after the signal at 2 s it may use at most 0.5 s more
-    (CPU time, so a loaded machine does not fail it). The child's whole-life usage comes from
+    """The run would take 10 s of CPU or more (LONG); after the signal at 2 s it may use at most
+    0.5 s more (CPU time, so a loaded machine does not fail it). The child's whole-life usage comes from
     ``os.wait4`` on its own pid: ``RUSAGE_CHILDREN`` would also count any earlier test's child
     that happens to be reaped meanwhile (it once did: 0.79 s under the full suite, 0.11 s alone)."""
     proc, out = _start(tmp_path)
