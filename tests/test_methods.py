@@ -141,6 +141,26 @@ def test_sample_intervals_by_adams_converge_and_are_no_less_accurate_than_bdf():
         assert errors["adams", rtol] <= errors["bdf", rtol], errors
 
 
+def test_max_step_s_bounds_every_step_in_seconds():
+    """``solver.max_step_s`` is in seconds. The loop is integrated in scaled time, a segment per
+    call, and the bound used to be handed to CVODES unscaled, so that every run took 1 /
+    max_step_s steps whatever its length (0.5 s and 2 s runs at 1e-4: 10,000 steps each) and a
+    sampled run's bound was its sample interval times smaller. Now a run of T seconds takes at
+    least T / max_step_s steps, and not many more than that and the unbounded run's steps, whole
+    and in chunks; a sampled run at 4 kHz with a bound of 1/5 of its interval keeps its Adams
+    integrator (5 steps an interval; the unscaled bound needed 20,000, past ADAMS_MAX_STEPS)."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml")
+    for T in (0.5, 2.0):
+        free = rcsim.run(base.with_updates({"duration_s": T}))
+        for chunks in ({}, {"solver.chunk_s": 0.1}):
+            r = rcsim.run(base.with_updates({"duration_s": T, "solver.max_step_s": 1e-4, **chunks}))
+            assert r.status is rcsim.Status.COMPLETED
+            assert T / 1e-4 <= r.stats["nsteps"] <= 1.01 * T / 1e-4 + free.stats["nsteps"], (T, chunks)
+    sampled = rcsim.run(base.with_updates({"duration_s": 0.05, "actuators.sample_rate_hz": 4000.0,
+                                           "solver.max_step_s": 5e-5}))
+    assert sampled.status is rcsim.Status.COMPLETED and sampled.stats["bdf_chunks"] == 0
+
+
 def test_a_chunk_adams_cannot_integrate_is_done_by_bdf():
     """AVSC sampled at 500 Hz diverges within its first chunk: Adams fails there, the chunk (here
     the whole run) is integrated by BDF, and the run is the BDF run to the bit (CVODES gives up

@@ -291,7 +291,7 @@ def test_a_second_sweep_to_a_running_sweeps_output_is_refused_and_a_stale_lock_t
     Slow (about 4 s): the first sweep must still be running while the others are tried, so its
     8 runs take about 0.25 s each (the comment below)."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run (25,000 steps)
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # 50,000 steps: 0.1-0.25 s a run
     # 8 runs: the first sweep is still running for several seconds after its first journal line,
     # and the resumed sweep has at most 7 runs left (the test's cost, about 5 s)
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
@@ -322,7 +322,7 @@ def test_a_terminated_sweep_keeps_its_journal_and_releases_its_lock(tmp_path):
     (about 5 s on the 2-core machine): a sweep process with two workers whose runs are slowed
     to about 0.25 s each, so that the signal comes mid-sweep, then the resumed sweep's rest."""
     base = write_yaml(tmp_path / "base.yaml", AVSC.replace("duration_s: 10.0", "duration_s: 0.5")
-                      + "solver: {method: cvodes, max_step_s: 2.0e-5}\n")  # about 0.25 s a run
+                      + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")  # 50,000 steps, as above
     spec = write_yaml(tmp_path / "s.yaml", f"base: {base}\nvary:\n  controller.C1: 5:15:lin:8\n")
     out = tmp_path / "s.h5"
     journal = tmp_path / "s.h5.partial" / "journal.jsonl"

@@ -19,11 +19,11 @@ import rcsim
 from rcsim.cli import app
 from rcsim.io.store import atomic_write
 
-# A long run: CVODES held to 0.25 us steps (20,000 a 5 ms output interval, within max_steps) on the
-# 10 s AVSC run, far longer than the 2 s of CPU at which the tests signal it, on a fast machine too
-# (with 1 us steps the run took 5.7 s of CPU on one machine but 2.9 s, whole process, on a faster
-# one: the signal came 0.9 s before its end).
-LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 2.5e-7}\n"
+# A long run: CVODES held to 4 us steps on the 10 s AVSC run (2.5 million steps, 1,250 an output
+# interval), far longer than the 2 s of CPU at which the tests signal it: about 7 s of CPU on a
+# fast machine (before solver.max_step_s was applied in seconds its 1 us took 2.9 s there, and
+# the signal came 0.9 s before the end)
+LONG = (CONFIGS / "fc1_avsc.yaml").read_text() + "solver: {method: cvodes, max_step_s: 4.0e-6}\n"
 
 
 # The child starts as a shell's foreground command does, with Python's own SIGINT handler and
@@ -64,7 +64,7 @@ def _wait_for_cpu(pid: int, seconds: float, proc: subprocess.Popen | None = None
 @pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"),
                                            (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_stops_a_long_run_quickly_and_writes_nothing(tmp_path, sig, code, word):
-    """The run would take 10 s of CPU or more (LONG); after the signal at 2 s it may use at most
+    """The run would take 7 s of CPU or more (LONG); after the signal at 2 s it may use at most
     0.5 s more (CPU time, so a loaded machine does not fail it). The child's whole-life usage comes from
     ``os.wait4`` on its own pid: ``RUSAGE_CHILDREN`` would also count any earlier test's child
     that happens to be reaped meanwhile (it once did: 0.79 s under the full suite, 0.11 s alone)."""
@@ -106,7 +106,7 @@ def test_an_ignored_sigint_stays_ignored_inside_a_run(sigint_ignored, tmp_path):
     with signals_through_casadi():
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
         assert signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN  # taken over
-    cfg = tmp_path / "slow.yaml"  # about 1.1 s of CVODES steps of 10 us here; the signal at 0.1 s
+    cfg = tmp_path / "slow.yaml"  # 200,000 CVODES steps of 10 us: 0.5 s on a fast machine; signal at 0.1 s
     cfg.write_text((CONFIGS / "fc1_avsc.yaml").read_text().replace("duration_s: 10.0", "duration_s: 2.0")
                    + "solver: {method: cvodes, max_step_s: 1.0e-5}\n")
     case = rcsim.load_case(cfg)

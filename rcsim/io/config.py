@@ -74,8 +74,8 @@ class Solver(Model):
     BDF integrators through CasADi, with exact Jacobians; the others are
     ``scipy.integrate.solve_ivp`` methods over the same compiled functions (cross-checks).
     ``rtol`` and ``atol`` are SUNDIALS' ``reltol`` and ``abstol``. ``max_steps``: most steps
-    per output interval. ``jit``: compile the closed loop to machine code (``auto``: when a C
-    compiler is found; cached on disk)."""
+    per output interval; ``max_step_s``: the longest step, in seconds. ``jit``: compile the
+    closed loop to machine code (``auto``: when a C compiler is found; cached on disk)."""
 
     method: Literal[METHOD_NAMES] = METHOD_NAMES[0]  # the table in rcsim/solvers.py
     # rtol 1e-8, atol 1e-10 keep every metric of a run within 1e-3 deg of a 1e-11 run across

@@ -206,6 +206,20 @@ def _budgeted(key: tuple, budget: int) -> tuple | None:
     return tuple(sorted({**options, "max_num_steps": budget}.items()))
 
 
+def _for_segment(key: tuple, h: float) -> tuple:
+    """``key`` for a segment of ``h`` seconds. The loop is integrated in scaled time
+    ``tau = (t - t_a) / h`` (:mod:`rcsim.sim.closedloop`), so ``solver.max_step_s`` (the key's
+    ``max_step_size``, in seconds) is ``max_step_s / h`` in ``tau``; rounded down to 16
+    significant bits, so that segments whose lengths differ by rounding share one integrator
+    and no step is longer than ``max_step_s``. SUNDIALS' other options are not times."""
+    options = dict(key)
+    if "max_step_size" not in options:
+        return key
+    mantissa, exponent = math.frexp(options["max_step_size"] / h)
+    return tuple(sorted({**options, "max_step_size": math.ldexp(math.floor(mantissa * 2**16), exponent - 16)}
+                        .items()))
+
+
 # --- evaluation -------------------------------------------------------------------------------
 
 
@@ -287,7 +301,7 @@ def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u
     ``max_steps`` steps), and the steps it took."""
     key = dict(_key(settings))
     key["max_num_steps"] = min(key.get("max_num_steps", max_steps), max_steps)
-    seg = Call(segment_integrator(loop, settings.method, tuple(sorted(key.items())), 1))
+    seg = Call(segment_integrator(loop, settings.method, _for_segment(tuple(sorted(key.items())), h), 1))
     out = np.full(loop.n, np.nan)
     try:
         seg({0: f64(y), 2: np.concatenate([p, [t_a, h]]), 3: f64(u)}, {0: out})
@@ -446,8 +460,9 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     while i0 < m - 1:
         i1 = min(m - 1, i0 + _chunk(settings, t_out, CHUNK_INTERVALS, stats["chunks"]))
         k = i1 - i0
-        seg = segment_integrator(loop, settings.method, key if full else budgeted, k)
-        p_seg = np.concatenate([p, [t_out[i0], t_out[i1] - t_out[i0]]])
+        h = t_out[i1] - t_out[i0]
+        seg = segment_integrator(loop, settings.method, _for_segment(key if full else budgeted, h), k)
+        p_seg = np.concatenate([p, [t_out[i0], h]])
         failure, call = None, cached_call(seg)
         try:
             call({0: f64(Y[i0]), 2: p_seg, 3: f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
@@ -515,7 +530,9 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     Call(loop.functions.sample)({0: grid[0:1], 1: f64(y0), 2: f64(p), 3: f64(u0), 4: f64(noise[0])},
                                  {0: Um[0]})
     stats: dict[str, Any] = {"chunks": 0, "sample_intervals": n_int}
-    key = _key(settings)
+    # one integrator serves intervals of every length: a step bound in seconds holds in the
+    # longest (and is tighter in the shorter, e.g. where an output time splits a sample interval)
+    key = _for_segment(_key(settings), float(np.max(np.diff(grid))) if n_int else 1.0)
     adams = None  # the Adams key while it serves
     if getattr(settings, "sampled", "adams") == "adams" and settings.method == "cvodes":
         opts = dict(key)
