@@ -188,9 +188,9 @@ def test_a_sampled_run_that_fails_mid_chunk_stops_where_it_fails():
     assert whole.status_detail == single.status_detail and "max_steps" in whole.status_detail
 
 
-SINGULAR = ("demo_sdu_adaptive_inverse", {"solver": {"max_steps": 2000}})
+SINGULAR = ("demo_sdu_adaptive_inverse", {"solver": {"max_steps": 5000}})
 """The inversion whose estimate of B becomes singular at t = 0.9251 s: past that point every
-trial integration fails (max_steps keeps the failing main integration short)."""
+trial integration fails (max_steps, a trial's full budget, keeps the unbudgeted search short)."""
 
 
 @pytest.mark.parametrize("case", ["region exit", "singular"])
@@ -207,24 +207,24 @@ def test_the_exit_search_budget_never_moves_an_exit(case, monkeypatch):
 
     def counted(*args, **kwargs):
         x, steps = real(*args, **kwargs)
-        budget = kwargs.get("max_steps", args[7] if len(args) > 7 else integrate.REFINE_MAX_STEPS)
-        trials.append((budget, steps))
+        trials.append((min(kwargs.get("max_steps", args[-1]), cfg.solver.max_steps), steps))
         return x, steps
 
     monkeypatch.setattr(integrate, "_trial", counted)
 
-    def run(first: int, factor: int, least: int):
+    def run(first: int, factor: int, least: int, most: int):
         monkeypatch.setattr(integrate, "REFINE_FIRST_STEPS", first)
         monkeypatch.setattr(integrate, "REFINE_STEP_FACTOR", factor)
         monkeypatch.setattr(integrate, "REFINE_MIN_STEPS", least)
+        monkeypatch.setattr(integrate, "REFINE_MAX_STEPS", most)
         trials.clear()
         r = rcsim.run(cfg)
         return r, list(trials)
 
-    full = integrate.REFINE_MAX_STEPS
-    unbudgeted, t_none = run(full, 10 ** 9, full)
-    default, t_default = run(1_000, 10, 200)
-    tight, t_tight = run(1, 1, 1)
+    full = cfg.solver.max_steps  # a trial's full budget
+    unbudgeted, t_none = run(full, 10 ** 9, full, full)
+    default, t_default = run(1_000, 10, 200, 5_000)
+    tight, t_tight = run(1, 1, 1, 1)
     expected = rcsim.Status.LEFT_REGION if case == "region exit" else rcsim.Status.FAILED
     for r in (unbudgeted, default, tight):
         assert r.status is expected
@@ -234,6 +234,25 @@ def test_the_exit_search_budget_never_moves_an_exit(case, monkeypatch):
     if case == "singular":
         assert "singular" in default.status_detail
         assert sum(s for _, s in t_default) < 0.5 * sum(s for _, s in t_none)
+
+
+def test_an_exit_or_a_failure_past_the_search_budget_is_where_the_full_budget_puts_it():
+    """The exit search's trials used to stop at REFINE_MAX_STEPS (5,000 steps) whatever
+    solver.max_steps: an output interval that needs more (7,143 steps of 7 us in 50 ms here) had
+    its region exit reported as a non-finite state, and a max_steps failure was placed where
+    5,000 steps end. Now the exit is the one of the run without the step bound (to the two
+    trajectories' difference), and with max_steps 6,000 and 1 us steps the run fails 6,000 steps
+    (6 ms) into its first interval. Slow (about 2 s): the failure's search bisects with trials
+    that take max_steps steps each."""
+    base = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({
+        "duration_s": 0.55, "region.deflection_max_deg": 10.0, "solver.output_dt_s": 0.05})
+    free, bounded = (rcsim.run(base.with_updates(u)) for u in ({}, {"solver.max_step_s": 7e-6}))
+    assert free.status is bounded.status is rcsim.Status.LEFT_REGION and "deflection" in bounded.status_detail
+    assert 0.45 < free.t_stop < 0.5 and abs(bounded.t_stop - free.t_stop) < 1e-5
+    failing = rcsim.run(base.with_updates({"duration_s": 0.2, "solver.output_dt_s": 0.1,
+                                           "solver.max_step_s": 1e-6, "solver.max_steps": 6_000}))
+    assert failing.status is rcsim.Status.FAILED and "max_steps" in failing.status_detail
+    assert failing.t_stop == pytest.approx(6_000 * 1e-6, rel=0.01)
 
 
 def test_the_main_calls_step_budget_never_moves_a_stop(monkeypatch):

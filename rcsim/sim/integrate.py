@@ -272,8 +272,9 @@ def _flag(exc: RuntimeError) -> tuple[Outcome, str]:
 
 
 REFINE_MAX_STEPS = 5_000
-"""Most steps of one trial integration while an exit is located (a trial that needs more is
-counted as failed: it lies past where the integrator gave up)."""
+"""Most steps of a budgeted trial integration while an exit is located. A trial's full budget
+is ``solver.max_steps``, the limit a run is judged by (a trial that needs more lies past where
+the integrator gives up); the budgets below only make failing trials cheaper."""
 REFINE_FIRST_STEPS = 1_000
 """The step budget of a trial before any has succeeded (a trial across a whole output interval
 of a regular run takes a few to a few hundred steps)."""
@@ -296,9 +297,9 @@ call's steps exactly and goes on."""
 
 
 def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
-           h: float, max_steps: int = REFINE_MAX_STEPS) -> tuple[np.ndarray | None, int]:
+           h: float, max_steps: int) -> tuple[np.ndarray | None, int]:
     """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails within
-    ``max_steps`` steps), and the steps it took."""
+    ``max_steps`` steps, or ``solver.max_steps`` if that is lower), and the steps it took."""
     key = dict(_key(settings))
     key["max_num_steps"] = min(key.get("max_num_steps", max_steps), max_steps)
     seg = Call(segment_integrator(loop, settings.method, _for_segment(tuple(sorted(key.items())), h), 1))
@@ -314,7 +315,7 @@ def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u
 def _advance(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
              h: float) -> np.ndarray | None:
     """The state ``h`` after ``(t_a, y)`` with the memory ``u`` held (None if it fails)."""
-    return _trial(loop, settings, y, p, u, t_a, h)[0]
+    return _trial(loop, settings, y, p, u, t_a, h, settings.max_steps)[0]
 
 
 def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray,
@@ -324,9 +325,10 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
     Returns ``(t, state there, index of the margin)``; the state is at or just past the edge.
     If the integration fails before any margin is crossed, ``(where it fails, the last state
     reached before, -1)``. Trials get a step budget (:data:`REFINE_FIRST_STEPS`, then
-    :data:`REFINE_STEP_FACTOR`); if the search then ends on a failed trial, that trial is
-    repeated with the full budget, and if it succeeds inside the region the search is redone
-    with the full budget throughout (the budget never changes where an exit is found)."""
+    :data:`REFINE_STEP_FACTOR`, at most :data:`REFINE_MAX_STEPS`); if the search then ends on a
+    failed trial, that trial is repeated with the full budget, ``solver.max_steps``, and if it
+    succeeds inside the region the search is redone with the full budget throughout (the budget
+    never changes where an exit is found)."""
     margins = Call(loop.functions.margins)
     m = np.empty(len(MARGINS))
 
@@ -334,12 +336,11 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
         most = [0]  # steps of the longest successful trial
 
         def g(s: float, full: bool = False) -> tuple[float, np.ndarray | None]:
-            cap = REFINE_MAX_STEPS
+            cap = settings.max_steps
             if budgeted and not full:
                 # a power of two: few distinct integrators (each budget is one in segment_integrator's cache)
-                cap = (min(REFINE_MAX_STEPS, 1 << math.ceil(math.log2(max(REFINE_MIN_STEPS,
-                                                                         REFINE_STEP_FACTOR * most[0]))))
-                       if most[0] else REFINE_FIRST_STEPS)
+                grown = 1 << math.ceil(math.log2(max(REFINE_MIN_STEPS, REFINE_STEP_FACTOR * most[0])))
+                cap = min(cap, min(REFINE_MAX_STEPS, grown) if most[0] else REFINE_FIRST_STEPS)
             x, steps = _trial(loop, settings, y, p, u, t_a, s, cap)
             if x is None:
                 return -math.inf, None
