@@ -63,6 +63,26 @@ def test_zoh_output_is_piecewise_constant_at_the_stated_rate():
     assert len(changes) >= 0.9 * fs * 0.5  # it does change at (nearly) every sample
 
 
+def test_a_sample_that_commands_past_a_deflection_bound_stops_the_run_at_that_sample():
+    """Under a plain hold (no actuator dynamics) the deflection is the held command, which jumps
+    only at the samples: a region.deflection_max_deg exit is a sample instant, and the stop row
+    holds the command that sample set. The exit search integrated the last interval with the
+    command held before the sample, found every trial inside and ended the run at the sample
+    with the old command (4.3 deg under a 5 deg bound it had 'reached'), or, with a tighter
+    theta bound, named theta (0.0008 deg of it against 0.005)."""
+    cfg = _avsc(sample_rate_hz=200.0).with_updates({"duration_s": 0.05, "region.deflection_max_deg": 5.0})
+    r = rcsim.run(cfg)
+    assert r.status is rcsim.Status.LEFT_REGION and "deflection" in r.status_detail
+    assert r.t_stop == pytest.approx(0.015, abs=1e-12)  # the 4th sample
+    D = _deflections(r)
+    assert np.max(np.abs(D[:-1])) < 5.0 < np.max(np.abs(D[-1]))
+    free = rcsim.run(cfg.with_updates({"region.deflection_max_deg": 90.0}))
+    at = int(np.argmin(np.abs(free.t - r.t_stop)))
+    np.testing.assert_allclose(D[-1], _deflections(free)[at], rtol=1e-4)  # the new command: -44 deg aileron
+    theta_too = rcsim.run(cfg.with_updates({"region.theta_max_deg": 0.005}))
+    assert "deflection" in theta_too.status_detail and theta_too.t_stop == r.t_stop
+
+
 def test_sgn_law_chatters_under_zoh_and_sat_does_less():
     fs = 5000.0
     sgn = rcsim.run(_avsc(sample_rate_hz=fs).with_updates({"controller.switching": "sgn", "duration_s": 3.0}))

@@ -597,6 +597,19 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     if stop == 0:
         return Trajectory(Outcome.LEFT_REGION, t, Y, U, O, float(grid[0]), None,
                           f"the initial state is outside the region (t = {grid[0]:.4g} s)", stats)
+    if failure is None and is_sample[stop] and np.all(np.isfinite(X[stop])) and _margins(
+            loop, grid[stop:stop + 1], X[stop:stop + 1], p, Um[stop - 1:stop])[0] > 0.0:
+        # inside with the memory held up to the sample, outside with the one it set (a command
+        # past a deflection bound under a plain hold): the sample instant is the stop, with the
+        # new memory (the search below integrates with the old one and would name another margin)
+        o_stop = _outputs(loop, grid[stop:stop + 1], X[stop:stop + 1], p, Um[stop:stop + 1])[0]
+        margins = o_stop[loop.outputs["margins"].slice]
+        which = MARGINS[int(np.argmin(np.where(np.isnan(margins), -np.inf, margins)))]
+        outcome = Outcome.LAW_MARGIN if which == "law" else Outcome.LEFT_REGION
+        t_stop = float(grid[stop])
+        traj = Trajectory(outcome, np.append(t, t_stop), np.vstack([Y, X[stop]]), np.vstack([U, Um[stop]]),
+                          np.vstack([O, o_stop]), t_stop, which, f"at t = {t_stop:.4g} s", stats)
+        return traj
     t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, grid, X, Um, stop, p, stats, failure)
     traj.t, traj.Y = np.append(t, t_stop), np.vstack([Y, y_stop])
     traj.U, traj.O = np.vstack([U, u_stop]), np.vstack([O, o_stop])
