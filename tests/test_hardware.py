@@ -13,6 +13,7 @@ from scipy.interpolate import pade as scipy_pade
 
 import rcsim
 from rcsim.base.buffers import Call
+from rcsim.model.layout import PLANT_ENTRIES
 from rcsim.sim import actuators
 from rcsim.sim.actuators import Hardware, pade_response
 from rcsim.sim.case import build_case
@@ -155,6 +156,36 @@ def test_the_opened_loop_closes_to_the_jacobian(name, act, times, at):
         lin = linearise(case, t, x, at)
         J = jacobian(compiled_loop(case), case.p, t, x)
         np.testing.assert_allclose(lin.closed, J, rtol=1e-12, atol=1e-9 * np.max(np.abs(J)))
+
+
+def test_a_sampled_controllers_linear_analysis_is_its_continuous_time_loops():
+    """The linear analysis of a sampled controller is that of its loop without the sample-and-
+    hold (docs/realism.md): the same opened loop, stiffness and trim as the continuous config at
+    the same state. Under the hold the command is memory, and the analysis evaluated it as 0: at
+    t = 0.5 s (aileron command -394 deg, limited to -8) the opened loop had an aileron loop that
+    crossed over at 2,020 rad/s instead of none, the stiffness was 4.9 1/s instead of 6,707 (no
+    law feedback), and the trim was no equilibrium (|f| = 0.043, alpha 1.5 deg)."""
+    from rcsim.experiments.margins import loop_margins
+    from rcsim.sim.linear import stiffness
+
+    cont = rcsim.load_config(CONFIGS / "fc1_avsc.yaml").with_updates(
+        {"duration_s": 3.0, "actuators.position_limit_deg": [8.0, 30.0, 25.0]})
+    samp = cont.with_updates({"actuators.sample_rate_hz": 20000.0})
+    cs, cc = build_case(samp), build_case(cont)
+    (t,), X, _ = operating_points(cs, [0.5])
+    for at in ("input", "output"):
+        ls, lc = linearise(cs, t, X[0], at), linearise(cc, t, X[0], at)
+        for a, b in ((ls.A, lc.A), (ls.B, lc.B), (ls.C, lc.C), (ls.D, lc.D)):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, np.max(np.abs(b))))
+    assert stiffness(cs) == pytest.approx(stiffness(cc), rel=1e-12) and stiffness(cc) > 6000.0
+    free = cont.with_updates({"actuators.position_limit_deg": None})  # the maneuver ends at its targets
+    trims = [loop_margins(c, at=(), trim=True).points[-1]
+             for c in (free.with_updates({"actuators.sample_rate_hz": 20000.0}), free)]
+    assert all("not an equilibrium" not in p.detail for p in trims)
+    # each from its own run's final state (theta and the law's estimates are held at it): the
+    # trimmed alpha, beta, p, q, r agree (the old sampled trim's alpha was 1.5 deg, not 10)
+    trimmed = [PLANT_ENTRIES.index(n) for n in ("alpha", "beta", "p", "q", "r")]
+    np.testing.assert_allclose(trims[0].x[trimmed], trims[1].x[trimmed], rtol=1e-6, atol=1e-8)
 
 
 @pytest.mark.parametrize("bad,reason", [

@@ -302,26 +302,46 @@ def broken(st: Structure, at: str = "input") -> ca.Function:
     """
     if at not in BREAKS:
         raise ValueError(f"at must be one of {BREAKS}, got {at!r}")
-    law = get_law(st.law)
-    hw = st.hardware
-    states = make_layout(state_blocks(law, hw))
-    params = make_layout(param_blocks(law, hw))
-    memory = make_layout(hw.memory)
-    t = ca.SX.sym("t")
-    x, p, u = ca.SX.sym("x", states.n), ca.SX.sym("p", params.n), ca.SX.sym("u", memory.n)
+    law, layouts, (t, x, p, u) = _symbols(st)
     if at == "input":
         v = ca.SX.sym("v", 3)
-        here = _parts((states, params, memory), law, st, t, x, p, u, command_in=v)
+        here = _parts(layouts, law, st, t, x, p, u, command_in=v)
         y = here.delta_cmd
     else:
         v = ca.SX.sym("v", PLANT.size)
-        here = _parts((states, params, memory), law, st, t, x, p, u, measured_in=v)
-        y = _views(states, x)["plant"]
+        here = _parts(layouts, law, st, t, x, p, u, measured_in=v)
+        y = _views(layouts[0], x)["plant"]
     f = here.xdot
     return ca.Function(f"linear_{at}", [t, x, p, u, v],
                        [ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, v)),
                         ca.densify(ca.jacobian(y, x)), ca.densify(ca.jacobian(y, v))],
                        ["t", "x", "p", "u", "v"], ["A", "B", "C", "D"])
+
+
+@functools.cache
+def unsampled(st: Structure) -> ca.Function:
+    """The closed loop of ``st`` as the linear analysis sees it, a continuous-time loop: the
+    law's command enters the actuator path (delay, limits, actuator dynamics) directly, without
+    the sample-and-hold of a sampled controller and without measurement error (:func:`broken`
+    closed at ``v = y``). ``unsampled(t, x, p) -> (f, df/dx, command)`` in real time, ``f`` the
+    vector field, ``command`` the law's. For a structure without a sample-and-hold ``f`` is the
+    closed loop's own. Built once per structure, evaluated in CasADi's virtual machine."""
+    law, layouts, (t, x, p, u) = _symbols(st)
+    v = ca.SX.sym("v", 3)
+    here = _parts(layouts, law, st, t, x, p, ca.DM.zeros(layouts[2].n), command_in=v)
+    command = here.delta_cmd  # the law's, from x: it does not read v
+    f = ca.substitute(here.xdot, v, command)
+    return ca.Function("unsampled", [t, x, p], [f, ca.densify(ca.jacobian(f, x)), command],
+                       ["t", "x", "p"], ["f", "A", "command"])
+
+
+def _symbols(st: Structure) -> tuple[Law, tuple[Layout, Layout, Layout], tuple]:
+    """The law of ``st``, its state, parameter and memory layouts, and symbols ``t, x, p, u``."""
+    law = get_law(st.law)
+    hw = st.hardware
+    layouts = (make_layout(state_blocks(law, hw)), make_layout(param_blocks(law, hw)), make_layout(hw.memory))
+    return law, layouts, (ca.SX.sym("t"), ca.SX.sym("x", layouts[0].n), ca.SX.sym("p", layouts[1].n),
+                          ca.SX.sym("u", layouts[2].n))
 
 
 def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
@@ -339,4 +359,4 @@ def parameter_vector(loop: ClosedLoop, values: dict[str, Any]) -> list[float]:
 
 __all__ = ["BREAKS", "CORE_PARAMS", "ClosedLoop", "broken",
            "Functions", "MARGINS", "Structure", "build", "parameter_vector",
-           "param_blocks", "signal_specs", "state_blocks"]
+           "param_blocks", "signal_specs", "state_blocks", "unsampled"]

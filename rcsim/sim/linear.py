@@ -13,12 +13,16 @@
   closed loop's equilibrium at the end of the maneuver (the targets held), by Newton's method
   from the run's final state.
 
+A sampled controller's loop is analysed as its continuous-time loop, without the sample-and-
+hold (:func:`rcsim.sim.closedloop.unsampled`): under the hold the command is memory.
+
 The broken loops run in CasADi's virtual machine (no compile): the simulation path is untouched.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +30,7 @@ import numpy as np
 from ..base.buffers import Call, f64
 from ..model.layout import PLANT_ENTRIES, SURFACES
 from .case import Case
-from .closedloop import ClosedLoop, broken
+from .closedloop import ClosedLoop, broken, unsampled
 from .integrate import cached_call
 from .simulate import compiled_loop
 
@@ -46,9 +50,32 @@ def jacobian(loop: ClosedLoop, p: np.ndarray, t: float, x: np.ndarray,
 
 
 def stiffness(case: Case) -> float:
-    """The largest ``|eigenvalue|`` (1/s) of the closed loop's Jacobian at ``t = 0``."""
+    """The largest ``|eigenvalue|`` (1/s) of the closed loop's Jacobian at ``t = 0`` (of the
+    continuous-time loop for a sampled controller, as :func:`vector_field`)."""
+    _, jac = vector_field(case)
+    return float(np.max(np.abs(np.linalg.eigvals(jac(case.t_out[0], case.y0)))))
+
+
+def vector_field(case: Case) -> tuple[Callable[[float, np.ndarray], np.ndarray],
+                                      Callable[[float, np.ndarray], np.ndarray]]:
+    """``f(t, x)`` and ``df/dx (t, x)`` of the case's closed loop in real time, as the linear
+    analysis sees it: the compiled loop's, or for a sampled controller the continuous-time loop
+    without its sample-and-hold (:func:`rcsim.sim.closedloop.unsampled`; with the hold the
+    command is memory, and ``df/dx`` of the sampled loop lacks the law's feedback)."""
+    if case.structure.hardware.zoh:
+        fn = unsampled(case.structure)
+        p = f64(case.p)
+        return (lambda t, x: np.array(fn(float(t), f64(x), p)[0], dtype=float).ravel(),
+                lambda t, x: np.array(fn(float(t), f64(x), p)[1], dtype=float))
     loop = compiled_loop(case)
-    return float(np.max(np.abs(np.linalg.eigvals(jacobian(loop, case.p, case.t_out[0], case.y0)))))
+    ode = Call(loop.functions.ode)
+    p_seg, u, out = np.concatenate([case.p, [0.0, 1.0]]), np.zeros(loop.memory.n), np.empty(loop.n)
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        ode({0: np.array([float(t)]), 1: f64(x), 3: p_seg, 4: u}, {0: out})
+        return out.copy()
+
+    return f, lambda t, x: jacobian(loop, case.p, t, x)
 
 
 @dataclass(frozen=True)
@@ -125,20 +152,18 @@ def linearise(case: Case, t: float, x: np.ndarray, at: str = "input") -> LinearL
 
 
 def _command(case: Case, t: float, x: np.ndarray) -> np.ndarray:
-    """The law's command at ``(t, x)`` (what enters the actuators on the closed loop)."""
-    loop = case.loop
-    u = np.zeros(loop.memory.n)
-    y = np.array(loop.functions.outputs(float(t), f64(x), f64(case.p), u)).ravel()
-    if "delta_cmd" in loop.outputs:
-        return y[loop.outputs["delta_cmd"].slice]
-    return np.array([y[loop.outputs[s].start] for s in SURFACES])
+    """The law's command at ``(t, x)`` (what enters the actuators on the continuous-time loop;
+    a sampled controller's held command is memory, not a function of ``x``)."""
+    return np.array(unsampled(case.structure)(float(t), f64(x), f64(case.p))[2], dtype=float).ravel()
 
 
 def operating_points(case: Case, times) -> tuple[np.ndarray, np.ndarray, str]:
     """The states of the case's run at ``times`` (s): ``(times reached, states (k, n), how the
     run ended)``. The run is integrated only as far as the first output sample at or after the
     latest of ``times``; a time between output samples is reached by integrating from the
-    sample before it; times past where the run stopped are dropped."""
+    sample before it (in a sampled run with the command held from that sample: samples between
+    the two are not taken, which moves the state by about 1e-5 in the cases tried); times past
+    where the run stopped are dropped."""
     from .integrate import _advance, integrate
 
     loop = compiled_loop(case)
@@ -175,11 +200,8 @@ def trim_point(case: Case, t: float, x0: np.ndarray, max_iter: int = 30) -> tupl
     a continuum of steady states); the plant, the command generators, the tracking integrator
     and the actuators are solved for by Gauss-Newton with the exact Jacobian.
     Returns ``(x, the largest remaining rate |f_i(x)|)``."""
-    loop = compiled_loop(case)
-    ode = Call(loop.functions.ode)
-    p_seg = np.concatenate([case.p, [0.0, 1.0]])
-    u = np.zeros(loop.memory.n)
-    out = np.empty(loop.n)
+    loop = case.loop
+    field, jacobian_at = vector_field(case)
     x0 = np.asarray(x0, dtype=float)
     moving = {"plant", "reference", "xs", "actuator", "actuator_rate", "delay"}
     held = {i for b in loop.states if b.name not in moving for i in range(b.start, b.stop)}
@@ -191,11 +213,10 @@ def trim_point(case: Case, t: float, x0: np.ndarray, max_iter: int = 30) -> tupl
         return x
 
     def f(z):
-        ode({0: np.array([float(t)]), 1: f64(full(z)), 3: p_seg, 4: u}, {0: out})
-        return out[free].copy()
+        return field(t, full(z))[free]
 
     def jac(z):
-        return jacobian(loop, case.p, t, full(z))[np.ix_(free, free)]
+        return jacobian_at(t, full(z))[np.ix_(free, free)]
 
     z = x0[free].copy()
     best, r = z.copy(), float(np.max(np.abs(f(z))))
@@ -213,4 +234,4 @@ def trim_point(case: Case, t: float, x0: np.ndarray, max_iter: int = 30) -> tupl
 
 
 __all__ = ["LinearLoop", "jacobian", "linearise", "operating_points", "state_names", "stiffness",
-           "trim_point"]
+           "trim_point", "vector_field"]
