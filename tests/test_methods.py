@@ -118,6 +118,34 @@ def test_a_region_exit_is_located_to_1e_9_s(method, sampled):
     assert np.all(np.abs(np.degrees(r["theta"][:-1])) < 85.0)
 
 
+@pytest.mark.parametrize("update", [{"solver.method": m} for m in ("cvodes", "idas", "Radau", "LSODA")]
+                         + [{"actuators.sample_rate_hz": 5000.0}], ids=lambda u: str(next(iter(u.values()))))
+def test_a_run_that_starts_outside_the_region_stops_there_before_integrating(update):
+    """Every method checks the initial state first and names the margin. Before, CVODES and
+    IDAS integrated the first chunk and then reported 'failed' with integrator advice, and the
+    scipy methods never checked it (a 1 s run completed, 201 rows)."""
+    cfg = load_config(CONFIGS / "fc1_avsc.yaml").with_updates({"duration_s": 1.0, "region.det_G1_min": 1e3,
+                                                               **update})
+    r = rcsim.run(cfg)
+    assert r.status is rcsim.Status.LEFT_REGION and len(r.t) == 1 and r.t_stop == 0.0
+    assert r.status_detail.startswith("the initial state is outside the region: |det G1|")
+    assert r.stats.get("nfev", 0) == 0 and r.stats.get("chunks", 0) == 0  # nothing integrated
+
+
+def test_a_failed_call_is_said_to_be_uncounted_not_called_sampled():
+    """CasADi reports no counts for an integrator call that fails. The run table said
+    'evaluations not counted (sampled-data run)' for such a continuous run."""
+    from rcsim.cli.main import _evaluations
+
+    r = rcsim.run(load_config(CONFIGS / "fc1_avsc.yaml").with_updates(
+        {"duration_s": 0.05, "solver.max_step_s": 1e-6, "solver.max_steps": 1999}))
+    assert r.status is rcsim.Status.FAILED and r.stats["failed_calls"] == 1
+    assert _evaluations(r) == "0 evaluations (and 1 failed call, not counted)"
+    sampled = rcsim.run(load_config(CONFIGS / "fc1_avsc.yaml").with_updates(
+        {"duration_s": 0.01, "actuators.sample_rate_hz": 5000.0}))
+    assert _evaluations(sampled) == "evaluations not counted (sampled-data run)"
+
+
 def test_sample_intervals_by_adams_converge_and_are_no_less_accurate_than_bdf():
     """Between samples CVODES runs as Adams-Moulton without a Jacobian (solver.sampled: adams,
     the default): against a BDF run at rtol 1e-12, both methods' errors fall as the tolerance

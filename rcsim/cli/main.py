@@ -55,10 +55,15 @@ def _options(
 
 
 def _evaluations(result: Result) -> str:
-    """The run's right-hand-side evaluations; a sampled-data run integrates one held interval per
-    call of a mapped function, whose calls CasADi does not count."""
-    nfev = int(result.stats.get("nfev", 0))
-    return f"{nfev} evaluations" if nfev else "evaluations not counted (sampled-data run)"
+    """The run's right-hand-side evaluations in its main integrator calls; a sampled-data run
+    integrates one held interval per call of a mapped function, whose calls CasADi does not
+    count, and a call that failed reports no counts."""
+    stats = result.stats
+    if "sample_intervals" in stats:
+        return "evaluations not counted (sampled-data run)"
+    failed = int(stats.get("failed_calls", 0))
+    return f"{int(stats.get('nfev', 0))} evaluations" + (
+        f" (and {failed} failed call{'s' if failed > 1 else ''}, not counted)" if failed else "")
 
 
 def print_summary(result: Result, out: Path | None = None) -> None:

@@ -40,8 +40,8 @@ class Status(Enum):
                 "maneuver, or relax region.theta_max_deg / region.det_G1_min"
             ),
             Status.FAILED: (
-                "the integrator or the law failed; try a tighter solver.rtol, a stiff method "
-                "(solver.method: Radau) or a larger solver.max_steps; the discontinuous "
+                "the integrator or the law failed; try a tighter solver.rtol, the other SUNDIALS "
+                "method (solver.method: idas) or a larger solver.max_steps; the discontinuous "
                 "switching: sgn needs actuators.sample_rate_hz (or use sat)"
             ),
         }[self]
@@ -54,8 +54,8 @@ class Result:
     ``signals`` maps names to arrays (N,) or (N, k) (``t`` the times);
     ``status``/``status_detail`` say how and when the run ended (``t_stop``);
     ``attrs`` holds run metadata and the true analysis values (``w_a_true``, ``u_s1_true``,
-    ``S``, ``Ds``, ``Us``); ``stats`` solver statistics (``nfev``, ``naccept``, ``nreject``,
-    ``wall_s``).
+    ``S``, ``Ds``, ``Us``); ``stats`` solver statistics (``nsteps``, ``nfev``, ``njev``, ...,
+    ``wall_s``: docs/solvers.md, "Statistics").
     """
 
     name: str

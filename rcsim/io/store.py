@@ -19,7 +19,7 @@ Layout (format ``rcsim-run/2``; ``rcsim-run/1``, before signals had roles, is st
                            panel), ``true_value`` (an estimate's true value, when known);
                            ``t`` is a dimension scale attached to every signal's first
                            axis; (N, k) signals carry ``columns`` (their k columns' names)
-    /solver                attrs: method, nsteps, nfev, njev, nlinsetups, ... integration_s,
+    /solver                attrs: method, nsteps, nfev, njev, nniters, ... integration_s,
                            build_s, wall_s (:mod:`rcsim.sim.integrate`)
 
 A file is written under a temporary name in the target directory and renamed into place,

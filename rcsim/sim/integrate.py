@@ -384,6 +384,21 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
     return t_a + b, xb, int(np.argmin(np.where(np.isnan(m), -np.inf, m)))
 
 
+def _outside_at_start(loop: ClosedLoop, t0: float, y0: np.ndarray, p: np.ndarray, u0: np.ndarray,
+                      stats: dict) -> Trajectory | None:
+    """A run whose initial state is outside the region (or past a stop bound, or the law's
+    margin) stops where it starts, naming the margin; None if the state is inside."""
+    O = _outputs(loop, np.array([t0]), y0[None, :], p, u0[None, :])
+    m = O[0, loop.outputs["margins"].slice]
+    low = np.where(np.isnan(m), -np.inf, m)
+    if np.min(low) > 0.0:
+        return None
+    which = MARGINS[int(np.argmin(low))]
+    return Trajectory(Outcome.LAW_MARGIN if which == "law" else Outcome.LEFT_REGION, np.array([t0]),
+                      y0[None, :].copy(), u0[None, :].copy(), O, float(t0), which,
+                      f"the initial state is outside the region (t = {t0:.4g} s)", stats)
+
+
 # --- continuous runs -----------------------------------------------------------------------------
 
 
@@ -455,6 +470,10 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     U = np.tile(u0, (m, 1))
     O = np.empty((m, loop.outputs.n))
     stats: dict[str, Any] = {"chunks": 0}
+    outside = _outside_at_start(loop, float(t_out[0]), Y[0], p, U[0], stats)
+    if outside is not None:
+        return outside
+    O[0] = _outputs(loop, t_out[:1], Y[:1], p, U[:1])[0]
     key = _key(settings)
     budgeted = _budgeted(key, MAIN_STEP_BUDGET)  # None: the budget would not lower the limit
     i0, full = 0, budgeted is None
@@ -469,16 +488,14 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
             call({0: f64(Y[i0]), 2: p_seg, 3: f64(U[i0])}, {0: Y[i0 + 1:i1 + 1]})
         except RuntimeError as exc:
             failure = _flag(exc)
+            stats["failed_calls"] = stats.get("failed_calls", 0) + 1  # CasADi counts none of its work
         _add_stats(stats, call)
         stats["chunks"] += 1
         good = np.isfinite(Y[i0 + 1:i1 + 1]).all(axis=1)
         last = i0 + (int(np.argmin(good)) if not good.all() else k)  # last row reached
-        first = 0 if i0 == 0 else i0 + 1  # the first chunk also checks the initial state
+        first = i0 + 1
         O[first:last + 1] = _outputs(loop, t_out[first:last + 1], Y[first:last + 1], p, U[first:last + 1])
         bad = np.flatnonzero(_margin_rows(loop, O[first:last + 1]) <= 0.0)
-        if bad.size and first + bad[0] == 0:
-            return Trajectory(Outcome.LEFT_REGION, t_out[:1], Y[:1], U[:1], O[:1], float(t_out[0]), None,
-                              f"the initial state is outside the region (t = {t_out[0]:.4g} s)", stats)
         if bad.size:
             return _exit_result(loop, settings, t_out, Y, U, O, first + int(bad[0]), p, stats)
         if failure is not None and failure[0] is Outcome.MAX_STEPS and not full:
@@ -541,9 +558,10 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
                               "max_num_steps": min(opts.get("max_num_steps", ADAMS_MAX_STEPS),
                                                    ADAMS_MAX_STEPS)}.items()))
         stats["bdf_chunks"] = 0
+    outside = _outside_at_start(loop, float(grid[0]), X[0], p, Um[0], stats)
+    if outside is not None:
+        return outside
     stop, failure, last = None, None, 0  # first grid point outside; SUNDIALS' error; last point reached
-    if _margins(loop, grid[0:1], X[0:1], p, Um[0:1])[0] <= 0.0:
-        stop = 0
     j0, single = 0, False  # single: one interval per call from here (a call failed; see below)
     while stop is None and failure is None and j0 < n_int:
         j1 = min(n_int, j0 + (1 if single else _chunk(settings, grid, SAMPLED_CHUNK, stats["chunks"])))
@@ -594,9 +612,6 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
     if stop is None:
         return Trajectory(Outcome.SUCCESSFUL, t, Y, U, O, float(t[-1]), None, f"ran to t = {t[-1]:.4g} s",
                           stats)
-    if stop == 0:
-        return Trajectory(Outcome.LEFT_REGION, t, Y, U, O, float(grid[0]), None,
-                          f"the initial state is outside the region (t = {grid[0]:.4g} s)", stats)
     if failure is None and is_sample[stop] and np.all(np.isfinite(X[stop])) and _margins(
             loop, grid[stop:stop + 1], X[stop:stop + 1], p, Um[stop - 1:stop])[0] > 0.0:
         # inside with the memory held up to the sample, outside with the one it set (a command
@@ -628,6 +643,9 @@ def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
     xdot, J = np.empty(loop.n), np.empty((loop.n, loop.n))
     counts = {"nfev": 0, "njev": 0}
     u0 = f64(u0)
+    outside = _outside_at_start(loop, float(t_out[0]), f64(y0), p, u0, counts)
+    if outside is not None:
+        return outside
     sp = loop.functions.ode.jacobian().sparsity_out(1)
 
     def fun(t, y):
@@ -658,7 +676,7 @@ def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
                     rtol=settings.rtol, atol=settings.atol, **with_jac,
                     max_step=settings.max_step_s if settings.max_step_s is not None else np.inf)
     Y, t = sol.y.T, sol.t
-    stats = {**counts, "nlu": int(sol.nlu), "naccept": int(sol.t.size)}
+    stats = {**counts, "nlu": int(sol.nlu)}  # solve_ivp does not report its steps
     U = np.tile(u0, (len(t), 1))
     if sol.status == 1:
         t_exit, y_exit = float(sol.t_events[0][0]), sol.y_events[0][0]

@@ -51,13 +51,14 @@ def describe(traj: Trajectory, case: Case) -> tuple[Status, str]:
     reg = case.config.region
     fmt = {"t": t, "thmax": reg.theta_max_deg, "dmin": reg.det_G1_min, "dmax": reg.deflection_max_deg,
            "emax": reg.tracking_max_deg}
+    at_start = "the initial state is outside the region: " if len(traj.t) == 1 else ""  # a stop at t0
     if traj.outcome is Outcome.SUCCESSFUL:
         return Status.COMPLETED, traj.detail
     if traj.outcome is Outcome.LAW_MARGIN:
-        return Status.FAILED, case.law_spec.margin_message.format(**fmt)
+        return Status.FAILED, at_start + case.law_spec.margin_message.format(**fmt)
     if traj.outcome is Outcome.LEFT_REGION and traj.exit in _EXITS:
         status, template = _EXITS[traj.exit]
-        return status, template.format(**fmt)
+        return status, at_start + template.format(**fmt)
     advice = f" ({traj.outcome.advice})" if traj.outcome.advice else ""
     return Status.FAILED, f"{traj.outcome.message} {traj.detail}{advice}"
 
