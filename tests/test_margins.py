@@ -51,6 +51,28 @@ def test_third_order_lag_has_its_closed_form_margins():
     assert c.delay_margin_s == pytest.approx(math.radians(pm) / wc, rel=1e-9)
 
 
+def test_the_bandwidth_is_the_highest_of_several_crossovers():
+    """The backstepping law with B known: at t = 0 its pitch loop (opened at delta_e) crosses
+    |L| = 1 three times (0.61, 3.1 and 9.1 rad/s: down, up, down), its phase margin at the
+    lowest. The bandwidth a cap bounds is the highest, above which |L| < 1; the protocol read
+    crossover_radps, the phase margin's: 0.61 rad/s, while |L| > 1 between 3.1 and 9.1 rad/s."""
+    from rcsim.experiments.margins import loops_of
+    from rcsim.sim.case import build_case
+    from rcsim.sim.linear import linearise
+
+    case = build_case(rcsim.load_config(CONFIGS / "fc1_backstepping_known.yaml"))
+    lo = loops_of(linearise(case, 0.0, case.y0), per_decade=20)
+    pitch = lo.classical[lo.channels.index("delta_e")]
+    assert len(pitch.gain_crossovers) == 3 and pitch.crossover_radps == min(pitch.gain_crossovers)
+    assert pitch.bandwidth_radps == max(pitch.gain_crossovers) == pytest.approx(9.10, abs=0.01)
+    mag = np.abs(lo.response[:, lo.channels.index("delta_e")])  # the pitch loop, the others closed
+    assert np.all(mag[lo.w > 1.001 * pitch.bandwidth_radps] < 1.0)
+    assert np.any(mag[(lo.w > 3.1) & (lo.w < 9.1)] > 1.0)
+    for c in lo.classical:  # one crossover: the two readings agree
+        if len(c.gain_crossovers) == 1:
+            assert c.bandwidth_radps == c.crossover_radps
+
+
 def test_an_integrator_loop_has_90_degrees_and_the_disk_of_size_two():
     # L = w_c / s: PM 90 deg, DM (pi/2)/w_c, no phase crossover; S - 1/2 = (s - w_c) / (2 (s + w_c)),
     # of modulus 1/2 at every frequency: alpha = 2, the disk's GM infinite and PM 2 atan(1) = 90 deg

@@ -139,6 +139,13 @@ class Classical:
     gain_crossovers: tuple[float, ...]
     phase_crossovers: tuple[float, ...]
 
+    @property
+    def bandwidth_radps(self) -> float:
+        """The highest gain crossover (rad/s; NaN with none): above it ``|L| < 1`` on the grid.
+        What a bandwidth cap bounds; ``crossover_radps``, the phase margin's, is the crossover
+        with the smallest ``|PM|``, which of several may be a lower one."""
+        return max(self.gain_crossovers) if self.gain_crossovers else math.nan
+
 
 def _crossings(f: Callable[[float], float], w: np.ndarray, values: np.ndarray) -> list[float]:
     """The roots of ``f`` bracketed by sign changes of ``values = f(w)`` on the grid, refined

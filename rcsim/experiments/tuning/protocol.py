@@ -24,10 +24,10 @@ entry), each flown on the nominal airframe and on the campaign's first ``draws``
 the sweep engine (one sweep file per law): ``budget x (1 + draws)`` runs for every law. Then,
 per point (every quantity from those runs: the two selections below cost no further run):
 
-- **per-axis bandwidth**: the loop-at-a-time crossover of each actuator channel (roll:
-  delta_a, yaw: delta_r, pitch: delta_e) of the loop opened at the actuator inputs at t = 0
-  (:mod:`rcsim.experiments.margins`); the point is over the cap if any axis's crossover exceeds
-  ``actuator_radps / factor``;
+- **per-axis bandwidth**: the highest loop-at-a-time gain crossover of each actuator channel
+  (roll: delta_a, yaw: delta_r, pitch: delta_e) of the loop opened at the actuator inputs at
+  t = 0 (:mod:`rcsim.experiments.margins`; above it ``|L| < 1``); the point is over the cap if
+  any axis's bandwidth exceeds ``actuator_radps / factor``;
 - **robust objective**: the ``quantile`` over the airframes of J = max(peak |phi - phi_ref|,
   peak |alpha - alpha_ref|, peak |beta|) (the campaign's measure);
 - **feasible**: under the cap, and on every airframe the run completed, every deflection within
@@ -167,14 +167,15 @@ def sobol_points(ranges: dict[str, list[float]], n: int, seed: int) -> list[dict
 
 
 def crossovers(cfg: Config) -> tuple[float, float, float]:
-    """Each axis's loop-at-a-time crossover (rad/s) at t = 0 (NaN where the loop has none)."""
+    """Each axis's loop-at-a-time bandwidth (rad/s) at t = 0: its highest gain crossover
+    (:attr:`rcsim.sim.margins.Classical.bandwidth_radps`; NaN where the loop has none)."""
     from ...sim.case import build_case
     from ...sim.linear import linearise
     from ..margins import loops_of
 
     case = build_case(cfg, "<protocol>")
     lo = loops_of(linearise(case, 0.0, case.y0), per_decade=20)
-    return tuple(float(c.crossover_radps) for c in lo.classical)  # type: ignore[return-value]
+    return tuple(float(c.bandwidth_radps) for c in lo.classical)  # type: ignore[return-value]
 
 
 @dataclass
