@@ -288,8 +288,9 @@ def test_the_main_calls_step_budget_never_moves_a_stop(monkeypatch):
     Where the budget ends it and a margin is crossed (the inversion's estimate of B turning
     singular), the run stops there: the same stop to the bit as with the full budget, which
     takes all its steps into the singularity first. Where none is crossed (a budget of 3 steps
-    ends every call), the chunk is integrated again with the full budget: the run is the
-    unbudgeted run to the bit, whole or in chunks. Slow (about 2 s): the singular run once with
+    ends the first call), that chunk and the later ones are integrated with the full budget (a
+    budget ended once without a crossing is not tried again): the run is the unbudgeted run to
+    the bit, whole or in chunks. Slow (about 2 s): the singular run once with
     the full budget, 20,000 steps into the singularity (the shipped 50,000 took 2.5-4 s)."""
     singular = load_config(CONFIGS / "demo_sdu_adaptive_inverse.yaml").with_updates(
         {"solver.max_steps": 20_000})
@@ -313,7 +314,8 @@ def test_the_main_calls_step_budget_never_moves_a_stop(monkeypatch):
         redone = rcsim.run(cfg)
         assert plain.status is redone.status is rcsim.Status.COMPLETED
         calls = 1 if chunk is None else 4  # chunks of 1, 2, 4, 8, ... intervals up to 0.2 s
-        assert redone.stats["budget_ended"] == redone.stats["chunks"] == plain.stats["chunks"] >= calls
+        # the first call the budget ends, none crossed: it and every later chunk in full
+        assert redone.stats["budget_ended"] == 1 and redone.stats["chunks"] == plain.stats["chunks"] >= calls
         assert all(np.array_equal(redone.signals[k], v) for k, v in plain.signals.items())
 
 

@@ -19,7 +19,7 @@ statistics. What it does besides calling the integrator:
 - **Failures.** An integrator error keeps the output rows reached before it (CasADi writes
   them into the caller's buffer) and reports SUNDIALS' flag with advice. A call first gets
   :data:`MAIN_STEP_BUDGET` steps per output interval: where that ends it, a margin crossed in
-  that interval stops the run, and otherwise the chunk is integrated again in full.
+  that interval stops the run, and otherwise the chunk and the rest are integrated in full.
 - **Sampled-data control** (zero-order hold): the merged grid of sample instants and output
   times is run as one CasADi ``mapaccum`` of "integrate one interval with the held command,
   then sample": no Python per sample.
@@ -293,7 +293,9 @@ the interval where it ended, the run stops there, found by the same search from 
 as the full budget's failure in that interval would run (an inversion law's estimate of B
 turning singular: the full budget's 50,000 steps into the singularity took 2.5-4 s).
 Otherwise the chunk is integrated again with the full budget, which repeats the budgeted
-call's steps exactly and goes on."""
+call's steps exactly and goes on, and so are the run's later chunks (an interval that needs
+more steps than the budget is no singularity, and cutting and searching each chunk would cost
+more than the budget saves)."""
 
 
 def _trial(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndarray, u: np.ndarray, t_a: float,
@@ -505,8 +507,10 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
             stop = _stop_between(loop, settings, t_out, Y, U, last + 1, p, stats, failure)
             if stop[4].exit is not None and _margin_rows(loop, stop[3][None, :])[0] <= 0.0:
                 return _ended(t_out, Y, U, O, last + 1, stop)
-            stats["chunks"] -= 1  # none crossed: the chunk again with the full budget
-            full = True
+            # none crossed: the chunk again, and the rest, with the full budget (intervals that
+            # need more steps than the budget would have every chunk cut and searched again)
+            stats["chunks"] -= 1
+            full, budgeted = True, None
             continue
         if failure is not None or last < i1:  # the integrator stopped after row `last`: where, and why?
             return _exit_result(loop, settings, t_out, Y, U, O, last + 1, p, stats, failure)
