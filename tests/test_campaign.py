@@ -101,6 +101,36 @@ scatter: {{default: {{relative: 0.2}}}}
     assert runner.invoke(app, ["campaign", str(spec), "--out", str(out)]).exit_code == 2  # no overwrite
 
 
+def test_a_draw_scales_the_configs_own_coefficients_and_keeps_its_other_overrides(tmp_path):
+    """A controller config's coefficient_overrides (the demo's reversed rudder, n_dr = 6.51) and
+    the campaign's fixed ones are the airframe the draws scatter: every run flies factor x the
+    config's own value, and keeps the overrides of coefficients not scattered. Before, a draw
+    scaled the bare flight condition's coefficients and replaced the config's overrides: the
+    demo's runs had n_dr = -6.56..-6.67 (FC1's sign), and fixed: {l_da: -40} was lost."""
+    spec = write_yaml(tmp_path / "camp.yaml", f"""
+seed: 1
+draws: 3
+controllers:
+  demo: {CONFIGS / 'demo_sdu_adaptive.yaml'}
+  avsc: {CONFIGS / 'fc1_avsc.yaml'}
+fixed: {{duration_s: 1.0}}
+scatter: {{default: {{relative: 0.0}}, coefficients: {{n_dr: {{relative: 0.1}}, l_p: {{relative: 0.1}}}}}}
+""")
+    plan = load_campaign(spec)
+    for cfg in plan.configs:
+        d = plan.draws[int(cfg.name.rsplit("draw", 1)[1])]
+        own = rcsim.load_case(CONFIGS / ("demo_sdu_adaptive.yaml" if "_demo_" in cfg.name
+                                         else "fc1_avsc.yaml"))
+        c = rcsim.load_case(cfg).aircraft.coefficients
+        assert c.n_dr == pytest.approx(own.aircraft.coefficients.n_dr * d.factors["n_dr"], rel=1e-12)
+        assert c.l_p == pytest.approx(FC1.coefficients.l_p * d.factors["l_p"], rel=1e-12)
+        assert c.l_da == FC1.coefficients.l_da  # not scattered: the config's own
+    assert all(rcsim.load_case(c).aircraft.coefficients.n_dr > 0 for c in plan.configs if "_demo_" in c.name)
+    fixed = write_yaml(tmp_path / "fixed.yaml", spec.read_text().replace(
+        "fixed: {duration_s: 1.0}", "fixed: {duration_s: 1.0, coefficient_overrides: {l_da: -40.0}}"))
+    assert all(rcsim.load_case(c).aircraft.coefficients.l_da == -40.0 for c in load_campaign(fixed).configs)
+
+
 @pytest.mark.parametrize("text,key", [
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\n", "controllers.a"),
     ("seed: 1\ndraws: 0\ncontrollers: {a: nope.yaml}\n", "draws"),

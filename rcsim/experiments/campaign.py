@@ -26,8 +26,9 @@ factor with spread ``r``: ``uniform`` ``U(1 - r, 1 + r)``, ``normal`` ``1 + r N(
 change a sign for r > 0.3 or so), ``lognormal`` ``exp(r N(0, 1))`` (never does). Sign flips
 then negate each listed entry of B with the given probability; with
 ``preserve_minor_signs`` a flip pattern that changes the sign of a leading minor of B is
-redrawn (the SDU laws assume the signs are known). Each controller's plant gets
-``coefficient_overrides`` = factor x its own aircraft's coefficient.
+redrawn (the SDU laws assume the signs are known). Each controller's plant gets its config's
+``coefficient_overrides`` and, over them, factor x its own aircraft's coefficient (the config's
+override where it has one: :func:`rcsim.model.aircraft.flown_aircraft`).
 
 The runs go through the sweep engine (:mod:`rcsim.experiments.sweeps`): the same plan, executors,
 journal and ``--resume``; the campaign file is a sweep file with axes ``controller`` x ``draw``
@@ -59,10 +60,9 @@ from ..io.config import Config, load_config
 from ..io.lock import output_lock
 from ..io.result import Status
 from ..io.store import check_writable, code_provenance, write_bytes
-from ..model.aircraft import COEFFICIENT_NAMES, Aircraft
+from ..model.aircraft import COEFFICIENT_NAMES, Aircraft, flown_aircraft
 from ..model.plant import B_ENTRIES
 from ..plotting.sweeps import campaign_figures
-from ..sim.case import resolve_aircraft
 from ..sim.metrics import METRICS
 from .sweeps.engine import run_sweep
 from .sweeps.plan import (
@@ -218,16 +218,18 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
         except ConfigError as exc:
             raise CampaignError(p, f"controllers.{label}", str(exc)) from None
     first = next(iter(bases.values()))
-    reference = resolve_aircraft(first)
+    reference = flown_aircraft(first)
     draws = tuple(draw(spec, i, reference) for i in range(spec.draws))
     name = spec.name or p.stem
     axes = (Axis("controller", tuple(bases), "list"), Axis("draw", tuple(range(spec.draws)), "list"))
     points = points_of(axes, "grid")
-    aircraft = {label: resolve_aircraft(cfg) for label, cfg in bases.items()}
+    aircraft = {label: flown_aircraft(cfg) for label, cfg in bases.items()}
     configs = []
     for i, pt in enumerate(points):
-        configs.append(bases[pt["controller"]].with_updates(
-            {"coefficient_overrides": draws[pt["draw"]].overrides(aircraft[pt["controller"]]),
+        base = bases[pt["controller"]]
+        configs.append(base.with_updates(
+            {"coefficient_overrides": {**base.coefficient_overrides,
+                                       **draws[pt["draw"]].overrides(aircraft[pt["controller"]])},
              "name": f"{name}_{pt['controller']}_draw{pt['draw']}"}, str(p)))
         if progress is not None and (i + 1) % PROGRESS_EVERY == 0:
             progress(i + 1, n_runs)

@@ -41,7 +41,7 @@ import numpy as np
 from ..base.errors import InputError
 from ..io.config import Config, config_to_yaml
 from ..io.store import code_provenance, write_hdf5
-from ..model.aircraft import resolve_aircraft
+from ..model.aircraft import flown_aircraft
 from .campaign import CampaignSpec, Draw, Success, draw, succeeded
 from .sweeps.engine import run_point
 
@@ -242,7 +242,7 @@ def draws_of(spec: CampaignSpec | None, n: int, base: Config
     (:func:`rcsim.experiments.campaign.draw`: the same draws the campaign runs)."""
     if spec is None or n == 0:
         return (), ()
-    aircraft = resolve_aircraft(base)
+    aircraft = flown_aircraft(base)
     ds = tuple(draw(spec, i, aircraft) for i in range(n))
     return tuple(d.overrides(aircraft) for d in ds), ds
 

@@ -284,6 +284,12 @@ def resolve_aircraft(ref) -> Aircraft:
     return load_parameter_file(ref.parameter_file)
 
 
+def flown_aircraft(cfg) -> Aircraft:
+    """The aircraft a config flies: :func:`resolve_aircraft`'s with the config's
+    ``coefficient_overrides`` applied (what a campaign's draw scales)."""
+    return resolve_aircraft(cfg).with_coefficients(**cfg.coefficient_overrides)
+
+
 def known_of(c: Coefficients) -> Known:
     """The :class:`Known` part of a coefficient set (``g0/V``, ``alpha0``, ``theta0``)."""
     return Known(gV=c.gV, alpha0=c.alpha0, theta0=c.theta0)

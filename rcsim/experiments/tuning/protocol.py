@@ -355,9 +355,9 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
         base = load_base(str(p), label, base_path, spec.fixed, overrides)
         for key, pair in law.ranges.items():
             check_range(base, key, pair, p, f"laws.{label}.ranges.{key}")
-        from ...model.aircraft import resolve_aircraft
+        from ...model.aircraft import flown_aircraft
 
-        aircraft = resolve_aircraft(base)
+        aircraft = flown_aircraft(base)
         airframes = _airframes(campaign, spec.draws, aircraft)
         points = sobol_points(law.ranges, spec.budget, spec.seed)
         configs = []
@@ -525,7 +525,7 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
     delay margins, the same-delay margin, the disk margin) and, with ``realistic``, how many of
     the airframes it succeeds on under that profile (runs through the engine's ``run_point``)."""
     from ...io.profile import load_profile, profile_overrides
-    from ...model.aircraft import resolve_aircraft
+    from ...model.aircraft import flown_aircraft
     from ...sim.case import build_case
     from ...sim.linear import linearise
     from ..margins import loops_of
@@ -552,7 +552,7 @@ def evaluate_chosen(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, path: P
                 "disk_phase_margin_deg": lo.disk.phase_margin_deg}
             if prof is not None:
                 real = apply_fixed(cfg, prof, "realistic", "", TuningError)
-                aircraft = resolve_aircraft(real)
+                aircraft = flown_aircraft(real)
                 airframes = _airframes(campaign, spec.draws, aircraft)
                 ok = 0
                 for j, over in enumerate(airframes):
