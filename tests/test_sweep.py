@@ -13,6 +13,7 @@ from conftest import CONFIGS, write_yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
+import rcsim
 from rcsim.base.errors import ResultFileError, SweepError
 from rcsim.experiments.executors import ExecutorError, LocalExecutor, limit_blas_threads, make_executor
 from rcsim.experiments.sweeps.engine import run_point, run_sweep
@@ -332,6 +333,42 @@ def test_resume_refuses_a_journal_of_another_sweep(tmp_path):
         run_sweep(other, target, executor=LocalExecutor(1), resume=True)
     run_sweep(other, target, executor=LocalExecutor(1), force=True)
     assert read_sweep(target).params["controller.gamma[1]"].max() == 5.0
+
+
+def test_the_fingerprint_covers_every_runs_config_and_its_parameter_file(tmp_path):
+    """A resume reuses a journal or a finished file only for the same runs. The fingerprint
+    hashed the base config and the axes: a campaign's second controller, a protocol's Sobol
+    points (its axes are indices) and a parameter file's contents could change unseen, and the
+    old results came back as the new ones (a campaign whose nominal VSC went from K = 2 to 5,000
+    reported the K = 2 runs). Now every run's config and the parameter files' contents count,
+    and a finished file of another sweep is refused, not returned."""
+    from rcsim.experiments.sweeps.plan import Axis, Plan, points_of
+
+    base = load_config(CONFIGS / "fc1_avsc.yaml")
+    axes = (Axis("point", (0, 1), "list"),)
+
+    def plan(configs):
+        return Plan.build(name="p", description="", source="s", base_path=CONFIGS / "fc1_avsc.yaml",
+                          base=base, spec=base, mode="grid", axes=axes, points=points_of(axes, "grid"),
+                          configs=configs)
+
+    same = plan([base, base.with_updates({"controller.C1": 4.0})])
+    assert same.fingerprint == plan([base, base.with_updates({"controller.C1": 4.0})]).fingerprint
+    assert same.fingerprint != plan([base, base.with_updates({"controller.C1": 5.0})]).fingerprint
+    data = tmp_path / "air.yaml"
+    data.write_text((Path(rcsim.__file__).parent / "data" / "fc1.yaml").read_text())
+    on_file = base.with_updates({"flight_condition": None, "parameter_file": str(data)})
+    before = plan([on_file, on_file]).fingerprint
+    data.write_text(data.read_text().replace("l_p: -3.933", "l_p: -4.0", 1))
+    assert "l_p: -4.0" in data.read_text()
+    assert plan([on_file, on_file]).fingerprint != before
+    # a finished file of another sweep is refused on --resume, kept, and replaced with --force
+    first = load_spec(spec(tmp_path, FAST, base=ADAPTIVE))
+    target = run_sweep(first, tmp_path / "s.h5", executor=LocalExecutor(1)).path
+    other = load_spec(spec(tmp_path, FAST.replace("[1, 3]", "[1, 5]"), base=ADAPTIVE, name="other.yaml"))
+    with pytest.raises(SweepError, match="holds a different sweep"):
+        run_sweep(other, target, executor=LocalExecutor(1), resume=True)
+    assert read_sweep(target).params["controller.gamma[1]"].max() == 3.0
 
 
 def test_existing_output_is_not_overwritten_without_force(tmp_path):

@@ -146,9 +146,14 @@ def _run_locked(plan: Plan, out: Path, executor: Executor | None, resume: bool, 
                 progress: Callable[[SweepProgress], None] | None, start: float) -> SweepOutcome:
     journal = Journal(out)
     fp = plan.fingerprint
-    if resume and out.exists() and file_fingerprint(out) == fp:
-        journal.remove()
-        return SweepOutcome(out, read_records(out), 0, plan.n_runs, time.perf_counter() - start, True)
+    if resume and out.exists():
+        found = file_fingerprint(out)  # None: not a readable sweep file (check_writable below says so)
+        if found == fp:
+            journal.remove()
+            return SweepOutcome(out, read_records(out), 0, plan.n_runs, time.perf_counter() - start, True)
+        if found is not None and not force:
+            raise SweepError(out, "fingerprint", "holds a different sweep (the spec, a config or a parameter "
+                             "file changed since it was written); pass --force to overwrite it")
     if journal.exists() and not resume and not force:
         raise SweepError(out, None, f"an interrupted sweep's journal is in {journal.dir}; "
                          "pass --resume to continue it or --force to start over")

@@ -76,7 +76,7 @@ class Journal:
             raise SweepError(self.path, None, "not an rcsim sweep journal; pass --force to start over")
         if header.get("fingerprint") != fingerprint:
             raise SweepError(self.path, "fingerprint", "the journal belongs to a different sweep (the "
-                             "spec or the base config changed); pass --force to start over")
+                             "spec, a config or a parameter file changed); pass --force to start over")
         done: dict[int, RunRecord] = {}
         for n, line in enumerate(lines[1:], start=2):
             try:

@@ -134,12 +134,21 @@ class Plan:
 
     @property
     def fingerprint(self) -> str:
-        """A hash of what the runs compute (base config, points, kept histories): a journal or a
-        finished file belongs to this sweep only if the fingerprints agree."""
-        blob = json.dumps({"base": self.base_yaml, "mode": self.mode,
-                           "axes": [[a.key, list(a.values)] for a in self.axes],
-                           "histories": list(self.histories)}, sort_keys=True)
-        return hashlib.sha256(blob.encode()).hexdigest()[:32]
+        """A hash of what the runs compute: the base config, the points, the kept histories,
+        every run's config (a campaign's or a protocol's runs are not its base at its points:
+        their axes are labels and indices) and the contents of the parameter files they read.
+        A journal or a finished file belongs to this sweep only if the fingerprints agree."""
+        h = hashlib.sha256(json.dumps({"base": self.base_yaml, "mode": self.mode,
+                                       "axes": [[a.key, list(a.values)] for a in self.axes],
+                                       "histories": list(self.histories)}, sort_keys=True).encode())
+        for cfg in self.configs:  # 5 us a config
+            h.update(cfg.model_dump_json().encode())
+        for name in sorted({c.parameter_file for c in self.configs if c.parameter_file is not None}):
+            try:
+                h.update(Path(name).read_bytes())
+            except OSError:  # the runs will say so
+                h.update(f"unreadable {name}".encode())
+        return h.hexdigest()[:32]
 
     def describe(self, index: int) -> str:
         """``gamma1=0.1, gamma2=1`` for run ``index``."""
