@@ -17,7 +17,7 @@ Layout::
     /runs/status_detail   (n_runs,) what happened and when (the exception text for a crash)
     /runs/t_stop_s, /runs/wall_s, /runs/nfev    (n_runs,)
     /runs/stiffness_per_s (n_runs,) largest |eigenvalue| of the closed loop's Jacobian at t = 0
-                          (``solver.method: auto``; NaN otherwise, and in files written before it)
+                          (NaN if it could not be computed, and in files written before it)
     /metrics/<name>       (n_runs,) one dataset per metric, attrs units, description; NaN
                           where a run produced no result
     /histories/<i>        kept runs, each group laid out as an ``rcsim-run/1`` file's root

@@ -24,7 +24,8 @@ class RunRecord:
     """How one run of a sweep ended and its metrics; ``result`` when its histories are kept.
 
     ``stiffness_per_s`` is the largest |eigenvalue| of the closed loop's Jacobian at t = 0 (the
-    z2 loop's bandwidth for the laws that have one; ``solver.method: auto`` only, else NaN)."""
+    z2 loop's bandwidth for the laws that have one; exact, from CasADi's AD, for every method;
+    NaN only if it cannot be computed: :func:`rcsim.sim.linear.stiffness`)."""
 
     index: int
     status: Status

@@ -80,7 +80,7 @@ def _match(law: LawPlan, procedure: Procedure, reference: LawResult, primary: tu
         path, land = primary
     if not math.isfinite(s_ref):
         return Matched(m.reference, s_ref, m.factor, path, land, None,
-                       f"the reference {m.reference} has no stiffness estimate (solver.method must be auto)")
+                       f"the reference {m.reference} has no stiffness estimate (its stiffness_per_s is NaN)")
     try:
         sel = select(land, procedure, extra=(band(s_ref, m.factor),), what=f"{law.label} (matched)")
     except NoFeasiblePointError as exc:

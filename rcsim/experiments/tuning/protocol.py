@@ -36,8 +36,10 @@ per point (every quantity from those runs: the two selections below cost no furt
 The chosen point minimises the robust objective among the feasible; points within 1 % of it are
 equally good and the one with the lowest largest crossover is chosen (the gentlest). The same
 choice without the cap is reported beside it (``uncapped``). A matched pair (``match.pairs``:
-law -> reference) is the law's best feasible point whose per-axis crossovers are each within
-``match.factor`` of the reference's chosen point's (capped, and uncapped). The runs stop early
+law -> reference) is a feasible point of the law and a feasible point of the reference whose
+per-axis bandwidths are each within ``match.factor`` of each other, the pair with the best worse
+robust objective of the two (:func:`matched_pair`; capped, and uncapped). The reference's point
+of the pair is in general not its chosen one: the report names both points. The runs stop early
 once a deflection exceeds twice the campaign's limit (:func:`rcsim.experiments.frontier.stopped`,
 its tracking bound removed so that J is measured): such a point is infeasible either way.
 """

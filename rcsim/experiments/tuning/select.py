@@ -253,8 +253,9 @@ def _candidate(land: Landscape, i: int, J: np.ndarray, constraints: Sequence[Con
 
 
 PREFER_DIGITS = 3
-"""Significant digits to which the ``prefer`` quantities are compared: their last digits are
-estimation noise (the stiffness is a power iteration on finite differences), not a preference."""
+"""Significant digits to which the ``prefer`` quantities are compared: points whose values agree
+to these digits are equally preferred (the stiffness is exact now, from AD, but the rule was set
+when it was a power iteration on finite differences, and the shipped tunings were chosen by it)."""
 
 
 def _sort_key(v: float) -> float:
