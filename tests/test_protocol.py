@@ -142,7 +142,12 @@ def test_one_config_is_the_protocol_of_its_law(tmp_path):
     assert law["uncapped"]["gains"] == points[best] and law["uncapped"]["robust_objective_deg"] == J[best]
     tuned = rcsim.load_config(out / "vsc_protocol_uncapped.yaml")
     assert pytest.approx([points[best]["controller.K"]] * 3) == tuned.controller.K and tuned.duration_s == 0.5
-    assert not (out / "frontiers.h5").exists()
+    assert not (out / "frontiers.h5").exists() and "frontiers.h5" not in r.output
+    # an earlier run's frontiers file is not left beside a --force rerun that computes none
+    (out / "frontiers.h5").write_bytes(b"an earlier run's")
+    again = CliRunner().invoke(app, ["tune", str(base), *args, "--force"])
+    assert again.exit_code == 0, again.output
+    assert not (out / "frontiers.h5").exists() and "frontiers.h5" not in again.output
 
 
 @pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),

@@ -247,7 +247,8 @@ def _protocol(protocol, target: Path, over: list[str], overrides: dict, out: Pat
                           f"{o.objective[idx]:.4g} deg, crossovers (roll, yaw, pitch) {bw} rad/s"
                           + _frontier_text(o.extra.get(idx, {}).get("frontiers")),
                           highlight=False, markup=False)
-    console.print(f"wrote {target_dir / 'report.md'}, report.json, tuned.json, frontiers.h5, sweep_*.h5 "
+    frontiers = " frontiers.h5," if (target_dir / "frontiers.h5").exists() else ""
+    console.print(f"wrote {target_dir / 'report.md'}, report.json, tuned.json,{frontiers} sweep_*.h5 "
                   f"and the chosen configs in {configs_dir or target_dir}", highlight=False)
     if update:
         _update_expected(target_dir / "tuned.json", expected)

@@ -418,6 +418,8 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
         from ..frontier import write_frontiers
 
         write_frontiers(report, out_dir / "frontiers.h5", force=True)
+    else:  # no frontiers asked: an earlier run's file (--force, --resume) would misdescribe this one
+        (out_dir / "frontiers.h5").unlink(missing_ok=True)
     stamp = {"created": utc_now_iso(), **code_provenance()}
     written = {}
     expected: dict[str, Any] = {}
