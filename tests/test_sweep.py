@@ -108,6 +108,7 @@ def test_parse_values_ranges_lists_and_single_values():
     assert parse_values("1:2:lin:3") == ((1.0, 1.5, 2.0), "lin")
     assert parse_values("0.1, 1,10") == ((0.1, 1.0, 10.0), "list")
     assert parse_values("0.5") == ((0.5,), "list")
+    assert parse_values("2:2:lin:1") == ((2.0,), "lin")
 
 
 @pytest.mark.parametrize("text, reason", [
@@ -116,6 +117,7 @@ def test_parse_values_ranges_lists_and_single_values():
     ("0.1:100:cubic:4", "malformed range"),
     ("a:100:lin:4", "malformed range"),
     ("0:100:log:4", "needs start and stop > 0"),
+    ("1:10:lin:1", "one value for two ends"),  # both ends included cannot hold: it gave [1]
     ("1,,2", "empty item"),
     ("1,x", "malformed list"),
     ("", "empty"),
@@ -125,10 +127,10 @@ def test_parse_values_rejects(text, reason):
         parse_values(text)
 
 
-@given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.integers(1, 50))
+@given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.integers(2, 50))
 def test_lin_ranges_have_n_values_and_exact_endpoints(start, stop, n):
     v, _ = parse_values(f"{start!r}:{stop!r}:lin:{n}")
-    assert len(v) == n and v[0] == start and (n == 1 or v[-1] == stop)
+    assert len(v) == n and v[0] == start and v[-1] == stop
 
 
 def test_axis_labels_use_the_papers_gamma_numbering():

@@ -60,6 +60,8 @@ def parse_values(text: str, limit: int | None = None) -> AxisValues:
             raise ValueError(f"malformed range {text!r} (start and stop numbers, n an integer)") from None
         if n < 1:
             raise ValueError(f"empty range {text!r} (n = {n})")
+        if n == 1 and start != stop:  # both ends cannot be included: which was meant?
+            raise ValueError(f"range {text!r} has one value for two ends (n = 1): give n >= 2 or one value")
         if limit is not None and n > limit:
             raise TooManyValuesError(n, limit)
         if m["spacing"] == "log":
