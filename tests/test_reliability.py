@@ -139,6 +139,24 @@ def test_reproduce_check_refuses_a_bad_expected_file_before_the_runs(tmp_path, m
     assert not out.exists()
 
 
+def test_reproduce_refuses_any_file_it_would_overwrite_before_the_runs(tmp_path, monkeypatch):
+    """Without --force a reproduction only checked for report.json: a figure or a run file of
+    the user's in --out was replaced (exit 0). Now every file it writes is checked first."""
+    import rcsim.experiments.reproduce as rp
+
+    monkeypatch.setattr(rp, "compile_ahead", _must_not_run)
+    monkeypatch.setattr(rp, "simulate", _must_not_run)
+    out = tmp_path / "paper"
+    for name, what in (("fig2.png", b"my own figure"), ("results/fig2.h5", b"my run")):
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_bytes(what)
+        _one_line(_run("reproduce", "--out", out), f"{out / name}: exists; pass --force to overwrite")
+        assert (out / name).read_bytes() == what
+        (out / name).unlink()
+    assert sorted(p.name for p in out.rglob("*")) == ["results"]
+
+
+# ---------------------------------------------------- item 4: outputs checked before the work
 # ---------------------------------------------------- item 4: outputs checked before the work
 
 

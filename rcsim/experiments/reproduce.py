@@ -30,7 +30,7 @@ from ..base.clock import utc_now_iso
 from ..base.errors import InputError
 from ..io.config import Config, load_config, packaged_configs_dir
 from ..io.result import Result, Status
-from ..io.store import code_provenance, write_bytes, write_result
+from ..io.store import check_writable, code_provenance, write_bytes, write_result
 from ..sim.case import Case
 from ..sim.simulate import compile_ahead, simulate
 from .report import Report, load_paper
@@ -159,6 +159,9 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
         raise InputError(out_dir, None, "already holds a reproduction; pass --force to overwrite it")
     tables, paper = load_tables(), load_paper()
     cases = load_cases(configs_dir, tables)
+    if not force:  # every file it writes, before anything runs
+        for path in outputs(out_dir, cases, tables):
+            check_writable(path, force)
     compile_ahead(cases.values())  # a fresh machine's compiles, two at once, before the first run
     rolls = tables.steady_rolls
     aircraft = {name: case.aircraft for name, case in cases.items()}
@@ -190,6 +193,13 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
     write_bytes(out_dir / "report.md", report.to_markdown(), force=True)
     write_bytes(out_dir / "report.json", report.to_json(), force=True)
     return report, results, measured
+
+
+def outputs(out_dir: Path, cases: Mapping[str, Any], tables: Tables) -> list[Path]:
+    """Every file :func:`reproduce` writes into ``out_dir``: the runs, the figures, the report."""
+    return ([out_dir / "results" / f"{name}.h5" for name in cases]
+            + [out_dir / f"{name}.png" for name in tables.figures]
+            + [out_dir / f"{tables.steady_rolls.figure}.png", out_dir / "report.md", out_dir / "report.json"])
 
 
 def key_figures(measured: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, float]]:
