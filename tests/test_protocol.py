@@ -150,6 +150,40 @@ def test_one_config_is_the_protocol_of_its_law(tmp_path):
     assert not (out / "frontiers.h5").exists() and "frontiers.h5" not in again.output
 
 
+def test_a_tuning_overwrites_nothing_it_did_not_write(tmp_path):
+    """Chosen configs already in --configs-dir were replaced without --force, --resume into
+    another tuning's directory replaced its reports, and a --configs-dir that is a file was
+    found after the runs (exit 0, 0 and 4). Now all three are refused before the work, and a
+    --resume of the same tuning goes on; tune --check with a configs directory that does not
+    exist is one line (it reported every shipped config as a drift, exit 1)."""
+    base = tmp_path / "vsc.yaml"
+    base.write_text((CONFIGS / "fc1_vsc_nominal.yaml").read_text())
+    out, cdir = tmp_path / "o", tmp_path / "cdir"
+    args = ["--over", "controller.K=2:2000", "--budget", "4", "--seed", "5", "--set", "duration_s=0.5",
+            "--no-frontiers", "-j", "1"]
+
+    def tune(*extra):
+        return CliRunner().invoke(app, ["tune", str(base), *args, *extra])
+
+    cdir.mkdir()
+    (cdir / "vsc_protocol_uncapped.yaml").write_text("precious: 1\n")
+    r = tune("--out", str(out), "--configs-dir", str(cdir))
+    assert r.exit_code == 2 and "vsc_protocol_uncapped.yaml: exists; pass --force" in r.output, r.output
+    assert (cdir / "vsc_protocol_uncapped.yaml").read_text() == "precious: 1\n" and not out.exists()
+    assert tune("--out", str(out)).exit_code == 0
+    report = (out / "report.json").read_text()
+    other = CliRunner().invoke(app, ["tune", str(base), *[a if a != "5" else "6" for a in args], "--out",
+                                     str(out), "--resume"])
+    assert other.exit_code == 2 and "holds another protocol's results" in other.output, other.output
+    assert (out / "report.json").read_text() == report
+    assert tune("--out", str(out), "--resume").exit_code == 0
+    (tmp_path / "afile").write_text("x")
+    r = tune("--out", str(tmp_path / "o2"), "--configs-dir", str(tmp_path / "afile"))
+    assert r.exit_code == 2 and "is a file, not a directory" in r.output and not (tmp_path / "o2").exists()
+    r = CliRunner().invoke(app, ["tune", "--check", "--configs-dir", str(tmp_path / "nonexist")])
+    assert r.exit_code == 2 and r.output.strip().count("\n") == 0 and "does not exist" in r.output
+
+
 @pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),
                                            ({"laws": {"avsc": {"base": "x.yaml",
                                                                "ranges": {"controller.K": [2, 1]}}}},

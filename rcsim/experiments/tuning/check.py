@@ -72,6 +72,9 @@ def check_tuned(expected_path: Path | None = None, configs_dir: Path | None = No
     """Rerun every config ``expected_path`` (default :func:`expected_tuned_path`) lists, from
     ``configs_dir`` (default the packaged configs), and return the drifts."""
     expected = read_expected(expected_path or expected_tuned_path())
+    if configs_dir is not None and not Path(configs_dir).is_dir():
+        raise InputError(configs_dir, None, "the configs directory is not a directory"
+                         if Path(configs_dir).exists() else "the configs directory does not exist")
     return drifts(expected, configs_dir or packaged_configs_dir())
 
 

@@ -348,9 +348,15 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     out_dir = Path(out_dir)
     cdir = Path(configs_dir) if configs_dir is not None else out_dir
     outside_package(out_dir, cdir)
+    if resume and not force:
+        _same_protocol(out_dir / "report.json", spec)
     if not (force or resume):
         for f in ("report.md", "report.json", "tuned.json", "frontiers.h5"):
             check_writable(out_dir / f, force)
+        for law in spec.laws.values():  # every chosen config it may write, before the work
+            for kind in KINDS:
+                check_writable(cdir / f"{(p.parent / law.base).resolve().stem}_{kind}.yaml", force)
+    check_writable(cdir, True, kind="directory")
     plans = {}
     for label, law in spec.laws.items():
         base_path = (p.parent / law.base).resolve()
@@ -424,9 +430,8 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     written = {}
     expected: dict[str, Any] = {}
     for label, o in outcomes.items():
-        for kind, idx in (("protocol", o.chosen), ("protocol_matched", o.matched and o.matched[0]),
-                          ("protocol_uncapped", o.uncapped),
-                          ("protocol_uncapped_matched", o.matched_uncapped and o.matched_uncapped[0])):
+        for kind, idx in zip(KINDS, (o.chosen, o.matched and o.matched[0], o.uncapped,
+                                     o.matched_uncapped and o.matched_uncapped[0]), strict=True):
             if idx is None:
                 continue
             _, _, _, _, base_path = plans[label]
@@ -449,6 +454,24 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     tuned = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **stamp, "command": command, "configs": expected}
     write_bytes(out_dir / "tuned.json", json.dumps(tuned, indent=1, default=_plain) + "\n", force=True)
     return outcomes
+
+
+KINDS = ("protocol", "protocol_matched", "protocol_uncapped", "protocol_uncapped_matched")
+"""The chosen configs a protocol writes per law: ``<base>_<kind>.yaml``."""
+
+
+def _same_protocol(report: Path, spec: ProtocolSpec) -> None:
+    """``--resume`` continues this protocol's own runs: an output directory whose report is of
+    another protocol (other laws, ranges, budget, seed, ...) is refused, not overwritten."""
+    if not report.exists():
+        return
+    try:
+        held = json.loads(report.read_text())["protocol"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise TuningError(report, None, "not a protocol's report; pass --force to overwrite it") from None
+    if held != json.loads(json.dumps(spec.model_dump(mode="json"))):
+        raise TuningError(report, "protocol", "holds another protocol's results (--resume continues the "
+                          "same one); pass --force to overwrite them")
 
 
 CHOICES = ("capped", "uncapped")
