@@ -333,7 +333,8 @@ def test_resume_refuses_a_journal_of_another_sweep(tmp_path):
     other = load_spec(spec(tmp_path, FAST.replace("[1, 3]", "[1, 5]"), base=ADAPTIVE, name="other.yaml"))
     with pytest.raises(SweepError, match="different sweep"):
         run_sweep(other, target, executor=LocalExecutor(1), resume=True)
-    run_sweep(other, target, executor=LocalExecutor(1), force=True)
+    # --resume --force: this sweep's own journal is continued, another's replaced (it was refused)
+    run_sweep(other, target, executor=LocalExecutor(1), resume=True, force=True)
     assert read_sweep(target).params["controller.gamma[1]"].max() == 5.0
 
 

@@ -158,7 +158,14 @@ def _run_locked(plan: Plan, out: Path, executor: Executor | None, resume: bool, 
         raise SweepError(out, None, f"an interrupted sweep's journal is in {journal.dir}; "
                          "pass --resume to continue it or --force to start over")
     check_writable(out, force)
-    done = journal.load(fp) if resume and journal.exists() else None
+    done = None
+    if resume and journal.exists():
+        try:
+            done = journal.load(fp)
+        except SweepError:
+            if not force:
+                raise
+            # --resume --force: continue this sweep's own journal, start over on another's
     records = dict(done or {})
     resumed = len(records)
     todo = [i for i in range(plan.n_runs) if i not in records]
