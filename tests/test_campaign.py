@@ -135,6 +135,7 @@ scatter: {{default: {{relative: 0.0}}, coefficients: {{n_dr: {{relative: 0.1}}, 
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\n", "controllers.a"),
     ("seed: 1\ndraws: 0\ncontrollers: {a: nope.yaml}\n", "draws"),
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\nbogus: 1\n", "bogus"),
+    ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\nname: ../../escape\n", "name"),  # names results/<name>
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\nscatter: {coefficients: {l_xx: {relative: 0.1}}}\n",
      "scatter.coefficients.l_xx"),
 ])

@@ -185,6 +185,9 @@ BAD_SPECS = {
                   "greater than 0"),
     "histories_out_of_range": ("vary:\n  controller.C1: [1, 2]\nsave_histories: [2]\n", "save_histories",
                                "out of range"),
+    # the name names results/sweep_<name>.h5: '../../x' wrote outside results/
+    "name_a_path": ("name: ../../escape\nvary:\n  controller.C1: [1, 2]\n", "name", "plain name"),
+    "name_a_dir": ("name: a/b\nvary:\n  controller.C1: [1, 2]\n", "name", "plain name"),
 }
 
 

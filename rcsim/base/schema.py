@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 Float = Annotated[float, Field(allow_inf_nan=False)]
 """A finite float."""
@@ -19,6 +19,17 @@ NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 """A finite float >= 0."""
 Vec3Pos = Annotated[list[PosFloat], Field(min_length=3, max_length=3)]
 Vec2Pos = Annotated[list[PosFloat], Field(min_length=2, max_length=2)]
+
+
+def _plain_name(name: str) -> str:
+    if not name or name in (".", "..") or any(c in name for c in "/\\\0"):
+        raise ValueError("must be a plain name (it names output files): no '/', '\\', '.' or '..'")
+    return name
+
+
+PlainName = Annotated[str, AfterValidator(_plain_name)]
+"""A name that output files are named after (``results/sweep_<name>.h5``): no path separator,
+not ``.`` or ``..``."""
 Sign = Literal[-1, 1]
 FlightCondition = Literal["fc1", "fc2"]
 

@@ -53,7 +53,7 @@ from pydantic import Field, PositiveFloat, PositiveInt
 
 from ..base.clock import utc_now_iso
 from ..base.errors import CampaignError, ConfigError
-from ..base.schema import Model
+from ..base.schema import Model, PlainName
 from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
 from ..io.config import Config, load_config
@@ -105,7 +105,7 @@ class Success(Model):
 class CampaignSpec(Model):
     """A campaign file, validated (unknown keys are errors)."""
 
-    name: str | None = None
+    name: PlainName | None = None
     description: str = ""
     seed: int = Field(ge=0)
     draws: PositiveInt

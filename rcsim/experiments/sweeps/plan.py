@@ -36,7 +36,7 @@ from pydantic import Field, field_validator
 from ...base.dotted import split_key
 from ...base.errors import ConfigError, InputError, SweepError
 from ...base.limits import MAX_RUNS
-from ...base.schema import Model
+from ...base.schema import Model, PlainName
 from ...base.validation import path_argument, type_argument, validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config, config_to_yaml, load_config
@@ -54,7 +54,7 @@ class SweepSpec(Model):
     """A sweep file, validated (unknown keys are errors)."""
 
     base: str
-    name: str | None = None
+    name: PlainName | None = None
     description: str = ""
     mode: Literal["grid", "zip"] = "grid"
     fixed: dict[str, Any] = Field(default_factory=dict)

@@ -57,7 +57,7 @@ from pydantic import Field, field_validator, model_validator
 
 from ...base.clock import utc_now_iso
 from ...base.errors import ConfigError
-from ...base.schema import Model
+from ...base.schema import Model, PlainName
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
 from ...io.config import Config
@@ -116,7 +116,7 @@ class LawRanges(Model):
 class ProtocolSpec(Model):
     """A protocol file, validated."""
 
-    name: str | None = None
+    name: PlainName | None = None
     description: str = ""
     seed: int = Field(0, ge=0)
     budget: int = Field(32, ge=2)

@@ -41,7 +41,7 @@ from typing import Any
 from pydantic import Field, field_validator, model_validator
 
 from ...base.errors import InputError
-from ...base.schema import Model
+from ...base.schema import Model, PlainName
 from .select import Procedure
 
 LABEL = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
@@ -87,7 +87,7 @@ class LawTuning(Model):
 class TuningSpec(Procedure):
     """A tuning file, validated (unknown keys are errors)."""
 
-    name: str | None = None
+    name: PlainName | None = None
     description: str = ""
     fixed: dict[str, Any] = Field(default_factory=dict)
     laws: dict[str, LawTuning] = Field(min_length=1)
