@@ -307,6 +307,16 @@ def interrupt_after(k: int):
     return progress
 
 
+def test_local_workers_are_bounded_by_the_cores():
+    """-j had no upper bound: -j 1000 forked a thousand processes for a 2-run sweep (24 s)."""
+    from rcsim.experiments.executors import WORKERS_PER_CORE, available_cores
+
+    most = WORKERS_PER_CORE * available_cores()
+    assert LocalExecutor(most).workers == most
+    with pytest.raises(ExecutorError, match=f"at most {most} on this machine"):
+        LocalExecutor(most + 1)
+
+
 def test_resume_after_an_interrupt_equals_an_uninterrupted_sweep(tmp_path):
     plan = load_spec(spec(tmp_path, FAST + "save_histories: [0, 5]\n", base=ADAPTIVE))
     whole = run_sweep(plan, tmp_path / "whole.h5", executor=LocalExecutor(1)).path

@@ -64,11 +64,20 @@ def available_cores() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+WORKERS_PER_CORE = 4
+"""Most local worker processes per available core (more only queue for the cores: -j 1000
+forked a thousand processes and took 24 s to start a 2-run sweep)."""
+
+
 def _check_workers(workers: int | None) -> int:
     if workers is None:
         return available_cores()
     if workers < 1:
         raise ExecutorError("--workers", None, f"must be at least 1, got {workers}")
+    most = WORKERS_PER_CORE * available_cores()
+    if workers > most:
+        raise ExecutorError("--workers", None,
+                            f"at most {most} on this machine ({WORKERS_PER_CORE} per core), got {workers}")
     return workers
 
 
