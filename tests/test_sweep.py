@@ -307,6 +307,27 @@ def interrupt_after(k: int):
     return progress
 
 
+@pytest.mark.parametrize("where,make", [("s.h5.partial", "file"), ("s.h5.partial/journal.jsonl", "dir"),
+                                        ("s.h5.lock", "dir")])
+def test_a_sweeps_scratch_paths_of_the_wrong_kind_are_one_line_errors(tmp_path, where, make):
+    """A file where the journal's directory goes, a directory where the journal or the lock file
+    goes: tracebacks (NotADirectoryError, IsADirectoryError) before; now one line naming it,
+    before any run, the path left as it was."""
+    from rcsim.base.errors import InputError
+
+    plan = load_spec(spec(tmp_path, FAST, base=ADAPTIVE))
+    path = tmp_path / where
+    if make == "file":
+        path.write_text("mine")
+    else:
+        path.mkdir(parents=True)
+    with pytest.raises(InputError, match="move it away") as exc:
+        run_sweep(plan, tmp_path / "s.h5", executor=LocalExecutor(1), resume=True)
+    assert str(exc.value).startswith(str(path)) and "\n" not in str(exc.value)
+    assert (path.read_text() == "mine") if make == "file" else path.is_dir()
+    assert not (tmp_path / "s.h5").exists()
+
+
 def test_local_workers_are_bounded_by_the_cores():
     """-j had no upper bound: -j 1000 forked a thousand processes for a 2-run sweep (24 s)."""
     from rcsim.experiments.executors import WORKERS_PER_CORE, available_cores

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..base.clock import utc_now_iso
-from ..base.errors import OutputLockedError
+from ..base.errors import OutputLockedError, OutputPathError
 
 LOCK_FORMAT = "rcsim-lock/1"
 TAKEOVER_TRIES = 5
@@ -169,6 +169,8 @@ def acquire(out: str | Path) -> Path:
     Returns the lock file."""
     out = Path(out)
     lock = lock_path(out)
+    if lock.is_dir():
+        raise OutputPathError(lock, None, "is a directory, where the output's lock file goes; move it away")
     lock.parent.mkdir(parents=True, exist_ok=True)
     content = json.dumps(_owner_record()).encode()
     for _ in range(TAKEOVER_TRIES):

@@ -138,6 +138,11 @@ def run_sweep(plan: Plan, out: str | Path, *, executor: Executor | None = None, 
     type_argument(plan, Plan, "plan", "run_sweep", "a Plan (rcsim.gamma_plan, load_spec, load_campaign)")
     out = path_argument(out, "out", "run_sweep")
     check_writable(out, force=True)  # where: a writable directory, out not a directory
+    journal = Journal(out)
+    for path, kind in ((journal.dir, "a directory (the sweep keeps its journal there)"),
+                       (journal.path, "a file (the sweep's journal)")):
+        if path.exists() and path.is_dir() != kind.startswith("a directory"):
+            raise SweepError(path, None, f"should be {kind}; move it away")
     with output_lock(out):  # one writer at a time: a second one is refused before it reads the journal
         return _run_locked(plan, out, executor, resume, force, progress, start)
 
