@@ -246,3 +246,35 @@ def test_margins_cli_bad_input_writes_nothing(tmp_path, args, reason):
     r = CliRunner().invoke(app, ["margins", str(CONFIGS / "fc1_avsc.yaml"), *args, "--out", str(out)])
     assert r.exit_code == 2 and reason in r.output
     assert not out.exists() and not out.with_suffix(".png").exists()
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("the command did work before refusing its input")
+
+
+@pytest.mark.parametrize("name,reason", [
+    ("fig.png", "would be"),  # the figure beside the HDF5 is the HDF5 itself
+    ("fig.PNG", "would be"),  # the same file on a case-insensitive file system
+    ("fig.pdf", "names a figure"),
+    ("fig.svg", "names a figure"),
+])
+def test_margins_cli_refuses_an_out_its_figure_would_overwrite(tmp_path, monkeypatch, name, reason):
+    """The figure goes beside the HDF5 as <stem>.png: ``--out fig.png`` wrote the result, then
+    the figure over it (exit 0). Refused before any work, even with --force an existing file
+    is left as it was."""
+    monkeypatch.setattr("rcsim.experiments.margins.margins", _no_work)
+    out = tmp_path / name
+    out.write_bytes(b"kept")
+    r = CliRunner().invoke(app, ["margins", str(CONFIGS / "fc1_avsc.yaml"), "--out", str(out), "--force"])
+    assert r.exit_code == 2, r.output
+    assert "--out" in r.output and reason in r.output and len(r.output.strip().splitlines()) == 1, r.output
+    assert out.read_bytes() == b"kept" and sorted(p.name for p in tmp_path.iterdir()) == [name]
+
+
+def test_margins_cli_refuses_an_out_that_names_no_file(tmp_path, monkeypatch):
+    """``--out .`` was a traceback (``Path('.').with_suffix``), exit 1."""
+    monkeypatch.setattr("rcsim.experiments.margins.margins", _no_work)
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(app, ["margins", str(CONFIGS / "fc1_avsc.yaml"), "--out", "."])
+    assert r.exit_code == 2 and "--out" in r.output and "names no file" in r.output, r.output
+    assert not list(tmp_path.iterdir())

@@ -12,6 +12,7 @@ import typer
 
 from ..base.errors import InputError, RcsimError
 from .console import console, fail, interruptible
+from .margins import figure_beside
 
 
 def _fmt(v: float | None) -> str:
@@ -33,25 +34,27 @@ def frontier_command(
     duration: Annotated[float | None, typer.Option(
         "--duration", help="duration_s of every run (default: the campaign's fixed one, else the config's)",
         show_default=False)] = None,
-    rtol: Annotated[float, typer.Option("--rtol", help="resolution: stop when the bracket is within 1 + rtol")
-                    ] = 0.05,
+    rtol: Annotated[float, typer.Option(
+        "--rtol", help="resolution: stop when the bracket is within 1 + rtol (1e-12 to 1)")] = 0.05,
     workers: Annotated[int | None, typer.Option("--workers", "-j", help="parallel workers")] = None,
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing output")] = False,
 ) -> None:
     """Hardware frontiers of one or more laws, side by side."""
     from ..experiments.campaign import read_campaign_spec
     from ..experiments.executors import LocalExecutor
-    from ..experiments.frontier import check_quantities, frontier_figure, frontiers, write_frontiers
+    from ..experiments.frontier import MIN_RTOL, check_quantities, frontier_figure, frontiers, write_frontiers
     from ..io.config import load_config
     from ..io.profile import load_profile, profiled
     from ..io.store import check_writable
 
     target = out if out is not None else Path("results") / "frontier.h5"
-    fig_path = target.with_suffix(".png")
     try:
+        fig_path = figure_beside(target)
         check_quantities(over)
-        if not 0.0 < rtol < 1.0:
-            raise InputError("--rtol", None, f"must be within (0, 1), got {rtol:g}")
+        if not MIN_RTOL <= rtol < 1.0:
+            raise InputError("--rtol", None, f"must be within [{MIN_RTOL:g}, 1), got {rtol:g}"
+                             + (" (finer is lost in the bisection's floating-point rounding)"
+                                if 0.0 < rtol < MIN_RTOL else ""))
         if draws < 0:
             raise InputError("--draws", None, f"must be >= 0, got {draws}")
         spec = None

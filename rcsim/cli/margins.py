@@ -13,6 +13,31 @@ import typer
 from ..base.errors import InputError, RcsimError
 from .console import console, fail, interruptible
 
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+"""The suffixes of figures (:data:`rcsim.plotting.files.FORMATS`) that an HDF5 ``--out`` of a
+command drawing its figure beside it (``margins``, ``frontier``) may not have."""
+
+
+def figure_beside(target: Path) -> Path:
+    """The figure drawn beside the HDF5 output ``target``: ``target`` with the suffix ``.png``.
+
+    Refused, before any work, with an :class:`~rcsim.base.errors.InputError` naming ``--out``:
+    a ``target`` that names no file (``.``, ``/``), and one whose name ends in a figure's suffix
+    (:data:`FIGURE_SUFFIXES`, in any case). With ``.png`` the figure's path is the HDF5's own
+    and the figure would replace the result just written (``.PNG`` and the like too, on a
+    case-insensitive file system); with ``.pdf`` or ``.svg`` the HDF5 would go under a
+    figure's name, and the figure is a PNG beside it anyway."""
+    if not target.name:
+        raise InputError("--out", None, f"{str(target)!r} names no file (e.g. DIR/NAME.h5)")
+    fig, h5 = target.with_suffix(".png"), target.with_suffix(".h5")
+    if fig.name.lower() == target.name.lower():
+        raise InputError("--out", None, f"{target}: the figure drawn beside the HDF5 output would be {fig} "
+                                        f"and overwrite it; name the HDF5 (e.g. --out {h5})")
+    if target.name.lower().endswith(FIGURE_SUFFIXES):
+        raise InputError("--out", None, f"{target} names a figure, but --out is the HDF5 output (its figure "
+                                        f"goes beside it as {fig.name}); name the HDF5 (e.g. --out {h5})")
+    return fig
+
 
 def margins_command(
     config: Annotated[Path, typer.Argument(help="YAML experiment config")],
@@ -44,8 +69,8 @@ def margins_command(
     if not times and not trim:
         times = [0.0]
     target = out if out is not None else Path("results") / f"margins_{config.stem}.h5"
-    fig_path = target.with_suffix(".png")
     try:
+        fig_path = figure_beside(target)
         for t in times:
             if not t >= 0.0:
                 raise InputError("--at", None, f"an instant must be >= 0 s, got {t:g}")
@@ -84,4 +109,4 @@ def margins_command(
     console.print(f"wrote {written}" + (f", {fig_path}" if figure and report.points else ""), highlight=False)
 
 
-__all__ = ["margins_command"]
+__all__ = ["FIGURE_SUFFIXES", "figure_beside", "margins_command"]

@@ -84,6 +84,13 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
 """The frontier quantities, by ``--over`` name."""
 RTOL = 0.05
 """Default resolution: the bisection stops when its ends are within a factor 1.05."""
+MIN_RTOL = 1e-12
+"""The finest resolution ``rcsim frontier --rtol`` takes. The ends of a bracket are floats, two
+neighbours of which differ by a factor 1 + 1.1e-16 to 1 + 2.2e-16 (the float epsilon), and
+their geometric midpoint is rounded to within an ulp or two: a bracket cannot get narrower than
+a few ulps, and with an ``rtol`` below about 2e-16 it never meets the resolution (:func:`bisect`
+stops once the midpoint falls on an end). 1e-12 leaves some thousands of ulps of room; it is
+already about 40 halvings of a bracket, each one run (or one per draw)."""
 
 
 @dataclass(frozen=True)
@@ -116,7 +123,9 @@ class Frontier:
 
 def bisect(passes: Callable[[float], bool], easy: float, hard: float, rtol: float = RTOL) -> Bisection:
     """The boundary between passing (towards ``easy``) and failing (towards ``hard``) values of
-    a monotone predicate, on a log scale (module docstring)."""
+    a monotone predicate, on a log scale (module docstring). A resolution finer than the floats
+    resolve (:data:`MIN_RTOL`) ends once the midpoint of the bracket is no longer strictly
+    inside it: its ends are then neighbouring floats, the finest bracket there is."""
     tried: list[tuple[float, bool]] = []
 
     def check(v: float) -> bool:
@@ -129,6 +138,8 @@ def bisect(passes: Callable[[float], bool], easy: float, hard: float, rtol: floa
     good, bad, proven = easy, hard, False  # the easy end is assumed to pass until checked
     while abs(math.log(bad / good)) > math.log1p(rtol):
         mid = math.sqrt(good * bad)
+        if not min(good, bad) < mid < max(good, bad):  # the ends are neighbours: it cannot shrink
+            break
         if check(mid):
             good, proven = mid, True
         else:
@@ -277,11 +288,16 @@ class FrontierReport:
 
 
 def check_quantities(quantities: Sequence[str]) -> None:
-    """Every one of ``quantities`` a frontier quantity (:data:`QUANTITIES`), else an
-    :class:`~rcsim.base.errors.InputError` naming ``--over``."""
+    """Every one of ``quantities`` a frontier quantity (:data:`QUANTITIES`), each once, else an
+    :class:`~rcsim.base.errors.InputError` naming ``--over`` (a quantity twice would be bisected
+    twice, and its frontiers cannot both be stored under ``/frontier/<quantity>/<law>``)."""
+    seen: set[str] = set()
     for q in quantities:
         if q not in QUANTITIES:
             raise InputError("--over", None, f"unknown quantity {q!r} ({', '.join(QUANTITIES)})")
+        if q in seen:
+            raise InputError("--over", None, f"{q!r} given twice (each quantity once)")
+        seen.add(q)
 
 
 def frontiers(configs: dict[str, Config], quantities: Sequence[str], *, campaign: CampaignSpec | None = None,
@@ -402,6 +418,6 @@ def frontier_figure(report: FrontierReport, path: str | Path) -> Path:
     return save_figure(fig, path, dpi=110)
 
 
-__all__ = ["Bisection", "Frontier", "FrontierReport", "FrontierTask", "QUANTITIES", "Quantity", "RTOL",
-           "bisect", "check_quantities", "draws_of", "frontier_figure", "frontiers", "run_task", "run_tasks",
-           "write_frontiers"]
+__all__ = ["Bisection", "Frontier", "FrontierReport", "FrontierTask", "MIN_RTOL", "QUANTITIES", "Quantity",
+           "RTOL", "bisect", "check_quantities", "draws_of", "frontier_figure", "frontiers", "run_task",
+           "run_tasks", "write_frontiers"]
