@@ -163,3 +163,99 @@ def test_non_finite_values_are_one_line(files):
                       "scatter: {default: {relative: .nan}}\n")
     _fails_with_one_line(_run("campaign", camp), f"{camp}: scatter.default.relative: not a finite number")
     assert not (files["dir"] / "results").exists()
+
+
+@pytest.mark.parametrize("value, reason", [
+    ("0", "must be > 0, got 0.0"),
+    ("-0.0", "must be > 0, got -0.0"),
+    ("-5", "must be > 0, got -5.0"),
+    (".nan", "must be finite, got nan"),
+    (".inf", "must be finite, got inf"),
+    ("1e-320", "too small, got 1e-320 (g0/V overflows)"),
+])
+def test_a_speed_that_is_not_positive_and_finite_is_one_line_on_V_ftps(files, value, reason):
+    """V = 0 divided by zero (g0/V); NaN was reported on ``V``, a subnormal V on ``gV``: every
+    command reading the file names the key the user wrote."""
+    text = files["params"].read_text()
+    assert "V_ftps: 933.2\n" in text
+    files["params"].write_text(text.replace("V_ftps: 933.2\n", f"V_ftps: {value}\n"))
+    before = _listing(files["dir"])
+    for args in (["validate", files["pcfg"]], ["run", files["pcfg"], "--out", files["dir"] / "o.h5"],
+                 ["rolls", files["params"], "--delta-e-deg", "0", "--out", files["dir"] / "r.h5"]):
+        _fails_with_one_line(_run(*args), f"{files['params']}: V_ftps: {reason}")
+    assert _listing(files["dir"]) == before
+
+
+@pytest.mark.parametrize("old, new, key, reason", [
+    ("approximate: false", "approximate: maybe", "approximate", "must be true or false, got 'maybe'"),
+    ("approximate: false", "approximate: 1", "approximate", "must be true or false, got 1"),
+    ("name: FC1", "name: [1]", "name", "must be a string, got [1]"),
+    ("name: FC1", "name: 7", "name", "must be a string, got 7"),
+    ("alpha0_deg: 1.5", "alpha0_deg: .nan", "alpha0_deg", "must be finite, got nan"),
+    ("  l_beta: -9.99", "  l_beta: .inf", "coefficients.l_beta", "must be finite, got inf"),
+])
+def test_wrong_types_in_a_parameter_file_are_one_line(files, old, new, key, reason):
+    """``approximate: maybe`` was labelled approximate and ``name: [1]`` named the aircraft "[1]"."""
+    text = files["params"].read_text()
+    assert old in text
+    files["params"].write_text(text.replace(old, new, 1))
+    _fails_with_one_line(_run("validate", files["pcfg"]), f"{files['params']}: {key}: {reason}")
+
+
+FC2_DATA = FC1_DATA.with_name("fc2.yaml")
+
+
+@pytest.mark.parametrize("old, new, key, reason", [
+    ("derived_from: fc1", "derived_from: fc3", "derived_from", "unknown flight condition 'fc3'"),
+    ("derived_from: fc1", "derived_from: [1]", "derived_from", "unknown flight condition [1]"),
+    ("V_to_ftps: 781.5", "V_to_ftps: .nan", "scaling.V_to_ftps", "must be finite, got nan"),
+    ("V_to_ftps: 781.5", "V_to_ftps: 1.0e+200", "scaling", "out of range"),
+])
+def test_a_bad_derived_parameter_file_is_one_line_naming_it(files, old, new, key, reason):
+    """An unknown base was reported under its own name (not the file's), an overflowing scaling
+    raised OverflowError, a NaN scaling was blamed on a derived coefficient."""
+    text = FC2_DATA.read_text()
+    assert old in text
+    files["params"].write_text(text.replace(old, new, 1))
+    _fails_with_one_line(_run("validate", files["pcfg"]), f"{files['params']}: {key}: {reason}")
+
+
+@pytest.mark.parametrize("rate, needed", [("1.0e12", "10000000000011 sample instants"),
+                                          ("1.0e6", "10000001 sample instants"),
+                                          ("1.0e300", "1e+301 sample instants")])
+def test_a_sample_rate_beyond_the_sample_limit_is_refused_when_validated(files, rate, needed):
+    """1e12 Hz passed validation, then ``run`` blamed solver.output_dt_s for running out of memory
+    and margins or sweeps tried to allocate the merged sample grid (37 GiB)."""
+    text = GOOD + f"actuators:\n  sample_rate_hz: {rate}\n"
+    cfg = write_yaml(files["dir"] / "fast.yaml", text)
+    before = _listing(files["dir"])
+    for args in (["validate", cfg], ["run", cfg, "--out", files["dir"] / "o.h5"]):
+        _fails_with_one_line(_run(*args),
+                             f"{cfg}: actuators.sample_rate_hz: duration_s 10 s at sample_rate_hz",
+                             f"would need {needed}, more than the limit of 10000000",
+                             "use sample_rate_hz <= 999000 Hz")
+    assert _listing(files["dir"]) == before
+    ok = write_yaml(files["dir"] / "ok.yaml", GOOD + "actuators:\n  sample_rate_hz: 999000\n")
+    assert _run("validate", ok).exit_code == 0
+
+
+@pytest.mark.parametrize("old, new, key, reason", [
+    ("bandwidth_radps: [28.3, 28.3, 28.3]", "bandwidth_radps: [28.3, 0, 28.3]", "actuators.bandwidth_radps.1",
+     "Input should be greater than 0"),
+    ("sample_rate_hz: 100.0", "sample_rate_hz: -1.0", "actuators.sample_rate_hz",
+     "Input should be greater than 0"),
+    ("delay_s: 0.01", "delay_s: .nan", "actuators.delay_s", "not a finite number"),
+    ("noise: {angles_deg: 0.01,", "noise: {angles_deg: -0.01,", "actuators.noise.angles_deg",
+     "Input should be greater than or equal to 0"),
+    ("sample_rate_hz: 100.0", "delay_pade_order: 3", "actuators", "noise needs sample_rate_hz"),
+])
+def test_a_profiles_errors_name_the_full_key_as_a_config_does(files, old, new, key, reason):
+    """An element was reported as a bare index (``1: Input should be greater than 0``) and every
+    key without ``actuators.``; a config names ``actuators.bandwidth_radps.1``."""
+    text = (Path(__file__).parents[1] / "profiles" / "realistic.yaml").read_text()
+    assert old in text
+    profile = write_yaml(files["dir"] / "p.yaml", text.replace(old, new, 1))
+    before = _listing(files["dir"])
+    _fails_with_one_line(_run("run", files["config"], "--profile", profile, "--out", files["dir"] / "o.h5"),
+                         f"{profile}: {key}: {reason}")
+    assert _listing(files["dir"]) == before

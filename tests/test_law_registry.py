@@ -17,6 +17,7 @@ from rcsim.laws import laws
 
 LAW_FILE = Path(__file__).with_name("law_proportional.py")
 PID_FILE = Path(__file__).with_name("law_pid.py")
+CONFIG_FILE = Path(__file__).parents[1] / "configs" / "fc1_avsc.yaml"
 PID = {"law": "pid", "kp": [0.35, 2.0, 1.0], "kd": [0.12, 0.5, 0.15], "ki_a": 0.05, "ki_e": 1.0}
 CONFIG = """\
 flight_condition: fc1
@@ -146,6 +147,27 @@ def test_unknown_laws_and_bad_law_modules_are_one_line_errors(tmp_path):
     assert r.exit_code == 2 and "registered no law" in r.output
     r = CliRunner().invoke(app, ["--law-module", str(tmp_path / "missing.py"), "validate", str(bad)])
     assert r.exit_code == 2 and "law module not found" in r.output
+
+
+@pytest.mark.parametrize("name", ["law.txt", "law", "law.yaml"])
+def test_a_law_module_that_is_not_a_python_file_is_one_line(tmp_path, name):
+    """A file importlib has no loader for crashed with AttributeError ('NoneType' object has no
+    attribute 'loader')."""
+    path = tmp_path / name
+    path.write_text(PID_FILE.read_text())
+    with pytest.raises(rcsim.InputError, match=r"not a Python module \(\.py\)$"):
+        rcsim.load_law_module(path)
+    r = CliRunner().invoke(app, ["--law-module", str(path), "validate", str(CONFIG_FILE)])
+    assert r.exit_code == 2, r.output
+    assert r.output.strip() == f"error: {path}: not a Python module (.py)"
+
+
+def test_a_directory_as_a_law_module_is_one_line(tmp_path):
+    d = tmp_path / "laws.py"
+    d.mkdir()
+    r = CliRunner().invoke(app, ["--law-module", str(d), "validate", str(CONFIG_FILE)])
+    assert r.exit_code == 2, r.output
+    assert r.output.strip() == f"error: {d}: is a directory, not a Python file"
 
 
 def test_the_registry_builds_the_config_schema_and_layout(law):

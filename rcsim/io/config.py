@@ -46,8 +46,10 @@ class Targets(Model):
 
 
 MAX_OUTPUT_SAMPLES = 10_000_000
-"""Most output samples of a run (``duration_s / solver.output_dt_s + 1``): checked when a config
-is validated, before anything is allocated (a 10 s run at the default 5 ms has 2001)."""
+"""Most output samples of a run (``duration_s / solver.output_dt_s + 1``), and most sample
+instants of a sampled-data controller (``duration_s * actuators.sample_rate_hz + 1``): checked
+when a config is validated, before anything is allocated (a 10 s run at the default 5 ms has
+2001 output samples; at 100 Hz, 1001 sample instants)."""
 
 
 def output_samples(duration_s: float, output_dt_s: float) -> float:
@@ -55,6 +57,20 @@ def output_samples(duration_s: float, output_dt_s: float) -> float:
     ``output_dt_s``, ending at ``duration_s``, plus the initial sample (``inf`` if it overflows)."""
     ratio = duration_s / output_dt_s
     return max(1, round(ratio)) + 1 if math.isfinite(ratio) else math.inf
+
+
+def sample_instants(duration_s: float, sample_rate_hz: float) -> float:
+    """The number of sample instants ``k / sample_rate_hz`` within ``[0, duration_s]`` of a
+    sampled-data controller (as :func:`rcsim.sim.integrate.merged_grid` counts them; ``inf`` if
+    it overflows)."""
+    ratio = duration_s * sample_rate_hz
+    return math.floor(ratio * (1 + 1e-12)) + 1 if math.isfinite(ratio) else math.inf
+
+
+def _round_down(x: float) -> float:
+    """``x > 0`` rounded down to three significant digits (a limit to suggest that holds)."""
+    unit = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return math.floor(x / unit) * unit
 
 
 RTOL_RANGE = (1e-13, 1e-2)
@@ -230,6 +246,16 @@ class Config(Model):
                 f"{self.solver.output_dt_s:g} s would need {need} {MAX_OUTPUT_SAMPLES}; use output_dt_s >= "
                 f"{self.duration_s / (MAX_OUTPUT_SAMPLES - 1):.3g} s or a shorter duration_s")
         a = self.actuators
+        n_samples = sample_instants(self.duration_s, a.sample_rate_hz) if a.sample_rate_hz else 0
+        if n_samples > MAX_OUTPUT_SAMPLES:
+            count = f"{n_samples}" if n_samples < 1e15 else f"{n_samples:.3g}"
+            need = (f"{count} sample instants, more than the limit of" if math.isfinite(n_samples)
+                    else "more sample instants than the limit of")
+            highest = _round_down((MAX_OUTPUT_SAMPLES - 1) / self.duration_s)
+            raise ValueError(
+                f"actuators.sample_rate_hz: duration_s {self.duration_s:g} s at sample_rate_hz "
+                f"{a.sample_rate_hz:g} Hz would need {need} {MAX_OUTPUT_SAMPLES}; use sample_rate_hz <= "
+                f"{highest:g} Hz or a shorter duration_s")
         if getattr(self.controller, "switching", "sat") == "sgn" and a.sample_rate_hz is None:
             raise ValueError(
                 "controller.switching: sgn without actuators.sample_rate_hz makes the right-hand side "
@@ -317,4 +343,4 @@ def config_to_yaml(cfg: Config) -> str:
 
 __all__ = ["BUILTIN", "DEFAULT_PADE_ORDER", "MAX_OUTPUT_SAMPLES",
            "Config", "config_to_yaml", "load_config", "output_samples",
-           "packaged_configs_dir", "validate_config"]
+           "packaged_configs_dir", "sample_instants", "validate_config"]

@@ -21,7 +21,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..base.errors import ConfigError, InputError
 from ..base.schema import Model
@@ -41,14 +41,25 @@ class Profile(Model):
     description: str = ""
     actuators: dict[str, Any] = Field(min_length=1)
 
-    @model_validator(mode="after")
-    def _valid_actuators(self) -> Profile:
-        unknown = sorted(set(self.actuators) - set(Actuators.model_fields))
+    @model_validator(mode="before")
+    @classmethod
+    def _known_actuator_keys(cls, data: Any) -> Any:
+        given = data.get("actuators") if isinstance(data, dict) else None
+        if not isinstance(given, dict):
+            return data  # the field's own validation says what is wrong
+        unknown = sorted(map(str, set(given) - set(Actuators.model_fields)))
         if unknown:
             known = ", ".join(Actuators.model_fields)
             raise ValueError(f"actuators.{unknown[0]}: unknown key (known: {known})")
-        Actuators.model_validate(self.actuators)  # on its own, too: a profile is a whole hardware
-        return self
+        return data
+
+    @field_validator("actuators")
+    @classmethod
+    def _valid_actuators(cls, v: dict[str, Any]) -> dict[str, Any]:
+        # On its own, too: a profile is a whole hardware. Validated here, in the field's validator,
+        # its errors are located under ``actuators`` (actuators.bandwidth_radps.1), as in a config.
+        Actuators.model_validate(v)
+        return v
 
 
 def load_profile(path: str | Path) -> tuple[Profile, str]:

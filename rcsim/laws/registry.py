@@ -175,6 +175,8 @@ def load_law_module(path: str | Path) -> list[Law]:
     the laws it registered. Raises :class:`~rcsim.base.errors.InputError` naming the file (and
     the line, for an error in the module)."""
     path = path_argument(path, "path", "load_law_module")
+    if path.is_dir():
+        raise InputError(path, None, "is a directory, not a Python file")
     if not path.is_file():
         raise InputError(path, None, "law module not found")
     name = f"rcsim_law_{hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]}"
@@ -182,6 +184,8 @@ def load_law_module(path: str | Path) -> list[Law]:
         return list(_LOADED[name])
     before = set(_LAWS)
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # importlib knows no loader for the file's suffix
+        raise InputError(path, None, "not a Python module (.py)")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     try:

@@ -105,11 +105,11 @@ class Aircraft:
 
     def __post_init__(self) -> None:
         c = self.coefficients
+        if not c.V > 0:
+            raise ParameterFileError(self.source, "V_ftps", f"must be > 0, got {c.V}")
         for key, value in c._asdict().items():
             if not math.isfinite(value):
-                raise ParameterFileError(self.source, key, f"must be finite, got {value}")
-        if c.V <= 0:
-            raise ParameterFileError(self.source, "V_ftps", f"must be > 0, got {c.V}")
+                raise ParameterFileError(self.source, _FILE_KEY.get(key, key), f"must be finite, got {value}")
 
     @property
     def label(self) -> str:
@@ -128,6 +128,10 @@ class Aircraft:
         note = f"; coefficients overridden: {', '.join(sorted(changes))}"
         return replace(self, coefficients=self.coefficients._replace(**changes),
                        provenance=self.provenance + note, perturbed=True)
+
+
+_FILE_KEY = {"V": "V_ftps", "gV": "V_ftps", "alpha0": "alpha0_deg", "theta0": "theta0_deg"}
+"""The parameter-file key a derived :class:`Coefficients` field comes from (others: their own)."""
 
 
 def _make_coefficients(values: dict[str, float], V: float, alpha0: float, theta0: float):
@@ -180,22 +184,57 @@ _SCALING_KEYS = {"rho_from_slugft3", "rho_to_slugft3", "V_from_ftps", "V_to_ftps
 
 
 def _number(source: str, key: str, value: object) -> float:
+    """``value`` as a finite float; anything else is a :class:`ParameterFileError` on ``key``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParameterFileError(source, key, f"must be a number, got {value!r}")
-    return float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the range of a double
+        number = math.inf if value > 0 else -math.inf
+    if not math.isfinite(number):
+        raise ParameterFileError(source, key, f"must be finite, got {number}")
+    return number
+
+
+def _speed(source: str, key: str, value: float) -> float:
+    """``value`` (ft/s, finite) if it is a usable airspeed: > 0, and g0/V finite."""
+    if not value > 0:
+        raise ParameterFileError(source, key, f"must be > 0, got {value}")
+    if not math.isfinite(G0_FTPS2 / value):
+        raise ParameterFileError(source, key, f"too small, got {value} (g0/V overflows)")
+    return value
+
+
+def _text(source: str, key: str, data: dict, default: str) -> str:
+    """The string ``data[key]`` (``default`` if absent); any other type is refused."""
+    value = data.get(key, default)
+    if not isinstance(value, str):
+        raise ParameterFileError(source, key, f"must be a string, got {value!r}")
+    return value
 
 
 def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
     unknown = sorted(set(data) - _FILE_KEYS)
     if unknown:
         raise ParameterFileError(source, unknown[0], "unknown key")
-    V = _number(source, "V_ftps", data.get("V_ftps", 0.0)) if "V_ftps" in data else None
+    V = _speed(source, "V_ftps", _number(source, "V_ftps", data["V_ftps"])) if "V_ftps" in data else None
+    approximate = data.get("approximate", False)
+    if not isinstance(approximate, bool):
+        raise ParameterFileError(source, "approximate", f"must be true or false, got {approximate!r}")
+    name = _text(source, "name", data, Path(source).stem)
+    description = _text(source, "description", data, "")
+    provenance = _text(source, "provenance", data, "user-supplied parameter file")
     alpha0 = math.radians(_number(source, "alpha0_deg", data.get("alpha0_deg", 1.5)))
     theta0 = math.radians(_number(source, "theta0_deg", data.get("theta0_deg", 0.0)))
     if "derived_from" in data:
         if _depth > 3:
             raise ParameterFileError(source, "derived_from", "derivation chain too deep")
-        base = flight_condition(str(data["derived_from"]), _depth=_depth + 1)
+        derived_from = data["derived_from"]
+        if not isinstance(derived_from, str) or derived_from.lower() not in BUILTIN:
+            known = ", ".join(BUILTIN)
+            raise ParameterFileError(source, "derived_from",
+                                     f"unknown flight condition {derived_from!r} (known: {known})")
+        base = flight_condition(derived_from, _depth=_depth + 1)
         sc = data.get("scaling")
         if not isinstance(sc, dict):
             raise ParameterFileError(source, "scaling", "required with derived_from")
@@ -212,11 +251,19 @@ def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
         force = sc.get("force_terms", "rho_V")
         if force not in FORCE_SCALINGS:
             raise ParameterFileError(source, "scaling.force_terms", f"must be one of {FORCE_SCALINGS}")
-        values = derive_by_dynamic_pressure(
-            base.coefficients, nums["rho_from_slugft3"], nums["rho_to_slugft3"],
-            nums["V_from_ftps"], nums["V_to_ftps"], force,
-        )
-        V = nums["V_to_ftps"] if V is None else V
+        try:
+            values = derive_by_dynamic_pressure(
+                base.coefficients, nums["rho_from_slugft3"], nums["rho_to_slugft3"],
+                nums["V_from_ftps"], nums["V_to_ftps"], force,
+            )
+        except (OverflowError, ZeroDivisionError):  # rho V^2 beyond the range of a double
+            raise ParameterFileError(source, "scaling",
+                                     "out of range: rho V^2 overflows or underflows") from None
+        bad = [k for k, v in values.items() if not math.isfinite(v)]
+        if bad:
+            raise ParameterFileError(source, "scaling", f"out of range: the derived coefficient {bad[0]} "
+                                     f"is {values[bad[0]]}")
+        V = _speed(source, "scaling.V_to_ftps", nums["V_to_ftps"]) if V is None else V
         approximate = True
     else:
         coeffs = data.get("coefficients")
@@ -231,11 +278,9 @@ def _from_mapping(data: dict, source: str, _depth: int = 0) -> Aircraft:
         values = {k: _number(source, f"coefficients.{k}", coeffs[k]) for k in COEFFICIENT_NAMES}
         if V is None:
             raise ParameterFileError(source, "V_ftps", "missing")
-        approximate = bool(data.get("approximate", False))
-    provenance = str(data.get("provenance", "user-supplied parameter file"))
     return Aircraft(
-        name=str(data.get("name", Path(source).stem)),
-        description=str(data.get("description", "")),
+        name=name,
+        description=description,
         provenance=provenance,
         approximate=approximate,
         coefficients=_make_coefficients(values, V, alpha0, theta0),
