@@ -173,3 +173,36 @@ def test_the_command_line_builds_the_command_it_names_only(args, built, monkeypa
     assert len(calls) == built
     whole = runner.invoke(app, args)
     assert done.value.code == whole.exit_code and out.out + out.err == whole.output
+
+
+def test_errors_under_a_progress_bar_are_exactly_one_line_on_stderr(tmp_path, monkeypatch):
+    """On main ``reproduce`` and ``readings`` printed an empty line on stderr before the error
+    line (rich's ``Progress.stop`` ends a display that is not on a terminal with a newline), and
+    ``readings -j 0`` was refused only once the bar was shown and the output directory locked."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "emptydir").mkdir()
+    r = _run("reproduce", "--configs", "emptydir", "--out", "rp")
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr == "error: emptydir/fc1_open_loop.yaml: file not found\n", repr(r.stderr)
+    r = _run("readings", "-j", "0", "--out", "rd")
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr == "error: --workers: must be at least 1, got 0\n", repr(r.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["emptydir"]
+
+
+def test_a_successful_reproduce_leaves_stderr_empty(tmp_path, monkeypatch):
+    """On main a ``reproduce`` that succeeded left an empty line on stderr (its bar's last
+    newline). The cases are not run: the reproduction advances the bar as the real one does."""
+    from types import SimpleNamespace
+
+    from rcsim.experiments import reproduce as rp
+
+    def reproduce(out, configs, progress, force):
+        for name in rp.CASES:
+            progress(name)
+        return SimpleNamespace(rows=[]), None, {}
+
+    monkeypatch.setattr(rp, "reproduce", reproduce)
+    r = _run("reproduce", "--out", tmp_path / "rp")
+    assert r.exit_code == 0, r.output
+    assert r.stderr == "" and "0 reported quantities" in r.stdout, repr(r.stderr)

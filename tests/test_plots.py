@@ -78,3 +78,92 @@ def test_bad_files_exit_2_and_write_nothing(kind, tmp_path):
     assert r.exit_code == 2, r.output
     assert str(path) in r.output and len(r.output.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def _one_error_line(r, text: str) -> None:
+    """Exit 2, nothing on stdout, exactly one line on stderr: ``error: ...`` containing ``text``."""
+    assert r.exit_code == 2, r.output
+    assert r.stdout == "" and r.stderr.startswith("error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert text in r.stderr, r.stderr
+
+
+def test_figures_are_named_after_their_files_and_never_replaced_without_force(stored, tmp_path, monkeypatch):
+    """On main the figure was named after the run (its config's stem): results/fc1_avsc.h5 and
+    results/fc1_avsc-2.h5 (``rcsim run`` twice) both drew fc1_avsc_response.png, the second
+    replacing the first with exit 0, and ``plot`` had no --force."""
+    import shutil
+
+    import rcsim.plotting.runs
+
+    first = shutil.copy(stored["fc1_avsc"], tmp_path / "fc1_avsc.h5")
+    second = shutil.copy(stored["fc1_avsc"], tmp_path / "fc1_avsc-2.h5")  # the same run's name
+    figs = tmp_path / "figs"
+    for f in (first, second):
+        r = runner.invoke(app, ["plot", str(f), "--panels", "b", "--out", str(figs)])
+        assert r.exit_code == 0, r.output
+    kept = figs / "fc1_avsc_response.png"
+    assert sorted(p.name for p in figs.iterdir()) == ["fc1_avsc-2_response.png", kept.name]
+    before = kept.read_bytes()
+
+    def must_not_draw(*args, **kwargs):
+        raise AssertionError("drew before refusing the existing figure")
+
+    with monkeypatch.context() as m:
+        m.setattr(rcsim.plotting.runs, "figure", must_not_draw)
+        _one_error_line(runner.invoke(app, ["plot", str(first), "--panels", "b", "--out", str(figs)]),
+                        f"{kept}: exists; pass --force to overwrite")
+    assert kept.read_bytes() == before
+    assert "--force" in runner.invoke(app, ["plot", "--help"]).output
+    r = runner.invoke(app, ["plot", str(first), "--panels", "a", "--out", str(figs), "--force"])
+    assert r.exit_code == 0 and r.output == f"wrote {kept}\n", r.output
+    assert kept.read_bytes() != before
+    assert not list(figs.glob(".*.tmp"))
+
+
+def test_a_second_figure_that_exists_refuses_both(stored, tmp_path):
+    """A run drawn as a response and an estimates figure: if either exists, neither is written."""
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    estimates = figs / "fc1_adaptive_gamma2_1_estimates.png"
+    estimates.write_bytes(b"an earlier figure")
+    _one_error_line(runner.invoke(app, ["plot", str(stored["fc1_adaptive_gamma2_1"]), "--out", str(figs)]),
+                    f"{estimates}: exists")
+    assert [p.name for p in figs.iterdir()] == [estimates.name]
+    assert estimates.read_bytes() == b"an earlier figure"
+
+
+def _rolls_file(path):
+    from rcsim.analysis import roll_diagrams, write_rolls
+
+    diagrams = roll_diagrams(rcsim.flight_condition("fc1"), [-0.05], parameter_range=(-0.2, 0.2))
+    return write_rolls(diagrams, path)
+
+
+@pytest.mark.parametrize("kind", ["sweep", "rolls"])
+def test_sweep_and_rolls_figures_are_never_replaced_without_force(kind, tmp_path, monkeypatch):
+    """The rule of run files holds for every kind ``rcsim plot`` draws: on main a sweep's and a
+    rolls file's figures were replaced without a word."""
+    from figure_helpers import NOISE_METRIC, synthetic_sweep
+
+    import rcsim.plotting.rolls
+    import rcsim.plotting.sweeps
+
+    source = synthetic_sweep(tmp_path / "s.h5", 2, 2) if kind == "sweep" else _rolls_file(tmp_path / "r.h5")
+    one_panel = ["--panels", NOISE_METRIC] if kind == "sweep" else []  # 1 heatmap, not 18
+    args = ["plot", str(source), "--out", str(tmp_path / "figs"), *one_panel]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    (drawn,) = (tmp_path / "figs").iterdir()
+    assert drawn.name == {"sweep": "s_heatmap.png", "rolls": "r_diagram.png"}[kind]
+    before = drawn.read_bytes()
+
+    def must_not_draw(*args, **kwargs):
+        raise AssertionError("drew before refusing the existing figure")
+
+    with monkeypatch.context() as m:
+        m.setattr(rcsim.plotting.sweeps, "_heatmaps", must_not_draw)
+        m.setattr(rcsim.plotting.rolls, "diagram_figure", must_not_draw)
+        _one_error_line(runner.invoke(app, args), f"{drawn}: exists; pass --force to overwrite")
+    assert drawn.read_bytes() == before
+    r = runner.invoke(app, [*args, "--force"])
+    assert r.exit_code == 0 and r.output == f"wrote {drawn}\n", r.output

@@ -23,7 +23,7 @@ import signal
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
-from typing import NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import typer
 import typer.main
@@ -31,6 +31,9 @@ from rich.console import Console
 from typer.core import TyperCommand, TyperGroup
 
 from ..base.errors import OutputExistsError, OutputWriteError
+
+if TYPE_CHECKING:
+    from rich.progress import Progress, ProgressColumn
 
 STDOUT = "standard output"
 """What an :class:`~rcsim.base.errors.OutputWriteError` of a failed write to stdout names."""
@@ -62,6 +65,22 @@ class _Stdout:
 
 console = Console(file=_Stdout(), soft_wrap=True, emoji=False)
 err_console = Console(stderr=True, emoji=False)
+
+
+def progress_bar(*columns: str | ProgressColumn, **kwargs: Any) -> Progress:
+    """A transient rich progress bar on stderr (``columns`` and ``kwargs`` as
+    :class:`rich.progress.Progress` takes them), shown only on an interactive terminal.
+
+    Anywhere else (a file, a pipe, a test runner, ``TERM=dumb``) it is disabled: rich draws
+    nothing there, but stopping the bar printed an empty line (``Progress.stop`` ends a
+    non-interactive display with a newline), so stderr held a blank line before the one line of
+    an error, or after a command that succeeded. On a terminal the transient bar erases itself
+    and leaves nothing either."""
+    from rich.progress import Progress
+
+    return Progress(*columns, console=err_console, transient=True, disable=not err_console.is_interactive,
+                    **kwargs)
+
 
 EXIT_INPUT = 2
 """Exit code for bad input of any kind (configs, parameter files, HDF5 files, arguments)."""

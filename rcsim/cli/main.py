@@ -15,7 +15,7 @@ import typer
 
 from ..base.errors import InputError, OutputExistsError, OutputWriteError, RcsimError
 from ..base.limits import MAX_RUNS
-from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, show_notices
+from .console import EXIT_FAILED, App, console, err_console, fail, interruptible, progress_bar, show_notices
 from .frontier import frontier_command
 from .margins import margins_command
 from .rolls import rolls_command
@@ -162,7 +162,11 @@ def validate(config: Annotated[Path, typer.Argument(help="YAML experiment config
                   f"{case.config.plant} model)", highlight=False)
 
 
-@app.command()
+@app.command(epilog="Figures are named after the files drawn: <stem>_response.png (and <stem>_estimates.png) "
+             "for a run file, <stem1>+<stem2>_response.png for an overlay, <stem>_lines.png or "
+             "<stem>_heatmap*.png for a sweep file, <stem>_run0+<stem>_run3_response.png for its kept "
+             "histories, <stem>_diagram.png for a rolls file. An existing figure is refused, before "
+             "anything is drawn, unless --force.")
 def plot(
     files: Annotated[list[Path], typer.Argument(
         help="rcsim HDF5 results (overlaid), one sweep file or rolls files (side by side)")],
@@ -174,10 +178,12 @@ def plot(
     histories: Annotated[str | None, typer.Option(
         "--histories", help="with a sweep file: draw the time histories it kept (--save-histories) of these "
         "runs, overlaid, instead of its metrics: run indices (0,3,5) or 'all'", show_default=False)] = None,
+    force: Annotated[bool, typer.Option("--force", help="overwrite existing figures in --out")] = False,
 ) -> None:
     """Draw the paper's figure panels from stored results (never re-simulates); for a sweep
     file, metric-vs-parameter lines (1-D) or heatmaps (2-D and more), or with --histories the
-    runs it kept; for rolls files, the bifurcation diagrams (several side by side)."""
+    runs it kept; for rolls files, the bifurcation diagrams (several side by side). Figures are
+    named after the files drawn, and never replace existing ones unless --force."""
     from ..analysis.rolls_store import is_rolls_file
     from ..io.store import check_writable, read_result
     from ..io.sweep_file import is_sweep_file, read_sweep
@@ -195,7 +201,7 @@ def plot(
         if wanted is not None and not sweep:
             raise InputError("--histories", None, "only with one sweep file")
         if files and all(f.is_file() and is_rolls_file(f) for f in files):
-            written = plot_rolls(files, out, fmt=fmt)
+            written = plot_rolls(files, out, fmt=fmt, force=force)
         elif sweep and wanted is not None:
             sf = read_sweep(files[0])
             runs = list(sf.histories) if wanted == "all" else wanted
@@ -204,13 +210,14 @@ def plot(
                                  "--save-histories)")
             results = [sf.history(i) for i in runs]
             stem = overlay_stem([f"{files[0].stem}_run{i}" for i in runs])
-            written = plot_results(results, out, panels=panels, fmt=fmt, stem=stem)
+            written = plot_results(results, out, panels=panels, fmt=fmt, stem=stem, force=force)
         elif sweep:
             metrics = [m.strip() for m in panels.split(",")] if panels else None
-            written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics)
+            written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics, force=force)
         else:
             results = [read_result(f) for f in files]
-            written = plot_results(results, out, panels=panels, fmt=fmt)
+            stem = overlay_stem([f.stem for f in files])  # the files', not the runs' names: never shared
+            written = plot_results(results, out, panels=panels, fmt=fmt, stem=stem, force=force)
     except RcsimError as exc:
         fail(exc)
     for p in written:
@@ -251,8 +258,6 @@ def reproduce(
     full: Annotated[bool, typer.Option("--full", help="with --readings: the full grid")] = False,
 ) -> None:
     """Run every paper case, write results, fig1-fig7.png, report.md and report.json."""
-    from rich.progress import Progress
-
     from ..experiments import reproduce as rp
     from ..io.lock import output_lock
     from ..io.store import check_writable
@@ -271,7 +276,7 @@ def reproduce(
         if check:
             _check_expected_file(exp_path)  # refused before the runs, not after them
         check_writable(out, kind="directory")
-        with output_lock(out), Progress(console=err_console, transient=True) as bar:
+        with output_lock(out), progress_bar() as bar:
             task = bar.add_task("reproducing", total=len(rp.CASES))
 
             def step(name: str) -> None:
@@ -315,14 +320,14 @@ def readings(
     """Search the inferred inputs of the paper's cases; score every reading against all the
     paper's numbers; write readings.md, readings.json, readings.csv and fig1_threshold.png
     (docs/readings.md)."""
-    from rich.progress import Progress
-
     from ..experiments import readings as rd
     from ..io.lock import output_lock
 
     try:
+        if workers is not None and workers < 1:  # before the output is checked and the bar shown
+            raise InputError("--workers", None, f"must be at least 1, got {workers}")
         rd.check_output(out, force)
-        with output_lock(out), Progress(console=err_console, transient=True) as bar:
+        with output_lock(out), progress_bar() as bar:
             task = bar.add_task("readings", total=None)
 
             def step(done: int, total: int) -> None:

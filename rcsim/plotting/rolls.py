@@ -25,6 +25,7 @@ from ..analysis.rolls import Branch, SteadyRolls
 from ..analysis.rolls_store import read_rolls
 from ..analysis.trim import CONTROLS
 from ..io.result import Result
+from ..io.store import check_writable
 from .files import check_format, overlay_stem, save_figure
 from .runs import DPI, FIG_WIDTH_IN, STYLE, symbol
 
@@ -204,17 +205,20 @@ def comparison_figure(diagrams: Sequence[SteadyRolls], titles: Sequence[str] | N
     return fig
 
 
-def plot_rolls(paths: Sequence[Path | str], out_dir: Path | str, fmt: str = "png") -> list[Path]:
+def plot_rolls(paths: Sequence[Path | str], out_dir: Path | str, fmt: str = "png",
+               force: bool = True) -> list[Path]:
     """Read rolls files and write ``<stem>_diagram.<fmt>`` (one file) or
-    ``<stem1>+<stem2>_diagrams.<fmt>`` (several, side by side) into ``out_dir``."""
+    ``<stem1>+<stem2>_diagrams.<fmt>`` (several, side by side) into ``out_dir``; without
+    ``force`` an existing figure is refused before anything is drawn."""
     check_format(fmt)
     paths = [Path(p) for p in ([paths] if isinstance(paths, str | Path) else paths)]
+    one = len(paths) == 1
+    target = Path(out_dir) / (f"{paths[0].stem}_diagram.{fmt}" if one
+                              else f"{overlay_stem([p.stem for p in paths])}_diagrams.{fmt}")
+    check_writable(target, force)
     diagrams = [read_rolls(p) for p in paths]
-    if len(diagrams) == 1:
-        fig, name = diagram_figure(diagrams[0]), f"{paths[0].stem}_diagram.{fmt}"
-    else:
-        fig, name = comparison_figure(diagrams), f"{overlay_stem([p.stem for p in paths])}_diagrams.{fmt}"
-    return [save_rolls_figure(fig, Path(out_dir) / name)]
+    fig = diagram_figure(diagrams[0]) if one else comparison_figure(diagrams)
+    return [save_rolls_figure(fig, target, force=force)]
 
 
 RUN_STYLES = {10.0: {"marker": "o", "markersize": 3.0, "color": "C3"},

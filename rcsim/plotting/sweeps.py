@@ -39,6 +39,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter, LogLocator
 
 from ..base.errors import InputError
+from ..io.store import check_writable
 from ..io.sweep_file import SweepFile, metric_units, read_sweep
 from ..sim.metrics import METRICS
 from .files import check_format, save_figure
@@ -228,12 +229,26 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
     return fig
 
 
+def _figures(sf: SweepFile, stem: str) -> list[tuple[str, tuple[int, int] | None]]:
+    """The figures of a sweep: ``(name, the pair of axes of its heatmaps, or None for the
+    metric-vs-parameter lines)``: ``<stem>_lines`` (one varied key, or a zip sweep),
+    ``<stem>_heatmap`` (two) or one ``<stem>_heatmap_<key>_<key>`` per pair (more)."""
+    varied = [a for a, n in enumerate(sf.shape) if n > 1]
+    if sf.mode == "zip" or len(varied) <= 1:
+        return [(f"{stem}_lines", None)]
+    if len(varied) == 2:
+        return [(f"{stem}_heatmap", (varied[0], varied[1]))]
+    tag = lambda i, j: f"{sf.label(sf.axes[i])}_{sf.label(sf.axes[j])}".replace("[", "").replace("]", "")  # noqa: E731
+    return [(f"{stem}_heatmap_{tag(i, j)}", (i, j)) for i, j in itertools.combinations(varied, 2)]
+
+
 def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
-               metrics: list[str] | None = None) -> list[Path]:
+               metrics: list[str] | None = None, force: bool = True) -> list[Path]:
     """Draw the figures of the sweep file ``path`` into ``out_dir``; returns the files written.
 
     ``metrics`` restricts the panels (default: every :data:`~rcsim.sim.metrics.METRICS` entry).
-    A missing or non-sweep file is a :class:`~rcsim.base.errors.ResultFileError`.
+    A missing or non-sweep file is a :class:`~rcsim.base.errors.ResultFileError`; without
+    ``force`` an existing figure is refused before anything is drawn.
     """
     sf = read_sweep(path)
     names = list(METRICS) if metrics is None else list(metrics)
@@ -243,22 +258,19 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
                          f"unknown metric (known: {', '.join(METRICS)})" if unknown else "no metric given")
     check_format(fmt)
     out = Path(out_dir)
+    figures = _figures(sf, Path(path).stem)
+    for name, _ in figures:
+        check_writable(out / f"{name}.{fmt}", force)
     out.mkdir(parents=True, exist_ok=True)
-    stem = Path(path).stem
-    varied = [a for a, n in enumerate(sf.shape) if n > 1]
-    figures: list[tuple[str, Figure]] = []
-    if sf.mode == "zip" or len(varied) <= 1:
-        key = (sf.axes[varied[0]] if sf.mode == "grid" else sf.axes[0]) if varied else None
-        figures.append((f"{stem}_lines", _lines(sf, key, names)))
-    elif len(varied) == 2:
-        figures.append((f"{stem}_heatmap", _heatmaps(sf, (varied[0], varied[1]), names)))
-    else:
-        for i, j in itertools.combinations(varied, 2):
-            tag = f"{sf.label(sf.axes[i])}_{sf.label(sf.axes[j])}".replace("[", "").replace("]", "")
-            figures.append((f"{stem}_heatmap_{tag}", _heatmaps(sf, (i, j), names)))
     written = []
-    for name, fig in figures:
-        written.append(save_figure(fig, out / f"{name}.{fmt}"))
+    for name, pair in figures:
+        if pair is None:
+            varied = [a for a, n in enumerate(sf.shape) if n > 1]
+            key = (sf.axes[varied[0]] if sf.mode == "grid" else sf.axes[0]) if varied else None
+            fig = _lines(sf, key, names)
+        else:
+            fig = _heatmaps(sf, pair, names)
+        written.append(save_figure(fig, out / f"{name}.{fmt}", force=force))
     return written
 
 
