@@ -187,7 +187,10 @@ def test_a_tuning_overwrites_nothing_it_did_not_write(tmp_path):
 @pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),
                                            ({"laws": {"avsc": {"base": "x.yaml",
                                                                "ranges": {"controller.K": [2, 1]}}}},
-                                            "0 < low < high")])
+                                            "0 < low < high"),
+                                           # failed when writing the second one / bisected ~57 times
+                                           ({"frontiers": ["delay_s", "delay_s"]}, "given twice"),
+                                           ({"frontier_rtol": 1e-17}, "frontier_rtol: Input should be")])
 def test_protocol_file_errors(tmp_path, change, reason):
     path = _protocol_file(tmp_path)
     spec = {**json.loads(path.read_text()), **change}

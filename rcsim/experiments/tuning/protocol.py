@@ -64,7 +64,7 @@ from ...io.config import Config
 from ...io.result import Status
 from ...io.store import check_writable, code_provenance, write_bytes
 from ..campaign import DEFLECTIONS, TRACKING, CampaignSpec, Success, draw, read_campaign_spec, succeeded
-from ..frontier import QUANTITIES, stopped
+from ..frontier import MIN_RTOL, QUANTITIES, stopped
 from ..frontier import RTOL as FRONTIER_RTOL  # the frontiers' default resolution
 from ..sweeps.engine import run_sweep
 from ..sweeps.plan import Axis, Plan, apply_fixed, points_of
@@ -131,8 +131,8 @@ class ProtocolSpec(Model):
                                   "the chosen points are flown again on the same airframes")
     frontiers: list[str] = Field(default_factory=lambda: list(QUANTITIES), description="the hardware "
                                  "frontiers found for each chosen point ([] : none)")
-    frontier_rtol: float = Field(FRONTIER_RTOL, gt=0.0, lt=1.0, description="the frontiers' resolution: a "
-                                 "bisection stops when its ends are within a factor 1 + frontier_rtol")
+    frontier_rtol: float = Field(FRONTIER_RTOL, ge=MIN_RTOL, lt=1.0, description="the frontiers' resolution: "
+                                 "a bisection stops when its ends are within a factor 1 + frontier_rtol")
     laws: dict[str, LawRanges] = Field(min_length=1)
 
     @field_validator("frontiers")
@@ -141,6 +141,8 @@ class ProtocolSpec(Model):
         for q in v:
             if q not in QUANTITIES:
                 raise ValueError(f"unknown frontier quantity {q!r} ({', '.join(QUANTITIES)})")
+        if len(set(v)) < len(v):
+            raise ValueError(f"a frontier quantity given twice: {v} (each once)")
         return v
 
     @model_validator(mode="after")
