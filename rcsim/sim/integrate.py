@@ -386,19 +386,27 @@ def _locate_exit(loop: ClosedLoop, settings: Settings, y: np.ndarray, p: np.ndar
     return t_a + b, xb, int(np.argmin(np.where(np.isnan(m), -np.inf, m)))
 
 
-def _outside_at_start(loop: ClosedLoop, t0: float, y0: np.ndarray, p: np.ndarray, u0: np.ndarray,
-                      stats: dict) -> Trajectory | None:
-    """A run whose initial state is outside the region (or past a stop bound, or the law's
-    margin) stops where it starts, naming the margin; None if the state is inside."""
-    O = _outputs(loop, np.array([t0]), y0[None, :], p, u0[None, :])
-    m = O[0, loop.outputs["margins"].slice]
+def _crossed(loop: ClosedLoop, o: np.ndarray) -> tuple[str, Outcome] | None:
+    """The margin a row of outputs ``o`` is outside (the smallest; NaN counts as outside) and
+    the outcome it ends a run with; None if every margin is positive."""
+    m = o[loop.outputs["margins"].slice]
     low = np.where(np.isnan(m), -np.inf, m)
     if np.min(low) > 0.0:
         return None
     which = MARGINS[int(np.argmin(low))]
-    return Trajectory(Outcome.LAW_MARGIN if which == "law" else Outcome.LEFT_REGION, np.array([t0]),
-                      y0[None, :].copy(), u0[None, :].copy(), O, float(t0), which,
-                      f"the initial state is outside the region (t = {t0:.4g} s)", stats)
+    return which, Outcome.LAW_MARGIN if which == "law" else Outcome.LEFT_REGION
+
+
+def _outside_at_start(loop: ClosedLoop, t0: float, y0: np.ndarray, u0: np.ndarray, o0: np.ndarray,
+                      stats: dict) -> Trajectory | None:
+    """A run whose initial state (outputs ``o0``) is outside the region (or past a stop bound,
+    or the law's margin) stops where it starts, naming the margin; None if it is inside."""
+    crossed = _crossed(loop, o0)
+    if crossed is None:
+        return None
+    which, outcome = crossed
+    return Trajectory(outcome, np.array([t0]), y0[None, :].copy(), u0[None, :].copy(), o0[None, :].copy(),
+                      float(t0), which, f"the initial state is outside the region (t = {t0:.4g} s)", stats)
 
 
 # --- continuous runs -----------------------------------------------------------------------------
@@ -472,10 +480,10 @@ def _continuous(loop, settings, t_out, y0, p, u0, between_chunks) -> Trajectory:
     U = np.tile(u0, (m, 1))
     O = np.empty((m, loop.outputs.n))
     stats: dict[str, Any] = {"chunks": 0}
-    outside = _outside_at_start(loop, float(t_out[0]), Y[0], p, U[0], stats)
+    O[0] = _outputs(loop, t_out[:1], Y[:1], p, U[:1])[0]
+    outside = _outside_at_start(loop, float(t_out[0]), Y[0], U[0], O[0], stats)
     if outside is not None:
         return outside
-    O[0] = _outputs(loop, t_out[:1], Y[:1], p, U[:1])[0]
     key = _key(settings)
     budgeted = _budgeted(key, MAIN_STEP_BUDGET)  # None: the budget would not lower the limit
     i0, full = 0, budgeted is None
@@ -562,7 +570,8 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
                               "max_num_steps": min(opts.get("max_num_steps", ADAMS_MAX_STEPS),
                                                    ADAMS_MAX_STEPS)}.items()))
         stats["bdf_chunks"] = 0
-    outside = _outside_at_start(loop, float(grid[0]), X[0], p, Um[0], stats)
+    outside = _outside_at_start(loop, float(grid[0]), X[0], Um[0],
+                                _outputs(loop, grid[:1], X[:1], p, Um[:1])[0], stats)
     if outside is not None:
         return outside
     stop, failure, last = None, None, 0  # first grid point outside; SUNDIALS' error; last point reached
@@ -622,13 +631,10 @@ def _sampled(loop, settings, t_out, y0, p, u0, dt, noise_sigma, seed, between_ch
         # past a deflection bound under a plain hold): the sample instant is the stop, with the
         # new memory (the search below integrates with the old one and would name another margin)
         o_stop = _outputs(loop, grid[stop:stop + 1], X[stop:stop + 1], p, Um[stop:stop + 1])[0]
-        margins = o_stop[loop.outputs["margins"].slice]
-        which = MARGINS[int(np.argmin(np.where(np.isnan(margins), -np.inf, margins)))]
-        outcome = Outcome.LAW_MARGIN if which == "law" else Outcome.LEFT_REGION
+        which, outcome = _crossed(loop, o_stop)  # outside: the row was found outside with this memory
         t_stop = float(grid[stop])
-        traj = Trajectory(outcome, np.append(t, t_stop), np.vstack([Y, X[stop]]), np.vstack([U, Um[stop]]),
+        return Trajectory(outcome, np.append(t, t_stop), np.vstack([Y, X[stop]]), np.vstack([U, Um[stop]]),
                           np.vstack([O, o_stop]), t_stop, which, f"at t = {t_stop:.4g} s", stats)
-        return traj
     t_stop, y_stop, u_stop, o_stop, traj = _stop_between(loop, settings, grid, X, Um, stop, p, stats, failure)
     traj.t, traj.Y = np.append(t, t_stop), np.vstack([Y, y_stop])
     traj.U, traj.O = np.vstack([U, u_stop]), np.vstack([O, o_stop])
@@ -647,7 +653,8 @@ def _scipy(loop, settings, t_out, y0, p, u0) -> Trajectory:
     xdot, J = np.empty(loop.n), np.empty((loop.n, loop.n))
     counts = {"nfev": 0, "njev": 0}
     u0 = f64(u0)
-    outside = _outside_at_start(loop, float(t_out[0]), f64(y0), p, u0, counts)
+    outside = _outside_at_start(loop, float(t_out[0]), f64(y0), u0,
+                                _outputs(loop, t_out[:1], f64(y0)[None, :], p, u0[None, :])[0], counts)
     if outside is not None:
         return outside
     sp = loop.functions.ode.jacobian().sparsity_out(1)
