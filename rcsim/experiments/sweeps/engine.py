@@ -139,10 +139,10 @@ def run_sweep(plan: Plan, out: str | Path, *, executor: Executor | None = None, 
     out = path_argument(out, "out", "run_sweep")
     check_writable(out, force=True)  # where: a writable directory, out not a directory
     journal = Journal(out)
-    for path, kind in ((journal.dir, "a directory (the sweep keeps its journal there)"),
-                       (journal.path, "a file (the sweep's journal)")):
-        if path.exists() and path.is_dir() != kind.startswith("a directory"):
-            raise SweepError(path, None, f"should be {kind}; move it away")
+    for path, directory, what in ((journal.dir, True, "a directory (the sweep keeps its journal there)"),
+                                  (journal.path, False, "a file (the sweep's journal)")):
+        if path.exists() and path.is_dir() != directory:
+            raise SweepError(path, None, f"should be {what}; move it away")
     with output_lock(out):  # one writer at a time: a second one is refused before it reads the journal
         return _run_locked(plan, out, executor, resume, force, progress, start)
 
