@@ -139,6 +139,23 @@ def test_a_file_size_limit_is_one_line_exit_4_no_partial_file_no_crash(command, 
         assert rcsim.read_sweep(out / "s.h5").n_runs == 2
 
 
+def test_a_reproduction_that_cannot_finish_leaves_nothing_behind(tmp_path):
+    """A file-size limit of 200 kB lets the first case's run through (results/fig1.h5, 131 kB)
+    and stops the second's (fig2.h5, 408 kB): the reproduction left fig1.h5 (and a figure a
+    worker had drawn meanwhile) under an error line saying nothing was written. Now every file
+    it wrote is removed, and the directories it made. Slow (about 3 s): a fresh process."""
+    from rcsim.experiments.reproduce import load_cases
+    from rcsim.sim.simulate import compiled_loop
+
+    for case in load_cases().values():  # compiled code in the on-disk cache, as in the test above
+        compiled_loop(case)
+    out = tmp_path / "out"
+    r = _limited(200_000, "reproduce", "--out", out, cwd=tmp_path)
+    _one_line(r, "results/fig2.h5: cannot write: file too large", code=EXIT_WRITE)
+    assert not out.exists(), sorted(p.relative_to(out) for p in out.rglob("*"))
+    _no_temporaries(tmp_path)
+
+
 def test_a_full_stdout_is_one_line_exit_4_and_the_result_is_written(short, stored, tmp_path):
     """On main ``rcsim run ... > /dev/full`` ended in a traceback (OSError from rich)."""
     out = tmp_path / "x.h5"

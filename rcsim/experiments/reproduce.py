@@ -18,8 +18,10 @@ the report's prose; a drift fails loudly. Updating that file is a deliberate act
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
@@ -163,6 +165,24 @@ def reproduce(out_dir: Path, configs_dir: Path | None = None, progress: Callable
         for path in outputs(out_dir, cases, tables):
             check_writable(path, force)
     compile_ahead(cases.values())  # a fresh machine's compiles, two at once, before the first run
+    existed, started = out_dir.exists(), time.time_ns()
+    try:
+        return _reproduce_into(out_dir, cases, tables, paper, progress, workers)
+    except BaseException:  # a write that cannot finish, Ctrl-C: no partial reproduction is left
+        for path in outputs(out_dir, cases, tables):
+            with contextlib.suppress(OSError):
+                if path.stat().st_mtime_ns >= started:  # this call's (with --force, older ones stay)
+                    path.unlink()
+        for directory in ((out_dir / "results", out_dir) if not existed else (out_dir / "results",)):
+            with contextlib.suppress(OSError):
+                directory.rmdir()  # only if empty
+        raise
+
+
+def _reproduce_into(out_dir: Path, cases: Mapping[str, Case], tables: Tables, paper: Mapping[str, Any],
+                    progress: Callable[[str], None] | None, workers: int | None
+                    ) -> tuple[Report, dict[str, Result], dict[str, dict]]:
+    """:func:`reproduce`'s runs and writes, its checks done."""
     rolls = tables.steady_rolls
     aircraft = {name: case.aircraft for name, case in cases.items()}
     waiting = layout_groups(tables)
