@@ -131,6 +131,40 @@ scatter: {{default: {{relative: 0.0}}, coefficients: {{n_dr: {{relative: 0.1}}, 
     assert all(rcsim.load_case(c).aircraft.coefficients.l_da == -40.0 for c in load_campaign(fixed).configs)
 
 
+def test_a_campaign_whose_report_cannot_be_written_keeps_its_runs_and_nothing_else(tmp_path, monkeypatch):
+    """A write failing in the report (a full disk at metrics.png) left report.json, report.md
+    and success.png under a line saying nothing was written. Now this call's report files are
+    removed, the line says the runs are kept in campaign.h5, and --resume writes the report
+    from them without a run."""
+    import rcsim.experiments.campaign as campaign
+    from rcsim.base.errors import OutputWriteError
+
+    spec = write_yaml(tmp_path / "camp.yaml", f"""
+seed: 1
+draws: 2
+controllers: {{avsc: {CONFIGS / 'fc1_avsc.yaml'}}}
+fixed: {{duration_s: 0.2}}
+scatter: {{default: {{relative: 0.1}}}}
+""")
+    out = tmp_path / "out"
+    real = campaign.campaign_figures
+
+    def full_at_metrics(*args, **kwargs):
+        (out / "success.png").write_bytes(b"drawn before the disk filled")
+        raise OutputWriteError(out / "metrics.png",
+                               "cannot write: no space left on the device; nothing was written")
+
+    monkeypatch.setattr(campaign, "campaign_figures", full_at_metrics)
+    r = runner.invoke(app, ["campaign", str(spec), "--out", str(out), "--workers", "1"])
+    assert r.exit_code == 4, r.output
+    assert f"the runs are kept in {out / 'campaign.h5'} and --resume writes the report" in r.output
+    assert sorted(p.name for p in out.iterdir()) == ["campaign.h5"]
+    monkeypatch.setattr(campaign, "campaign_figures", real)
+    again = runner.invoke(app, ["campaign", str(spec), "--out", str(out), "--resume"])
+    assert again.exit_code == 0, again.output
+    assert {"campaign.h5", *campaign.REPORT_FILES} == {p.name for p in out.iterdir()}
+
+
 @pytest.mark.parametrize("text,key", [
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\n", "controllers.a"),
     ("seed: 1\ndraws: 0\ncontrollers: {a: nope.yaml}\n", "draws"),

@@ -40,9 +40,11 @@ and plots.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,7 +54,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt
 
 from ..base.clock import utc_now_iso
-from ..base.errors import CampaignError, ConfigError
+from ..base.errors import CampaignError, ConfigError, OutputWriteError
 from ..base.schema import Model, PlainName
 from ..base.validation import path_argument, type_argument, validate
 from ..base.yamlio import read_yaml
@@ -350,13 +352,32 @@ def run_campaign(plan: CampaignPlan, out_dir: str | Path, executor=None, resume:
 
 def _run_locked(plan: CampaignPlan, out_dir: Path, executor, resume: bool, force: bool,
                 execute) -> dict[str, Any]:
-    spec = plan.campaign
     if not resume:
         check_writable(out_dir / "report.json", force)
     if execute is None:
         outcome = run_sweep(plan, out_dir / "campaign.h5", executor=executor, resume=resume, force=force)
     else:
         outcome = execute(plan, out_dir / "campaign.h5", executor, resume, force)
+    started = time.time_ns()
+    try:
+        return _report(plan, outcome, out_dir)
+    except OutputWriteError as exc:  # the runs are kept; this call's report files go
+        for name in REPORT_FILES:
+            with contextlib.suppress(OSError):
+                if (out_dir / name).stat().st_mtime_ns >= started:
+                    (out_dir / name).unlink()
+        raise OutputWriteError(exc.path, f"{exc.reason.removesuffix('; nothing was written')}; the runs are "
+                               f"kept in {out_dir / 'campaign.h5'} and --resume writes the report from "
+                               "them") from None
+
+
+REPORT_FILES = ("report.json", "report.md", "success.png", "metrics.png")
+"""What a campaign writes beside its ``campaign.h5``."""
+
+
+def _report(plan: CampaignPlan, outcome, out_dir: Path) -> dict[str, Any]:
+    """The summary of a campaign's runs, written as :data:`REPORT_FILES`."""
+    spec = plan.campaign
     labels = plan.axes[0].values
     summary = summarize(outcome.records, labels, spec.draws, spec.success, plan.draws, spec.worst)
     data = {"name": plan.name, "created": utc_now_iso(), **code_provenance(),
