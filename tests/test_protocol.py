@@ -184,6 +184,38 @@ def test_a_tuning_overwrites_nothing_it_did_not_write(tmp_path):
     assert r.exit_code == 2 and r.output.strip().count("\n") == 0 and "does not exist" in r.output
 
 
+def test_a_tuning_whose_report_cannot_be_written_keeps_its_sweeps_and_nothing_else(tmp_path, monkeypatch):
+    """A write failing after the sweeps (a full disk at report.md) left the chosen configs and
+    report.json under a line saying nothing was written. Now this call's files
+    other than the sweeps are removed, the line says so, and --resume writes them from the
+    sweeps."""
+    import rcsim.experiments.tuning.protocol as protocol
+    from rcsim.base.errors import OutputWriteError
+
+    base = tmp_path / "vsc.yaml"
+    base.write_text((CONFIGS / "fc1_vsc_nominal.yaml").read_text())
+    out = tmp_path / "o"
+    args = ["tune", str(base), "--over", "controller.K=2:2000", "--budget", "4", "--set", "duration_s=0.5",
+            "--no-frontiers", "--out", str(out), "-j", "1"]
+    real = protocol.write_bytes
+
+    def full_at_report_md(path, *a, **kw):
+        if Path(path).name == "report.md":
+            raise OutputWriteError(path, "cannot write: no space left on the device; nothing was written")
+        return real(path, *a, **kw)
+
+    monkeypatch.setattr(protocol, "write_bytes", full_at_report_md)
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 4 and "the sweeps are kept in" in r.output, r.output
+    assert "--resume writes the rest" in r.output
+    assert sorted(p.name for p in out.iterdir()) == ["sweep_vsc.h5"]
+    monkeypatch.setattr(protocol, "write_bytes", real)
+    again = CliRunner().invoke(app, [*args, "--resume"])
+    assert again.exit_code == 0, again.output
+    written = {p.name for p in out.iterdir()}
+    assert {"report.md", "report.json", "tuned.json", "vsc_protocol_uncapped.yaml"} <= written
+
+
 @pytest.mark.parametrize("change,reason", [({"budget": 3}, "power of two"),
                                            ({"laws": {"avsc": {"base": "x.yaml",
                                                                "ranges": {"controller.K": [2, 1]}}}},

@@ -46,8 +46,10 @@ its tracking bound removed so that J is measured): such a point is infeasible ei
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -56,7 +58,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from ...base.clock import utc_now_iso
-from ...base.errors import ConfigError
+from ...base.errors import ConfigError, OutputWriteError
 from ...base.schema import Model, PlainName
 from ...base.validation import validate
 from ...base.yamlio import read_yaml
@@ -327,8 +329,7 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     --check``) and ``<base>_protocol*.yaml`` per chosen point, in ``configs_dir`` (default
     ``out_dir``; neither inside the rcsim package). ``overrides`` (dotted keys: ``--set``,
     ``--profile``) apply to every run; ``command`` is written into the chosen configs' headers."""
-    from .check import EXPECTED_ATOL, EXPECTED_RTOL, measure
-    from .configs import config_text, outside_package, write_config
+    from .configs import outside_package
 
     if isinstance(protocol, ProtocolSpec):
         # a spec's paths are absolute (config_protocol); errors name the (first) law's config
@@ -422,6 +423,29 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
 
     evaluate_chosen(outcomes, spec, p, campaign, overrides)
     report = chosen_frontiers(outcomes, spec, campaign, cpath, executor)
+    started = time.time_ns()
+    try:
+        _write_outputs(outcomes, spec, report, plans, out_dir, cdir, overrides, p, command)
+    except OutputWriteError as exc:  # the sweeps are kept; this call's other files go
+        for path in (*(out_dir / f for f in ("frontiers.h5", "report.md", "report.json", "tuned.json")),
+                     *(cdir / f"{stem}_{kind}.yaml" for stem in {b.stem for *_, b in plans.values()}
+                       for kind in KINDS)):
+            with contextlib.suppress(OSError):
+                if path.stat().st_mtime_ns >= started:
+                    path.unlink()
+        reason = exc.reason.removesuffix("; nothing was written")
+        raise OutputWriteError(exc.path, f"{reason}; the sweeps are kept in {out_dir}/sweep_*.h5 and "
+                               "--resume writes the rest from them") from None
+    return outcomes
+
+
+def _write_outputs(outcomes: dict[str, LawOutcome], spec: ProtocolSpec, report, plans: dict, out_dir: Path,
+                   cdir: Path, overrides: dict[str, Any] | None, p: Path, command: str) -> None:
+    """:func:`run_protocol`'s files after the sweeps: frontiers.h5, the chosen configs,
+    report.json, report.md and tuned.json."""
+    from .check import EXPECTED_ATOL, EXPECTED_RTOL, measure
+    from .configs import config_text, write_config
+
     if report is not None:
         from ..frontier import write_frontiers
 
@@ -455,7 +479,6 @@ def run_protocol(protocol: str | Path | ProtocolSpec, out_dir: str | Path,
     write_bytes(out_dir / "report.md", report_markdown(spec, outcomes, p), force=True)
     tuned = {"rtol": EXPECTED_RTOL, "atol": EXPECTED_ATOL, **stamp, "command": command, "configs": expected}
     write_bytes(out_dir / "tuned.json", json.dumps(tuned, indent=1, default=_plain) + "\n", force=True)
-    return outcomes
 
 
 KINDS = ("protocol", "protocol_matched", "protocol_uncapped", "protocol_uncapped_matched")
