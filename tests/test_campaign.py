@@ -165,6 +165,20 @@ scatter: {{default: {{relative: 0.1}}}}
     assert {"campaign.h5", *campaign.REPORT_FILES} == {p.name for p in out.iterdir()}
 
 
+def test_a_bad_fixed_value_is_blamed_on_fixed_not_on_the_controller(tmp_path):
+    """It was reported as controllers.<label>: <the controller's config>: duration_s: ...,
+    pointing at a config file that has no fault."""
+    spec = write_yaml(tmp_path / "camp.yaml", f"""
+seed: 1
+draws: 2
+controllers: {{avsc: {CONFIGS / 'fc1_avsc.yaml'}}}
+fixed: {{duration_s: -1.0}}
+""")
+    r = runner.invoke(app, ["campaign", str(spec), "--out", str(tmp_path / "out")])
+    assert r.exit_code == 2 and r.output.startswith(f"error: {spec}: fixed.duration_s: "), r.output
+    assert "(with controllers.avsc)" in r.output and not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("text,key", [
     ("seed: 1\ndraws: 2\ncontrollers: {a: nope.yaml}\n", "controllers.a"),
     ("seed: 1\ndraws: 0\ncontrollers: {a: nope.yaml}\n", "draws"),

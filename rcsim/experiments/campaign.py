@@ -214,11 +214,15 @@ def load_campaign(path: str | Path, max_runs: int | None = MAX_RUNS,
             raise CampaignError(p, f"controllers.{label}", f"config not found: {cpath}")
         try:
             cfg = load_config(cpath)
-            bases[label] = cfg.with_updates(dict(spec.fixed), str(p)) if spec.fixed else cfg
-            if overrides:
-                bases[label] = apply_fixed(bases[label], overrides, "--profile", "", CampaignError)
         except ConfigError as exc:
             raise CampaignError(p, f"controllers.{label}", str(exc)) from None
+        try:
+            bases[label] = cfg.with_updates(dict(spec.fixed), str(p)) if spec.fixed else cfg
+        except ConfigError as exc:  # the campaign's value, refused for this controller's config
+            raise CampaignError(p, f"fixed.{exc.key}" if exc.key else "fixed",
+                                f"{exc.reason} (with controllers.{label})") from None
+        if overrides:
+            bases[label] = apply_fixed(bases[label], overrides, "--profile", "", CampaignError)
     first = next(iter(bases.values()))
     reference = flown_aircraft(first)
     draws = tuple(draw(spec, i, reference) for i in range(spec.draws))
