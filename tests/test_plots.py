@@ -167,3 +167,13 @@ def test_sweep_and_rolls_figures_are_never_replaced_without_force(kind, tmp_path
     assert drawn.read_bytes() == before
     r = runner.invoke(app, [*args, "--force"])
     assert r.exit_code == 0 and r.output == f"wrote {drawn}\n", r.output
+
+
+def test_an_unknown_sweep_panel_names_the_option(tmp_path):
+    """It said 'metrics: foo: unknown metric', naming neither the file nor the option."""
+    from figure_helpers import synthetic_sweep
+
+    source = synthetic_sweep(tmp_path / "s.h5", 1, 3)
+    r = runner.invoke(app, ["plot", str(source), "--panels", "foo", "--out", str(tmp_path / "figs")])
+    _one_error_line(r, "error: --panels: foo: unknown metric (known: ")
+    assert not (tmp_path / "figs").exists()

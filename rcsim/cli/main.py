@@ -213,7 +213,12 @@ def plot(
             written = plot_results(results, out, panels=panels, fmt=fmt, stem=stem, force=force)
         elif sweep:
             metrics = [m.strip() for m in panels.split(",")] if panels else None
-            written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics, force=force)
+            try:
+                written = plot_sweep(files[0], out, fmt=fmt, metrics=metrics, force=force)
+            except InputError as exc:  # plot_sweep's metrics are the --panels given here
+                if exc.source != "metrics":
+                    raise
+                raise InputError("--panels", exc.key, exc.reason) from None
         else:
             results = [read_result(f) for f in files]
             stem = overlay_stem([f.stem for f in files])  # the files', not the runs' names: never shared
