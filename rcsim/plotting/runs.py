@@ -506,29 +506,6 @@ def save(fig: Figure, path: Path | str, force: bool = True) -> Path:
             pyplot.close(fig)
 
 
-def figure_paths(
-    results: Sequence[Result],
-    out_dir: Path | str,
-    panels: str | Sequence[str] | None = None,
-    fmt: str = "png",
-    stem: str | None = None,
-) -> list[Path]:
-    """The files :func:`plot_results` writes for these arguments, found without drawing:
-    ``<stem>_response.<fmt>`` if any panel is a response panel, ``<stem>_estimates.<fmt>`` if
-    any is an estimate panel. ``stem`` defaults to the results' names
-    (:func:`~rcsim.plotting.files.overlay_stem`); ``rcsim plot`` passes its files' stems."""
-    check_format(fmt)
-    return [Path(out_dir) / f"{stem or overlay_stem([r.name for r in results])}_{group}.{fmt}"
-            for group, _ in _groups(parse_panels(panels, results))]
-
-
-def _groups(keys: Sequence[str]) -> list[tuple[str, list[str]]]:
-    """The figures of panels ``keys``: ``(group, its panels)``, response first, none empty."""
-    groups = (("response", [k for k in keys if k not in ESTIMATES]),
-              ("estimates", [k for k in keys if k in ESTIMATES]))
-    return [(group, members) for group, members in groups if members]
-
-
 def plot_results(
     results: Sequence[Result],
     out_dir: Path | str,
@@ -538,14 +515,16 @@ def plot_results(
     force: bool = True,
 ) -> list[Path]:
     """Draw ``results`` (overlaid) and write ``<stem>_response.<fmt>`` (panels a-d and the
-    open-loop panel) and ``<stem>_estimates.<fmt>`` (estimate panels) as needed
-    (:func:`figure_paths`). Without ``force`` an existing figure is refused before anything is
-    drawn (:class:`~rcsim.base.errors.OutputExistsError`), and one that appears while drawing
-    is not replaced (``rcsim plot`` without ``--force``)."""
+    open-loop panel) and ``<stem>_estimates.<fmt>`` (estimate panels) as needed. Without
+    ``force`` an existing figure is refused before anything is drawn
+    (:class:`~rcsim.base.errors.OutputExistsError`), and one that appears while drawing is not
+    replaced (``rcsim plot`` without ``--force``)."""
     check_format(fmt)
     keys = parse_panels(panels, results)
-    paths = figure_paths(results, out_dir, keys, fmt, stem)
-    for path in paths:
+    stem = stem or overlay_stem([r.name for r in results])
+    figures = [(members, Path(out_dir) / f"{stem}_{group}.{fmt}")
+               for group, members in (("response", [k for k in keys if k not in ESTIMATES]),
+                                      ("estimates", [k for k in keys if k in ESTIMATES])) if members]
+    for _, path in figures:
         check_writable(path, force)
-    return [save(figure(results, members), path, force=force)
-            for (_, members), path in zip(_groups(keys), paths, strict=True)]
+    return [save(figure(results, members), path, force=force) for members, path in figures]

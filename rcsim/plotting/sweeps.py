@@ -28,7 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import textwrap
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -229,17 +229,19 @@ def _heatmaps(sf: SweepFile, pair: tuple[int, int], names: list[str]) -> Figure:
     return fig
 
 
-def _figures(sf: SweepFile, stem: str) -> list[tuple[str, tuple[int, int] | None]]:
-    """The figures of a sweep: ``(name, the pair of axes of its heatmaps, or None for the
-    metric-vs-parameter lines)``: ``<stem>_lines`` (one varied key, or a zip sweep),
-    ``<stem>_heatmap`` (two) or one ``<stem>_heatmap_<key>_<key>`` per pair (more)."""
+def _figures(sf: SweepFile, stem: str, names: list[str]) -> list[tuple[str, Callable[[], Figure]]]:
+    """The figures of a sweep, each its name and how to draw it: ``<stem>_lines`` (one varied
+    key, or a zip sweep: metric-vs-parameter lines), ``<stem>_heatmap`` (two) or one
+    ``<stem>_heatmap_<key>_<key>`` per pair of varied keys (more)."""
     varied = [a for a, n in enumerate(sf.shape) if n > 1]
     if sf.mode == "zip" or len(varied) <= 1:
-        return [(f"{stem}_lines", None)]
+        key = (sf.axes[varied[0]] if sf.mode == "grid" else sf.axes[0]) if varied else None
+        return [(f"{stem}_lines", lambda: _lines(sf, key, names))]
     if len(varied) == 2:
-        return [(f"{stem}_heatmap", (varied[0], varied[1]))]
-    tag = lambda i, j: f"{sf.label(sf.axes[i])}_{sf.label(sf.axes[j])}".replace("[", "").replace("]", "")  # noqa: E731
-    return [(f"{stem}_heatmap_{tag(i, j)}", (i, j)) for i, j in itertools.combinations(varied, 2)]
+        return [(f"{stem}_heatmap", lambda: _heatmaps(sf, (varied[0], varied[1]), names))]
+    tags = [sf.label(a).replace("[", "").replace("]", "") for a in sf.axes]
+    return [(f"{stem}_heatmap_{tags[i]}_{tags[j]}", lambda i=i, j=j: _heatmaps(sf, (i, j), names))
+            for i, j in itertools.combinations(varied, 2)]
 
 
 def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
@@ -258,20 +260,11 @@ def plot_sweep(path: str | Path, out_dir: str | Path, fmt: str = "png",
                          f"unknown metric (known: {', '.join(METRICS)})" if unknown else "no metric given")
     check_format(fmt)
     out = Path(out_dir)
-    figures = _figures(sf, Path(path).stem)
+    figures = _figures(sf, Path(path).stem, names)
     for name, _ in figures:
         check_writable(out / f"{name}.{fmt}", force)
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, pair in figures:
-        if pair is None:
-            varied = [a for a, n in enumerate(sf.shape) if n > 1]
-            key = (sf.axes[varied[0]] if sf.mode == "grid" else sf.axes[0]) if varied else None
-            fig = _lines(sf, key, names)
-        else:
-            fig = _heatmaps(sf, pair, names)
-        written.append(save_figure(fig, out / f"{name}.{fmt}", force=force))
-    return written
+    return [save_figure(draw(), out / f"{name}.{fmt}", force=force) for name, draw in figures]
 
 
 def campaign_success_figure(success_rate_pct: Mapping[str, float], n_draws: int, name: str = "") -> Figure:

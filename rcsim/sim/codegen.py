@@ -122,8 +122,8 @@ def _with_notice(work: Callable[[], None], what: str) -> None:
 
 
 _KEYS: dict = {}
-"""The cache key of each structure built in this process (the structure of a loop never changes
-within a process)."""
+"""The cache key of each structure (and compiler) built in this process (the structure of a
+loop never changes within a process)."""
 
 
 def _cached_object(loop: ClosedLoop, cc: str) -> Path:
@@ -132,10 +132,10 @@ def _cached_object(loop: ClosedLoop, cc: str) -> Path:
     version and :data:`CODEGEN_OPTIONS`, also hashed) and serialize three times faster: the
     nine shipped structures in 0.20 s against 0.65 s, the adaptive loop 40 ms against 125 ms
     (2-core machine), so a run whose object is cached never generates the source."""
-    key = _KEYS.get(loop.structure)
+    key = _KEYS.get((loop.structure, cc))
     if key is None:
         graphs = "\0".join(fn.serialize() for fn in _functions(loop))
-        key = _KEYS[loop.structure] = hashlib.sha256("\0".join(
+        key = _KEYS[loop.structure, cc] = hashlib.sha256("\0".join(
             (graphs, ca.CasadiMeta.version(), repr(sorted(CODEGEN_OPTIONS.items())), cc, *FLAGS,
              sys.platform)).encode()).hexdigest()[:24]
     return cache_dir() / f"{loop.structure.law}-{key}.so"

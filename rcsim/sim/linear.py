@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base.buffers import Call, f64
+from ..base.buffers import f64
 from ..model.layout import PLANT_ENTRIES, SURFACES
 from .case import Case
 from .closedloop import ClosedLoop, broken, unsampled
@@ -68,11 +68,10 @@ def vector_field(case: Case) -> tuple[Callable[[float, np.ndarray], np.ndarray],
         return (lambda t, x: np.array(fn(float(t), f64(x), p)[0], dtype=float).ravel(),
                 lambda t, x: np.array(fn(float(t), f64(x), p)[1], dtype=float))
     loop = compiled_loop(case)
-    ode = Call(loop.functions.ode)
     p_seg, u, out = np.concatenate([case.p, [0.0, 1.0]]), np.zeros(loop.memory.n), np.empty(loop.n)
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
-        ode({0: np.array([float(t)]), 1: f64(x), 3: p_seg, 4: u}, {0: out})
+        cached_call(loop.functions.ode)({0: np.array([float(t)]), 1: f64(x), 3: p_seg, 4: u}, {0: out})
         return out.copy()
 
     return f, lambda t, x: jacobian(loop, case.p, t, x)
